@@ -1,0 +1,71 @@
+"""The ``teabot`` command: a thin dispatcher over one module per subcommand.
+
+Each module in :mod:`teabot.commands` exposes ``register(subparsers)``, which adds its
+parser and sets ``func(args) -> int``. Modules import their heavy dependencies
+(MuJoCo, scipy, Rerun) inside ``func`` so that ``teabot --help`` stays instant.
+
+Bad input is a :class:`UsageError` (or a ``ValueError`` from the libraries): one line on
+stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+# Subcommand name -> module that registers it. A module that is not there yet is skipped.
+COMMAND_MODULES: tuple[str, ...] = (
+    "teabot.commands.render",
+    "teabot.commands.execute",
+    "teabot.commands.demos",
+    "teabot.commands.learn",
+    "teabot.commands.run",
+    "teabot.commands.experiment",
+)
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad input from the user: reported in one line, exit code 2."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors are a single line on stderr (exit 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(prog="teabot", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    for module_name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name == module_name:
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (UsageError, ValueError) as exc:
+        sys.stderr.write(f"teabot {args.command}: error: {exc}\n")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        sys.stderr.write("teabot: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
