@@ -1,0 +1,64 @@
+"""The two classic-control tasks of the paper's section V, as gymnasium environments.
+
+A :class:`ClassicTask` names a gymnasium environment, its scripted expert and the
+"opposite" of each action that the adversary substitutes for the expert's choice:
+
+- ``mountaincar`` (``MountainCar-v0``): actions 0 push left, 1 no push, 2 push right;
+  the opposite swaps 0 and 2 and keeps 1. Goal: position >= 0.5 within 200 steps.
+- ``acrobot`` (``Acrobot-v1``): actions 0, 1, 2 apply torque -1, 0, +1 N·m at the elbow;
+  the opposite swaps -1 and +1 and keeps 0. Goal: the tip above the bar (height > 1)
+  within 500 steps.
+
+Both environments give reward -1 per step until the goal, so an episode's return is
+minus its length; ``terminated`` from gymnasium is exactly "reached the goal".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from teabot.classic.experts import acrobot_expert, mountain_car_expert
+
+Policy = Callable[[np.ndarray], np.ndarray]
+"""A batched deterministic policy: states ``(N, d)`` -> action indices ``(N,)``."""
+
+
+@dataclass(frozen=True)
+class ClassicTask:
+    """A gymnasium task with a scripted expert and an action-reversal for the adversary."""
+
+    name: str
+    gym_id: str
+    expert: Policy
+    opposite: tuple[int, ...]  # opposite[a]: the action the adversary takes where the expert takes a
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.opposite)
+
+    def make_env(self):  # -> gymnasium.Env (gymnasium is imported lazily)
+        """A fresh environment with gymnasium's own time limit."""
+        import gymnasium
+
+        return gymnasium.make(self.gym_id)
+
+    def adversary(self, states: np.ndarray) -> np.ndarray:
+        """The adversarial policy: the opposite of the expert's action at every state."""
+        return np.asarray(self.opposite)[self.expert(states)]
+
+
+TASKS: dict[str, ClassicTask] = {
+    "mountaincar": ClassicTask("mountaincar", "MountainCar-v0", mountain_car_expert, opposite=(2, 1, 0)),
+    "acrobot": ClassicTask("acrobot", "Acrobot-v1", acrobot_expert, opposite=(2, 1, 0)),
+}
+
+
+def get_task(name: str) -> ClassicTask:
+    """The task called ``name``; a ``ValueError`` naming the known ones otherwise."""
+    try:
+        return TASKS[name]
+    except KeyError:
+        raise ValueError(f"unknown environment {name!r} (known: {', '.join(TASKS)})") from None
