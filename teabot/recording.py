@@ -1,0 +1,512 @@
+"""The Rerun recorder: one episode of the simulated YuMi written to a ``.rrd`` file.
+
+A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_observer``
+(called every control tick) and writes, without a viewer or a network:
+
+- ``world/...``: the scene's geometry once (static), each geom in the frame of its body,
+  and per sample only the world pose of each body (``Transform3D``) — a body's geometry
+  never has to be re-sent, and a body that has not moved (resting props, sleeping
+  particles) is not logged again;
+- ``robot/joints/{left,right}`` (rad) and ``robot/gripper_opening`` (m, the sum of the
+  two finger joints) as time series;
+- ``state/bits/<bit>`` (a lane per bit of the task state, read off the physics) and
+  ``state/water_temperature`` (°C in the cup);
+- ``action/current`` (the action being executed) and ``action/log`` (a text log of
+  every start and outcome), fed by the executor through :meth:`Recorder.action_started`
+  and :meth:`Recorder.action_finished`;
+- ``learner/weights`` (a bar chart of the weight of each demonstration, static) and
+  ``learner/summary`` (which demonstrations were flagged);
+- ``camera``: an offscreen render (``mujoco.Renderer``, EGL) at a modest rate, JPEG;
+- a default blueprint laying these out.
+
+Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
+joints) is buffered and sent in column batches (``send_columns``), which is what keeps
+the cost of recording small next to the physics.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Protocol, Sequence
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from tasks.task import BITS
+
+TIMELINE = "sim_time"
+ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
+SIDES: dict[str, str] = {"l": "left", "r": "right"}
+VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
+MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
+MOVED_QUAT = 1e-5
+INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
+
+
+class RecordableEnv(Protocol):
+    """What the recorder reads from an environment (``teabot.TeaEnv`` provides it)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+
+    @property
+    def sim_time(self) -> float: ...
+
+    def add_observer(self, callback: Any) -> None: ...
+
+    def state(self) -> tuple[int, ...]: ...
+
+    def water_temperature(self) -> float | None: ...
+
+
+class RateLimiter:
+    """Says yes at most ``hz`` times per simulated second (``hz`` = 0: never)."""
+
+    def __init__(self, hz: float) -> None:
+        if hz < 0:
+            raise ValueError(f"a recording rate must be >= 0 Hz, got {hz}")
+        self.period = 1.0 / hz if hz > 0 else float("inf")
+        self.next_time = 0.0
+
+    def due(self, t: float) -> bool:
+        if t + 1e-9 < self.next_time:
+            return False
+        # Schedule from the grid, not from t, so a rate of 25 Hz on 50 Hz ticks stays 25 Hz.
+        self.next_time = max(self.next_time + self.period, t)
+        return True
+
+
+def _entity_name(model: mujoco.MjModel, kind: mujoco.mjtObj, index: int, fallback: str) -> str:
+    name = mujoco.mj_id2name(model, kind, index)
+    return rr.escape_entity_path_part(name) if name else f"{fallback}_{index}"
+
+
+def _xyzw(wxyz: np.ndarray) -> np.ndarray:
+    """MuJoCo stores quaternions as (w, x, y, z); Rerun wants (x, y, z, w)."""
+    return np.asarray(wxyz)[..., [1, 2, 3, 0]]
+
+
+def _geom_rgba(model: mujoco.MjModel, geom: int) -> np.ndarray:
+    material = model.geom_matid[geom]
+    rgba = model.mat_rgba[material] if material >= 0 else model.geom_rgba[geom]
+    return (np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
+
+
+def visible_geoms(model: mujoco.MjModel) -> list[int]:
+    """The geoms a viewer would draw: default-visible groups, not fully transparent."""
+    return [
+        g
+        for g in range(model.ngeom)
+        if model.geom_group[g] in VISIBLE_GEOM_GROUPS and _geom_rgba(model, g)[3] > 0
+    ]
+
+
+def geometry_archetypes(model: mujoco.MjModel, geoms: Sequence[int]) -> dict[str, Any]:
+    """Rerun archetypes for ``geoms`` of one body, batched by shape, in the body's frame.
+
+    MuJoCo's ``size`` conventions: sphere (r), capsule and cylinder (r, half-length) along
+    the geom's z axis, box and ellipsoid (half-extents), plane (half-extents in x, y).
+    Rerun's capsule runs from its origin along +z, so it is shifted by half a length.
+    """
+    by_type: dict[int, list[int]] = {}
+    for g in geoms:
+        by_type.setdefault(int(model.geom_type[g]), []).append(g)
+    parts: dict[str, Any] = {}
+    for geom_type, ids in by_type.items():
+        pos = model.geom_pos[ids]
+        quat = model.geom_quat[ids]
+        size = model.geom_size[ids]
+        colors = np.stack([_geom_rgba(model, g) for g in ids])
+        if geom_type == mujoco.mjtGeom.mjGEOM_BOX:
+            parts["boxes"] = rr.Boxes3D(half_sizes=size, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
+        elif geom_type == mujoco.mjtGeom.mjGEOM_PLANE:
+            half = np.where(size[:, :2] > 0, size[:, :2], INFINITE_PLANE_HALF_SIZE)
+            half_sizes = np.column_stack([half, np.full(len(ids), 1e-3)])
+            parts["planes"] = rr.Boxes3D(half_sizes=half_sizes, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
+        elif geom_type in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
+            half_sizes = size if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else np.repeat(size[:, :1], 3, axis=1)
+            key = "ellipsoids" if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else "spheres"
+            parts[key] = rr.Ellipsoids3D(half_sizes=half_sizes, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
+        elif geom_type == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            rotations = np.stack([_rotation_matrix(q) for q in quat])
+            start = pos - rotations[:, :, 2] * size[:, 1:2]
+            parts["capsules"] = rr.Capsules3D(
+                lengths=2 * size[:, 1], radii=size[:, 0], translations=start, quaternions=_xyzw(quat), colors=colors
+            )
+        elif geom_type == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            parts["cylinders"] = rr.Cylinders3D(
+                lengths=2 * size[:, 1], radii=size[:, 0], centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid"
+            )
+        elif geom_type == mujoco.mjtGeom.mjGEOM_MESH:
+            for g in ids:
+                parts[f"mesh_{g}"] = _mesh_archetype(model, g)
+        # Height fields and SDFs are not in this project's scenes; they are left out of the drawing.
+    return parts
+
+
+def _rotation_matrix(wxyz: np.ndarray) -> np.ndarray:
+    matrix = np.empty(9)
+    mujoco.mju_quat2Mat(matrix, np.asarray(wxyz, dtype=float))
+    return matrix.reshape(3, 3)
+
+
+def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
+    """A mesh geom's triangles, placed by the geom's pose in its body (MuJoCo recentres meshes)."""
+    mesh = model.geom_dataid[geom]
+    first, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+    face_first, face_count = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
+    vertices = model.mesh_vert[first : first + count] @ _rotation_matrix(model.geom_quat[geom]).T + model.geom_pos[geom]
+    faces = model.mesh_face[face_first : face_first + face_count]
+    return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
+
+
+class PoseBuffer:
+    """Body world poses sampled over time, each body kept only when it moved.
+
+    Rows are appended as they are sampled; :meth:`drain` returns, per body, the times and
+    poses at which it moved by more than ``MOVED_METRES`` / ``MOVED_QUAT`` since the last
+    pose kept for it — so a resting body costs one row, not one per frame.
+    """
+
+    def __init__(self, bodies: Sequence[int]) -> None:
+        self.bodies = np.asarray(bodies, dtype=int)
+        self.times: list[float] = []
+        self.positions: list[np.ndarray] = []
+        self.quaternions: list[np.ndarray] = []
+        self.moved: list[np.ndarray] = []
+        self.last_position = np.full((len(bodies), 3), np.inf)
+        self.last_quaternion = np.full((len(bodies), 4), np.inf)
+
+    def sample(self, t: float, xpos: np.ndarray, xquat: np.ndarray) -> None:
+        position = xpos[self.bodies]
+        quaternion = xquat[self.bodies]
+        moved = (np.abs(position - self.last_position).max(axis=1) > MOVED_METRES) | (
+            np.abs(quaternion - self.last_quaternion).max(axis=1) > MOVED_QUAT
+        )
+        self.last_position[moved] = position[moved]
+        self.last_quaternion[moved] = quaternion[moved]
+        self.times.append(t)
+        self.positions.append(position)
+        self.quaternions.append(quaternion)
+        self.moved.append(moved)
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def drain(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(times (F,), positions (F, B, 3), quaternions (F, B, 4) wxyz, moved (F, B))``; empties the buffer."""
+        arrays = (
+            np.asarray(self.times),
+            np.asarray(self.positions),
+            np.asarray(self.quaternions),
+            np.asarray(self.moved),
+        )
+        self.times, self.positions, self.quaternions, self.moved = [], [], [], []
+        return arrays
+
+
+class Recorder:
+    """Writes one episode of ``env`` to the Rerun file ``path`` (see the module docstring).
+
+    Parameters
+    ----------
+    path: the ``.rrd`` file. It is written as ``path`` + ``.partial`` and renamed on
+        :meth:`close`, so a file under ``path`` is always a complete recording.
+    env: the environment; the recorder registers itself with ``env.add_observer``.
+    pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
+    state_hz: rate at which the six bits and the water temperature are read.
+    camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
+        of recording on a CPU renderer, hence the low default.
+    camera_size: (height, width) of the camera image in pixels.
+    camera: name of a camera of the model; ``None`` takes the model's first camera, or a
+        free camera framing the whole scene if the model has none.
+    jpeg_quality: quality of the JPEG-compressed camera frames.
+    flush_every: number of buffered pose samples after which they are sent.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        env: RecordableEnv,
+        *,
+        pose_hz: float = 25.0,
+        state_hz: float = 10.0,
+        camera_hz: float = 2.0,
+        camera_size: tuple[int, int] = (240, 320),
+        camera: str | None = None,
+        jpeg_quality: int = 80,
+        flush_every: int = 250,
+        application_id: str = "teabot",
+    ) -> None:
+        self.path = Path(path)
+        if not self.path.parent.is_dir():
+            raise ValueError(f"cannot record to {self.path}: folder {self.path.parent} does not exist")
+        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self.env = env
+        self.model = env.model
+        self.pose_rate = RateLimiter(pose_hz)
+        self.state_rate = RateLimiter(state_hz)
+        self.camera_rate = RateLimiter(camera_hz)
+        self.jpeg_quality = jpeg_quality
+        self.flush_every = flush_every
+        self.closed = False
+        started = time.perf_counter()
+
+        self.stream = rr.RecordingStream(application_id)
+        self.stream.save(self.partial_path, default_blueprint=default_blueprint())
+        self.moving_bodies, self.body_paths = self._log_geometry()
+        self.poses = PoseBuffer(self.moving_bodies)
+        self.joint_groups = self._joint_groups()
+        self.joint_times: list[float] = []
+        self.joint_values: list[np.ndarray] = []
+        self.last_bits: tuple[int, ...] | None = None
+        self.renderer, self.camera = self._make_camera(camera, camera_size) if camera_hz > 0 else (None, None)
+        self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
+        env.add_observer(self.observe)
+        self.observe(env)  # the initial frame
+
+    # -- static content -------------------------------------------------------------
+    def _log_geometry(self) -> tuple[list[int], dict[int, str]]:
+        """Log every visible geom once, in its body's frame; return the bodies that move.
+
+        A body welded to the world (``body_weldid == 0``) never moves: it gets one static
+        pose, from the model's rest configuration. A moving body's pose is logged per sample.
+        """
+        model = self.model
+        geoms_of_body: dict[int, list[int]] = {}
+        for g in visible_geoms(model):
+            geoms_of_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
+        rest = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, rest)
+        moving, paths = [], {}
+        for body, geoms in sorted(geoms_of_body.items()):
+            path = f"world/{_entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, 'body')}"
+            for key, archetype in geometry_archetypes(model, geoms).items():
+                self.stream.log(f"{path}/{key}", archetype, static=True)
+            if model.body_weldid[body] == 0:
+                pose = rr.Transform3D(translation=rest.xpos[body], quaternion=_xyzw(rest.xquat[body]))
+                self.stream.log(path, pose, static=True)
+            else:
+                moving.append(body)
+                paths[body] = path
+        self.stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        return moving, paths
+
+    def _joint_groups(self) -> list[tuple[str, np.ndarray]]:
+        """``(entity, qpos addresses (series, k))`` per plotted group; a series is the sum over k.
+
+        The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
+        Groups whose joints the model lacks are left out, so any model can be recorded.
+        """
+        model = self.model
+
+        def address(name: str) -> int | None:
+            joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            return int(model.jnt_qposadr[joint]) if joint >= 0 else None
+
+        groups = []
+        for suffix, side in SIDES.items():
+            arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
+            if None not in arm:
+                groups.append((f"robot/joints/{side}", np.array(arm)[:, None]))
+                names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
+                self.stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
+        fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
+        if all(None not in pair for pair in fingers):
+            groups.append(("robot/gripper_opening", np.array(fingers)))
+            self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
+        return groups
+
+    def _make_camera(self, name: str | None, size: tuple[int, int]) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
+        """An offscreen renderer and the camera it looks through (shadows and reflections off: they
+        multiply the cost of a CPU render several times and add little to a recording)."""
+        height, width = size
+        renderer = mujoco.Renderer(self.model, height, width)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        if name is not None:
+            camera = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+            if camera < 0:
+                renderer.close()
+                raise ValueError(f"the model has no camera named {name!r}")
+            return renderer, camera
+        if self.model.ncam > 0:
+            return renderer, 0
+        free = mujoco.MjvCamera()
+        mujoco.mjv_defaultFreeCamera(self.model, free)
+        return renderer, free
+
+    # -- per tick ---------------------------------------------------------------------
+    def observe(self, env: RecordableEnv) -> None:
+        """The observer callback: sample what is due at the current simulated time."""
+        if self.closed:
+            return
+        started = time.perf_counter()
+        t = float(env.sim_time)
+        if self.pose_rate.due(t):
+            self._sample_kinematics(t)
+        if self.state_rate.due(t):
+            self._log_state(t)
+        if self.renderer is not None and self.camera_rate.due(t):
+            self._log_camera(t)
+        self.wall_seconds += time.perf_counter() - started
+
+    def _sample_kinematics(self, t: float) -> None:
+        data = self.env.data
+        self.poses.sample(t, data.xpos, data.xquat)
+        self.joint_times.append(t)
+        self.joint_values.append(np.concatenate([data.qpos[addresses].sum(axis=1) for _, addresses in self.joint_groups]))
+        if len(self.poses) >= self.flush_every:
+            self._flush()
+
+    def _log_state(self, t: float) -> None:
+        self.stream.set_time(TIMELINE, duration=t)
+        bits = tuple(self.env.state())
+        for i, (name, bit) in enumerate(zip(BITS, bits)):
+            if self.last_bits is None or self.last_bits[i] != bit:
+                self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
+        self.last_bits = bits
+        temperature = self.env.water_temperature()
+        if temperature is not None:
+            self.stream.log("state/water_temperature", rr.Scalars(temperature))
+
+    def _log_camera(self, t: float) -> None:
+        self.renderer.update_scene(self.env.data, camera=self.camera)
+        image = rr.Image(self.renderer.render()).compress(jpeg_quality=self.jpeg_quality)
+        self.stream.set_time(TIMELINE, duration=t)
+        self.stream.log("camera", image)
+
+    def _flush(self) -> None:
+        """Send the buffered poses and joint positions as column batches."""
+        if not len(self.poses):
+            return
+        times, positions, quaternions, moved = self.poses.drain()
+        for column, body in enumerate(self.moving_bodies):
+            rows = moved[:, column]
+            if not rows.any():
+                continue
+            self.stream.send_columns(
+                self.body_paths[body],
+                indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
+                columns=rr.Transform3D.columns(
+                    translation=positions[rows, column], quaternion=_xyzw(quaternions[rows, column])
+                ),
+            )
+        values = np.asarray(self.joint_values)
+        joint_times = rr.TimeColumn(TIMELINE, duration=np.asarray(self.joint_times))
+        first = 0
+        for entity, addresses in self.joint_groups:
+            block = values[:, first : first + len(addresses)]
+            first += len(addresses)
+            self.stream.send_columns(
+                entity,
+                indexes=[joint_times],
+                columns=rr.Scalars.columns(scalars=block.ravel()).partition([len(addresses)] * len(block)),
+            )
+        self.joint_times, self.joint_values = [], []
+
+    # -- what the executor and the learner tell it -------------------------------------
+    def action_started(self, action: str, attempt: int = 1) -> None:
+        """Mark the start of ``action`` (its ``attempt``-th try) at the current simulated time."""
+        self._at_now()
+        self.stream.log("action/current", rr.StateChange(state=action))
+        retry = f" (attempt {attempt})" if attempt > 1 else ""
+        self.stream.log("action/log", rr.TextLog(f"{action}{retry} started", level=rr.TextLogLevel.INFO))
+
+    def action_finished(self, action: str, outcome: Any) -> None:
+        """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
+        self._at_now()
+        self.stream.log("action/current", rr.StateChange(state="idle"))
+        if outcome.ok:
+            text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
+        else:
+            text, level = f"{action} FAILED ({outcome.reason}) -> {list(outcome.state_after)}", rr.TextLogLevel.WARN
+        self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
+
+    def note(self, text: str, level: str = rr.TextLogLevel.INFO) -> None:
+        """A line in the action log (e.g. a replanning decision) at the current simulated time."""
+        self._at_now()
+        self.stream.log("action/log", rr.TextLog(text, level=level))
+
+    def log_weights(
+        self,
+        ids: Sequence[str],
+        weights: Sequence[float],
+        flagged: Sequence[str] = (),
+        labels: Sequence[str | None] | None = None,
+    ) -> None:
+        """The learner's weight of each demonstration (static bar chart) and a table of them."""
+        if len(ids) != len(weights):
+            raise ValueError(f"{len(ids)} demonstration ids but {len(weights)} weights")
+        self.stream.log("learner/weights", rr.BarChart(np.asarray(weights, dtype=float)), static=True)
+        labels = labels if labels is not None else [None] * len(ids)
+        rows = [
+            f"| {i} | {demo} | {w:.3f} | {'yes' if demo in flagged else ''} | {label or ''} |"
+            for i, (demo, w, label) in enumerate(zip(ids, weights, labels))
+        ]
+        table = "\n".join(["| bar | demonstration | weight | flagged | label |", "|---|---|---|---|---|", *rows])
+        self.stream.log("learner/summary", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN), static=True)
+
+    def _at_now(self) -> None:
+        self.stream.set_time(TIMELINE, duration=float(self.env.sim_time))
+
+    # -- the end ----------------------------------------------------------------------
+    def close(self) -> Path:
+        """Log the final frame, send everything, and move the finished file to :attr:`path`."""
+        if self.closed:
+            return self.path
+        started = time.perf_counter()
+        t = float(self.env.sim_time)
+        self._sample_kinematics(t)
+        self._log_state(t)
+        if self.renderer is not None:
+            self._log_camera(t)
+            self.renderer.close()
+        self._flush()
+        self.closed = True
+        self.stream.flush()
+        self.stream.disconnect()
+        os.replace(self.partial_path, self.path)
+        self.wall_seconds += time.perf_counter() - started
+        return self.path
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, traceback: TracebackType | None
+    ) -> None:
+        # Close even when the episode raised: the recording of what happened is still wanted.
+        self.close()
+
+
+def default_blueprint() -> rrb.Blueprint:
+    """The layout the viewer opens with: the 3-D scene and the action log on the left; the
+    camera, the task state and action lanes, joints and grippers, and the learner on the right."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial3DView(name="Scene", origin="world"),
+                rrb.TextLogView(name="Action log", origin="action/log"),
+                row_shares=[3, 1],
+            ),
+            rrb.Vertical(
+                rrb.Spatial2DView(name="Camera", origin="camera"),
+                rrb.StateTimelineView(name="Task state and action", origin="/", contents=["+ /action/current", "+ /state/bits/**"]),
+                rrb.TimeSeriesView(name="Joints (rad) and grippers (m)", origin="robot"),
+                rrb.Tabs(
+                    rrb.BarChartView(name="Demonstration weights", origin="learner/weights"),
+                    rrb.TextDocumentView(name="Learner", origin="learner/summary"),
+                    rrb.TimeSeriesView(name="Water in the cup (°C)", origin="state/water_temperature"),
+                ),
+                row_shares=[3, 2, 2, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
