@@ -1,5 +1,11 @@
 """The symbolic tea task: bits, actions, rules, demonstration files and generators (no MuJoCo)."""
 
+from tasks.adversaries import KINDS, SPREADS, Adversary, adversary_count, assign_adversaries
+from tasks.demo_file import FORMAT, DemoFileError, read_demos, write_demos
+from tasks.demonstration import LABELS, SOURCES, Demonstration, Step, steps_from
+from tasks.orders import MallowsOrder, kendall_distance
+from tasks.participants import KETTLE_HABITS, PAPER_PARTICIPANTS, Participant, Script, make_participants
+from tasks.study import Trial, generate_study, plan_study, symbolic_demonstration
 from tasks.task import (
     ACTION_BIT,
     ACTION_INDEX,
@@ -12,6 +18,7 @@ from tasks.task import (
     State,
     is_correct,
     is_terminal,
+    rollout,
     transition,
     validate_action,
     validate_state,
@@ -19,6 +26,7 @@ from tasks.task import (
 )
 
 __all__ = [
+    # the task
     "ACTIONS",
     "ACTION_BIT",
     "ACTION_INDEX",
@@ -30,8 +38,36 @@ __all__ = [
     "State",
     "is_correct",
     "is_terminal",
+    "rollout",
     "transition",
     "validate_action",
     "validate_state",
     "water_was_hot",
+    # demonstrations and their file
+    "FORMAT",
+    "LABELS",
+    "SOURCES",
+    "DemoFileError",
+    "Demonstration",
+    "Step",
+    "read_demos",
+    "steps_from",
+    "write_demos",
+    # participants, adversaries, studies
+    "KETTLE_HABITS",
+    "KINDS",
+    "PAPER_PARTICIPANTS",
+    "SPREADS",
+    "Adversary",
+    "MallowsOrder",
+    "Participant",
+    "Script",
+    "Trial",
+    "adversary_count",
+    "assign_adversaries",
+    "generate_study",
+    "kendall_distance",
+    "make_participants",
+    "plan_study",
+    "symbolic_demonstration",
 ]

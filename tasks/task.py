@@ -103,3 +103,15 @@ def is_correct(states: Sequence[Sequence[int]], actions: Sequence[str], final_st
     clears ``stirred``) and the water was hot whenever it was poured.
     """
     return tuple(final_state) == TEA_MADE and water_was_hot(states, actions)
+
+
+def rollout(actions: Iterable[str], start: Sequence[int] = EMPTY_CUP) -> list[State]:
+    """The states the symbolic model visits: ``[s_0, s_1, ..., s_T]`` with ``s_{i+1} = transition(s_i, a_i)``.
+
+    ``s_i`` is the state before ``actions[i]`` and ``s_T`` the state after the last one,
+    so a sequence of ``T`` actions gives ``T + 1`` states.
+    """
+    states = [validate_state(start)]
+    for action in actions:
+        states.append(transition(states[-1], action))
+    return states

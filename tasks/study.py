@@ -1,0 +1,162 @@
+"""A demonstration study: participants × trials, some of them adversarial, fully seeded.
+
+:func:`plan_study` scripts every trial without executing it (a :class:`Trial`: the
+actions, the motion noise, a simulator seed); :func:`generate_study` turns the plan
+into symbolic demonstrations, whose states come from the transition model.
+``teabot.sim_demos`` executes the same plan on the simulated robot instead.
+
+Randomness is split into independent streams keyed by ``(seed, stream, participant,
+trial)`` (``numpy.random.SeedSequence`` spawn keys), so that one trial's script does not
+depend on how many participants, trials or adversaries the study has: turning a trial
+adversarial changes only its mistake.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from tasks.adversaries import Adversary, adversary_count, assign_adversaries
+from tasks.demonstration import Demonstration, steps_from
+from tasks.participants import Participant, make_participants
+from tasks.task import rollout
+
+# Spawn-key prefixes of the random streams.
+_TRIAL_STREAM, _ADVERSARY_STREAM, _SIM_STREAM = 1, 2, 3
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One scripted trial, ready to be rolled out symbolically or executed in simulation.
+
+    ``noise`` is the motion-noise scale for the primitives, ``seed`` the simulator seed
+    (scene layout and primitive noise), ``label`` what the script intends
+    (``"correct"`` or ``"adversarial"``), ``meta`` plain JSON for the demonstration file.
+    """
+
+    id: str
+    participant: str
+    actions: tuple[str, ...]
+    noise: float
+    seed: int
+    label: str
+    meta: Mapping[str, Any]
+
+
+def _stream(seed: int, *key: int) -> np.random.SeedSequence:
+    return np.random.SeedSequence(seed, spawn_key=key)
+
+
+def plan_study(
+    participants: int | Sequence[Participant] = 3,
+    trials: int = 12,
+    adversarial: int | float = 0,
+    kind: str = "missing",
+    spread: str = "random",
+    seed: int = 0,
+    hesitation: float | None = None,
+    missing: int = 1,
+    noise: float = 1.0,
+) -> list[Trial]:
+    """Script ``participants × trials`` trials, ``adversarial`` of them wrong.
+
+    Parameters
+    ----------
+    participants : how many (the paper's three first, see
+        :func:`tasks.participants.make_participants`) or the participants themselves.
+    trials : trials per participant.
+    adversarial : a count ``0..D`` (int) or a fraction of ``D`` (float), ``D = participants × trials``.
+    kind, spread : see :mod:`tasks.adversaries`.
+    seed : a non-negative integer; the same arguments and seed give the same study.
+    hesitation : if given, every participant's hesitation rate (per action) is this.
+    missing : how many ingredients a ``missing`` adversary leaves out.
+    noise : multiplies every participant's motion noise (0: clean motions).
+    """
+    people = make_participants(participants) if isinstance(participants, int) else tuple(participants)
+    if not people:
+        raise ValueError("a study needs at least one participant")
+    if len({p.name for p in people}) != len(people):
+        raise ValueError("participant names must be unique")
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials per participant must be an integer >= 1, got {trials!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"the seed must be an integer >= 0, got {seed!r}")
+    if not (noise >= 0.0 and np.isfinite(noise)):
+        raise ValueError(f"the noise scale must be a finite number >= 0, got {noise}")
+    if hesitation is not None:
+        if not 0.0 <= hesitation <= 1.0:
+            raise ValueError(f"the hesitation rate is a probability per action in [0, 1], got {hesitation}")
+        people = tuple(dataclasses.replace(p, hesitation=float(hesitation)) for p in people)
+
+    count = adversary_count(adversarial, len(people) * trials)
+    mistakes = assign_adversaries(
+        len(people), trials, count, kind=kind, spread=spread, missing=missing,
+        rng=np.random.default_rng(_stream(seed, _ADVERSARY_STREAM)),
+    )
+    width = max(2, len(str(trials)))
+    plan = []
+    for p, person in enumerate(people):
+        for t in range(trials):
+            mistake = mistakes.get((p, t))
+            plan.append(_script_trial(person, p, t, f"{person.name}-t{t + 1:0{width}d}", mistake, seed, noise))
+    return plan
+
+
+def _script_trial(
+    person: Participant, p: int, t: int, trial_id: str, mistake: Adversary | None, seed: int, noise: float
+) -> Trial:
+    script = person.script(
+        np.random.default_rng(_stream(seed, _TRIAL_STREAM, p, t)),
+        left_out=mistake.left_out if mistake else (),
+        kettle_after_water=mistake is not None and mistake.kind == "cold",
+    )
+    sim_seed = int(_stream(seed, _SIM_STREAM, p, t).generate_state(1)[0])
+    motion_noise = person.motion_noise * noise
+    return Trial(
+        id=trial_id,
+        participant=person.name,
+        actions=script.actions,
+        noise=motion_noise,
+        seed=sim_seed,
+        label="adversarial" if mistake else "correct",
+        meta={
+            "trial": t + 1,
+            "order": list(script.order),
+            "adversary": mistake.to_meta() if mistake else None,
+            "noise": motion_noise,
+            "seed": sim_seed,
+        },
+    )
+
+
+def symbolic_demonstration(trial: Trial) -> Demonstration:
+    """The trial rolled out through the symbolic model (every action succeeds)."""
+    states = rollout(trial.actions)
+    return Demonstration(
+        id=trial.id,
+        participant=trial.participant,
+        label=trial.label,
+        source="symbolic",
+        steps=steps_from(states[:-1], trial.actions),
+        final_state=states[-1],
+        meta=dict(trial.meta),
+    )
+
+
+def generate_study(
+    participants: int | Sequence[Participant] = 3,
+    trials: int = 12,
+    adversarial: int | float = 0,
+    kind: str = "missing",
+    spread: str = "random",
+    seed: int = 0,
+    hesitation: float | None = None,
+    missing: int = 1,
+    noise: float = 1.0,
+) -> list[Demonstration]:
+    """The symbolic demonstrations of :func:`plan_study` (same arguments)."""
+    plan = plan_study(participants, trials, adversarial, kind, spread, seed, hesitation, missing, noise)
+    return [symbolic_demonstration(trial) for trial in plan]
