@@ -35,7 +35,7 @@ def test_standardisation_weights_each_demo_equally_and_bumps_peak_at_centres():
 
 
 def test_explicit_centres_and_bad_input():
-    features = RBFFeatures(n_actions=2, centers=np.array([[0.0, 0.0], [1.0, 0.0]])).fit(_demos())
+    features = RBFFeatures(n_actions=3, centers=np.array([[0.0, 0.0], [1.0, 0.0]])).fit(_demos())
     assert features.centers_.shape == (2, 2)
     with pytest.raises(ValueError):
         features.transform(np.zeros((3, 5)))
@@ -43,3 +43,8 @@ def test_explicit_centres_and_bad_input():
         RBFFeatures(n_actions=2).fit([])
     with pytest.raises(ValueError):
         RBFFeatures(n_actions=2, width=0)
+
+
+def test_an_action_outside_the_map_is_an_error():
+    with pytest.raises(ValueError, match="action index"):
+        RBFFeatures(n_actions=2).fit(_demos())

@@ -16,6 +16,7 @@ minus its length; ``terminated`` from gymnasium is exactly "reached the goal".
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -44,6 +45,24 @@ class ClassicTask:
         import gymnasium
 
         return gymnasium.make(self.gym_id)
+
+    def normalise(self, states: np.ndarray) -> np.ndarray:
+        """States mapped affinely from the observation box ``[low, high]`` onto ``[-1, 1]``.
+
+        The learners see these, not the raw observations: Mountain-Car's velocity spans
+        0.14 against the position's 1.8, and a linear policy on raw states would need a
+        velocity weight some hundred times the others (which regularisation forbids).
+        """
+        low, high = self.observation_bounds
+        return (np.asarray(states, dtype=float) - (high + low) / 2) / ((high - low) / 2)
+
+    @cached_property
+    def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(low, high)`` of gymnasium's observation space."""
+        env = self.make_env()
+        space = env.observation_space
+        env.close()
+        return space.low.astype(float), space.high.astype(float)
 
     def adversary(self, states: np.ndarray) -> np.ndarray:
         """The adversarial policy: the opposite of the expert's action at every state."""

@@ -1,0 +1,71 @@
+"""Figures like the paper's Fig. 3: return (and accuracy) vs adversarial demonstrations, and fit times."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+
+def _by_learner(rows: Sequence[dict], column: str) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """learner -> (numbers of adversarial demos, mean over seeds, standard deviation over seeds)."""
+    curves = {}
+    for learner in dict.fromkeys(row["learner"] for row in rows):
+        ks = sorted({row["n_adversarial"] for row in rows if row["learner"] == learner})
+        values = [[row[column] for row in rows if row["learner"] == learner and row["n_adversarial"] == k] for k in ks]
+        curves[learner] = (np.array(ks), np.array([np.mean(v) for v in values]), np.array([np.std(v) for v in values]))
+    return curves
+
+
+def _plot_curves(axes, rows: Sequence[dict], column: str) -> None:
+    for learner, (ks, mean, std) in _by_learner(rows, column).items():
+        axes.errorbar(ks, mean, yerr=std, marker="o", capsize=3, label=learner)
+    axes.set_xlabel("number of adversarial demonstrations")
+    axes.grid(alpha=0.3)
+
+
+def plot_returns(rows: Sequence[dict], path: Path) -> None:
+    """Fig. 3(a-b): mean return and held-out accuracy vs the number of adversarial demonstrations.
+
+    Expert and random returns (means over seeds) are the dashed reference lines.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    env = rows[0]["env"]
+    fig, (returns, accuracy) = plt.subplots(1, 2, figsize=(11, 4.2))
+    _plot_curves(returns, rows, "return_mean")
+    for column, style in (("expert_return", "k--"), ("random_return", "k:")):
+        returns.axhline(np.mean([row[column] for row in rows]), color=style[0], linestyle=style[1:],
+                        label=column.replace("_return", ""))
+    returns.set_ylabel("average return (20 episodes)")
+    returns.set_title(f"{env}: return")
+    returns.legend()
+    _plot_curves(accuracy, rows, "accuracy")
+    accuracy.set_ylabel("accuracy on held-out expert states")
+    accuracy.set_ylim(-0.02, 1.02)
+    accuracy.set_title(f"{env}: accuracy")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_fit_times(rows: Sequence[dict], path: Path) -> None:
+    """Fig. 3(c): time to fit each learner vs the number of adversarial demonstrations (log scale)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(figsize=(5.5, 4.2))
+    _plot_curves(axes, rows, "fit_seconds")
+    axes.set_yscale("log")
+    axes.set_ylabel("fit time [s]")
+    axes.set_title(f"{rows[0]['env']}: time to fit")
+    axes.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
