@@ -1,4 +1,24 @@
-"""Learners: task-precedence-graph features, R-MaxEnt and baselines (numpy/scipy only).
+"""Learners: task-precedence-graph features, R-MaxEnt and baselines (numpy/scipy/scikit-learn).
 
-Nothing in this package knows about tea or MuJoCo.
+Nothing in this package knows about tea or MuJoCo. A demonstration is a pair
+``(states (T, d), actions (T,))`` of action indices; see :mod:`learners.demos`.
 """
+
+from learners.bc import BehaviorCloning
+from learners.demos import Demo
+from learners.features import StateActionFeatures, TPGFeatures
+from learners.planning import plan
+from learners.rmaxent import MaxEnt, RMaxEnt
+from learners.tpg import PrecedenceGraph, build_precedence_graph
+
+__all__ = [
+    "BehaviorCloning",
+    "Demo",
+    "MaxEnt",
+    "PrecedenceGraph",
+    "RMaxEnt",
+    "StateActionFeatures",
+    "TPGFeatures",
+    "build_precedence_graph",
+    "plan",
+]

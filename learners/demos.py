@@ -1,0 +1,116 @@
+"""Demonstrations as learners see them, checked and stacked.
+
+A demonstration is a pair ``(states, actions)``: ``states`` an array ``(T, d)``,
+``actions`` an integer array ``(T,)`` of indices in ``range(n_actions)``; ``states[t]``
+is observed before ``actions[t]``. Every learner and feature map validates its input
+through :func:`stack_demos`, so bad input fails the same way everywhere: a
+``ValueError`` that names the demonstration and the problem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+Demo = tuple[np.ndarray, np.ndarray]
+
+
+@dataclass(frozen=True)
+class StackedDemos:
+    """All steps of D demonstrations, one row per step.
+
+    ``demo_index[i]`` is the demonstration step ``i`` belongs to; ``lengths[d]`` is
+    ``T_d``, the number of steps of demonstration ``d``.
+    """
+
+    states: np.ndarray  # (N, d) float
+    actions: np.ndarray  # (N,) int
+    demo_index: np.ndarray  # (N,) int
+    lengths: np.ndarray  # (D,) int
+
+    @property
+    def n_demos(self) -> int:
+        return len(self.lengths)
+
+    @property
+    def n_state_dims(self) -> int:
+        return self.states.shape[1]
+
+
+def check_states(states: np.ndarray | Sequence, n_state_dims: int | None = None, what: str = "states") -> np.ndarray:
+    """``states`` as a float array ``(N, d)``; a 1-D input is one state.
+
+    Raises ``ValueError`` when it is not numeric and finite, or when ``d`` differs from
+    ``n_state_dims`` (the width the learner was fitted on).
+    """
+    try:
+        array = np.asarray(states, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{what} must be numeric: {exc}") from None
+    if array.ndim == 1:
+        array = array[None, :]
+    if array.ndim != 2:
+        raise ValueError(f"{what} must be an array (N, d), got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{what} contain NaN or infinite values")
+    if n_state_dims is not None and array.shape[1] != n_state_dims:
+        raise ValueError(f"{what} have length {array.shape[1]}, expected {n_state_dims}")
+    return array
+
+
+def check_actions(actions: np.ndarray | Sequence, n_actions: int, what: str = "actions") -> np.ndarray:
+    """``actions`` as an int array ``(T,)`` of indices in ``range(n_actions)``, else ``ValueError``."""
+    array = np.asarray(actions)
+    if array.ndim != 1:
+        raise ValueError(f"{what} must be a 1-D array of action indices, got shape {array.shape}")
+    if array.size and not (np.issubdtype(array.dtype, np.integer) or np.all(np.mod(array, 1) == 0)):
+        raise ValueError(f"{what} must be integer action indices, got {array.dtype}")
+    array = array.astype(int)
+    unknown = array[(array < 0) | (array >= n_actions)]
+    if unknown.size:
+        raise ValueError(f"{what} contain action index {int(unknown[0])}, which the feature map does not know "
+                         f"(it has {n_actions} actions: 0 ... {n_actions - 1})")
+    return array
+
+
+def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None = None) -> StackedDemos:
+    """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one."""
+    if len(demos) == 0:
+        raise ValueError("no demonstrations given")
+    states, actions, lengths = [], [], []
+    for d, demo in enumerate(demos):
+        try:
+            demo_states, demo_actions = demo
+        except (TypeError, ValueError):
+            raise ValueError(f"demonstration {d} is not a pair (states, actions)") from None
+        s = check_states(demo_states, n_state_dims, what=f"states of demonstration {d}")
+        a = check_actions(demo_actions, n_actions, what=f"actions of demonstration {d}")
+        if len(a) == 0:
+            raise ValueError(f"demonstration {d} has no steps")
+        if len(s) != len(a):
+            raise ValueError(f"demonstration {d} has {len(s)} states but {len(a)} actions")
+        n_state_dims = s.shape[1]
+        states.append(s)
+        actions.append(a)
+        lengths.append(len(a))
+    lengths_array = np.asarray(lengths)
+    return StackedDemos(
+        states=np.concatenate(states),
+        actions=np.concatenate(actions),
+        demo_index=np.repeat(np.arange(len(lengths_array)), lengths_array),
+        lengths=lengths_array,
+    )
+
+
+def check_demo_weights(weights: np.ndarray | Sequence | None, n_demos: int) -> np.ndarray:
+    """Per-demonstration weights in [0, 1] (``None``: all ones), else ``ValueError``."""
+    if weights is None:
+        return np.ones(n_demos)
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (n_demos,):
+        raise ValueError(f"weights must have one entry per demonstration ({n_demos}), got shape {w.shape}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0):
+        raise ValueError("weights must be finite and >= 0")
+    return w

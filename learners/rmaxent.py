@@ -1,0 +1,213 @@
+"""R-MaxEnt (robust maximum-entropy behaviour cloning) and its w ≡ 1 baseline, MaxEnt.
+
+The policy is log-linear, π_λ(a|s) = exp(λ·f(s,a)) / z_λ(s), and λ, w solve the problem of
+the paper's Fig. 2 (:mod:`learners.loglinear`):
+
+    min_{λ, w}  -(1/M) Σ_d w_d ℓ_d(λ) + (α/2)‖λ‖²   s.t.  Σw = M, 0 ≤ w ≤ 1.
+
+**Why an L2 term.** When the trusted demonstrations are separable — every state always
+followed by the same action, which is the normal case for a symbolic task with a few
+demonstrators — the likelihood keeps rising as ‖λ‖ → ∞ and Fig. 2 has no minimiser: the
+solvers would run off to infinity and the weights would be decided by round-off. The
+penalty (α/2)‖λ‖² (a Gaussian prior on λ) makes the λ-problem strictly convex with a
+unique, finite solution for every w, keeps π away from 0 and 1 on states the trusted
+demonstrations never visit, and, unlike a box on λ, keeps every gradient smooth for
+SLSQP and L-BFGS. α is the price of one unit of ‖λ‖² against one nat of mean per-step
+log-likelihood; α → 0 is the paper's unregularised problem.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from numbers import Real
+from typing import Any, Sequence
+
+import numpy as np
+
+from learners.demos import Demo, StackedDemos, check_states, stack_demos
+from learners.loglinear import LogLinearProblem
+from learners.policy import PolicyMixin
+from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
+
+SOLVERS = ("fast", "sqp")
+
+
+class _LogLinearPolicy(PolicyMixin):
+    """Shared by R-MaxEnt and MaxEnt: the problem set-up and π_λ."""
+
+    features: Any
+    alpha: float
+    refit_features: bool
+
+    def _builder(self, demos: Sequence[Demo], stacked: StackedDemos) -> Builder:
+        """``build(w)``: fit the feature map on the demonstrations weighted by w (once, when
+        ``refit_features`` is off) and aggregate; an unchanged feature tensor gives back
+        the same problem object, which the solvers take as "the map did not change"."""
+        unique_states, state_index = LogLinearProblem.aggregate(stacked)
+        cache: dict[bytes, tuple[LogLinearProblem, Any]] = {}
+        fixed: list[tuple[LogLinearProblem, Any]] = []
+
+        def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
+            if fixed:
+                return fixed[0]
+            feature_map = copy.deepcopy(self.features).fit(demos, w)
+            tensor = feature_map.transform(unique_states)
+            key = tensor.shape.__repr__().encode() + tensor.tobytes()
+            if key not in cache:
+                cache[key] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
+            if not self.refit_features:
+                fixed.append(cache[key])
+            return cache[key]
+
+        return build
+
+    def _store(self, solution: Solution, n_trusted: float, started: float) -> None:
+        self.coef_ = solution.lam
+        self.weights_ = solution.weights
+        self.objective_ = solution.objective
+        self.n_iter_ = solution.n_iter
+        self.features_ = solution.feature_map
+        self.n_trusted_ = n_trusted
+        self.demo_loglik_ = solution.problem.demo_loglik(solution.lam)
+        self.fit_seconds_ = time.perf_counter() - started
+
+    def predict_proba(self, states: np.ndarray) -> np.ndarray:
+        """π_λ(a | s) for each state, shape (N, n_actions)."""
+        s = check_states(states, self.features_.n_state_dims_)
+        logits = self.features_.transform(s) @ self.coef_
+        logits -= logits.max(axis=1, keepdims=True)
+        p = np.exp(logits)
+        return p / p.sum(axis=1, keepdims=True)
+
+
+class MaxEnt(_LogLinearPolicy):
+    """Maximum-entropy behaviour cloning with every demonstration trusted (w ≡ 1, M = D).
+
+    The dual of feature-expectation matching (paper, eq. 2–3): multinomial logistic
+    regression on f(s, a), each demonstration's steps weighted 1/T_d, plus (α/2)‖λ‖².
+    Attributes after ``fit``: ``coef_`` (λ), ``weights_`` (ones), ``objective_`` (Λ),
+    ``n_iter_`` (L-BFGS iterations), ``fit_seconds_``, ``features_``, ``demo_loglik_``.
+    """
+
+    refit_features = False
+
+    def __init__(self, features: Any, alpha: float = 1e-2, tol: float = 1e-8) -> None:
+        self.features = features
+        self.alpha = alpha
+        self.tol = tol
+
+    def fit(self, demos: Sequence[Demo]) -> "MaxEnt":
+        started = time.perf_counter()
+        _check_alpha(self.alpha)
+        stacked = stack_demos(demos, self.features.n_actions)
+        w = np.ones(stacked.n_demos)
+        problem, feature_map = self._builder(demos, stacked)(w)
+        lam, n_iter = fit_lambda(problem, w, stacked.n_demos, self.alpha, tol=self.tol)
+        solution = Solution(lam, w, problem.objective(lam, w, stacked.n_demos, self.alpha), n_iter, problem,
+                            feature_map)
+        self._store(solution, float(stacked.n_demos), started)
+        return self
+
+
+class RMaxEnt(_LogLinearPolicy):
+    """Robust maximum-entropy behaviour cloning (paper, Fig. 2).
+
+    Parameters
+    ----------
+    features:
+        A feature map (:mod:`learners.features`, :mod:`learners.basis`); it is copied, not fitted in place.
+    n_trusted:
+        M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
+        fractional weight), or ``"auto"``: first solve with M₀ = ⌈D/2⌉ (the paper's premise
+        is that correct demonstrations are the majority), score every demonstration by ℓ_d
+        under that model, sort, and cut at the largest drop between consecutive scores
+        below rank M₀ when the drop exceeds ``auto_min_gap`` nats per step; without such a
+        drop every demonstration is trusted (M = D). Then solve with that M.
+    solver:
+        ``"fast"`` (alternating LP / logistic regression with restarts) or ``"sqp"``
+        (SLSQP on λ and w jointly, as in the paper); see :mod:`learners.solvers`.
+    alpha:
+        The L2 weight on λ (see the module docstring for why it is needed).
+    refit_features:
+        Rebuild the feature map from the current weights as they change (a precedence
+        graph of the trusted demonstrations only). Off: the map is fitted once on all
+        demonstrations and the solvers solve exactly Fig. 2.
+    n_restarts:
+        Random starts of the fast solver besides w ≡ M/D.
+    random_state:
+        Seed of those starts.
+
+    Attributes after ``fit``: ``weights_`` (D,), ``coef_`` (λ), ``objective_`` (Λ at the
+    solution), ``n_iter_`` (alternations, or SLSQP iterations), ``n_trusted_`` (M used),
+    ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``.
+    """
+
+    def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
+                 refit_features: bool = True, n_restarts: int = 4, max_iter: int = 50, auto_min_gap: float = 0.5,
+                 random_state: int = 0) -> None:
+        self.features = features
+        self.n_trusted = n_trusted
+        self.solver = solver
+        self.alpha = alpha
+        self.refit_features = refit_features
+        self.n_restarts = n_restarts
+        self.max_iter = max_iter
+        self.auto_min_gap = auto_min_gap
+        self.random_state = random_state
+
+    def fit(self, demos: Sequence[Demo]) -> "RMaxEnt":
+        started = time.perf_counter()
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
+        _check_alpha(self.alpha)
+        if self.n_restarts < 0:
+            raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts}")
+        stacked = stack_demos(demos, self.features.n_actions)
+        n_demos = stacked.n_demos
+        n_trusted = check_n_trusted(self.n_trusted, n_demos)
+        build = self._builder(demos, stacked)
+        rng = np.random.default_rng(self.random_state)
+        if n_trusted is None:
+            core = self._solve(build, n_demos, math.ceil(n_demos / 2), rng)
+            n_trusted = float(cut_at_largest_gap(core.problem.demo_loglik(core.lam), math.ceil(n_demos / 2),
+                                                 self.auto_min_gap))
+        self._store(self._solve(build, n_demos, n_trusted, rng), n_trusted, started)
+        return self
+
+    def _solve(self, build: Builder, n_demos: int, n_trusted: float, rng: np.random.Generator) -> Solution:
+        if self.solver == "sqp":
+            return solve_sqp(build, n_demos, n_trusted, self.alpha)
+        starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
+        return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter)
+
+
+def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:
+    """M as a float in (0, D], or ``None`` for ``"auto"``; else ``ValueError`` saying why."""
+    if isinstance(n_trusted, str):
+        if n_trusted == "auto":
+            return None
+        raise ValueError(f"n_trusted must be a number or 'auto', got {n_trusted!r}")
+    if isinstance(n_trusted, bool) or not isinstance(n_trusted, Real) or not math.isfinite(n_trusted):
+        raise ValueError(f"n_trusted must be a finite number or 'auto', got {n_trusted!r}")
+    if n_trusted <= 0:
+        raise ValueError(f"n_trusted (M) must be > 0, got {n_trusted}")
+    if n_trusted > n_demos:
+        raise ValueError(f"n_trusted (M) = {n_trusted} exceeds the number of demonstrations D = {n_demos}")
+    return float(n_trusted)
+
+
+def cut_at_largest_gap(scores: np.ndarray, min_kept: int, min_gap: float) -> int:
+    """How many of the highest ``scores`` to keep: the rank ≥ ``min_kept`` after which the
+    sorted scores drop the most, when that drop is at least ``min_gap``; else all of them."""
+    ordered = np.sort(scores)[::-1]
+    drops = ordered[min_kept - 1:-1] - ordered[min_kept:]  # drop after rank min_kept, min_kept + 1, ...
+    if drops.size == 0 or drops.max() < min_gap:
+        return len(scores)
+    return min_kept + int(np.argmax(drops))
+
+
+def _check_alpha(alpha: float) -> None:
+    if not (isinstance(alpha, Real) and math.isfinite(alpha) and alpha >= 0):
+        raise ValueError(f"alpha must be a finite number >= 0, got {alpha!r}")

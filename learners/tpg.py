@@ -1,0 +1,87 @@
+"""Task precedence graphs learned from (weighted) demonstrations.
+
+The states are binary vectors (a coordinate above 0.5 is "set"). Two things are read off
+the demonstrations, generically — nothing here knows what the coordinates mean:
+
+* **Effects.** The effect of action ``a`` is the state coordinate that flips 0 → 1 when
+  ``a`` is taken: ``effect(a) = argmax_j P_w(s'_j = 1, s_j = 0 | a)``, kept when that
+  rate is at least ``min_effect_rate`` (an action that changes nothing, such as a
+  hesitation, has no effect). ``s'`` is the next state of the same demonstration, so a
+  demonstration's last step says nothing about effects.
+* **Precedence.** ``b`` precedes ``a`` ("a happens after b") when ``b``'s effect is
+  already in the state whenever ``a`` is taken, in at least a fraction ``min_support``
+  of ``a``'s (weighted) occurrences:
+  ``support(b → a) = Σ_occ w · [s_effect(b) set] / Σ_occ w``.
+
+Each step carries its demonstration's weight, so a graph built with R-MaxEnt's weights
+is the graph of the trusted demonstrations only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from learners.demos import StackedDemos
+
+
+@dataclass(frozen=True)
+class PrecedenceGraph:
+    """``effects[a]``: the state coordinate action ``a`` sets, or -1 when it has none.
+    ``predecessors[a]``: the actions whose effect is in the state whenever ``a`` is taken."""
+
+    effects: tuple[int, ...]
+    predecessors: tuple[tuple[int, ...], ...]
+
+    @property
+    def successors(self) -> tuple[tuple[int, ...], ...]:
+        n = len(self.effects)
+        return tuple(tuple(a for a in range(n) if b in self.predecessors[a]) for b in range(n))
+
+    @property
+    def edges(self) -> list[tuple[int, int]]:
+        """``(b, a)`` for every "a happens after b"."""
+        return [(b, a) for a, preds in enumerate(self.predecessors) for b in preds]
+
+
+def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.ndarray,
+                     min_effect_rate: float) -> tuple[int, ...]:
+    """The state coordinate each action sets (-1: none); see the module docstring."""
+    bits = stacked.states > 0.5
+    has_next = np.r_[stacked.demo_index[1:] == stacked.demo_index[:-1], False]
+    now, after = bits[has_next], bits[np.flatnonzero(has_next) + 1]
+    rises = (~now & after).astype(float)  # (n, d)
+    actions, weights = stacked.actions[has_next], step_weights[has_next]
+    effects = []
+    for a in range(n_actions):
+        taken = weights * (actions == a)
+        total = taken.sum()
+        if total <= 0:
+            effects.append(-1)
+            continue
+        rate = taken @ rises / total
+        best = int(np.argmax(rate))
+        effects.append(best if rate[best] >= min_effect_rate else -1)
+    return tuple(effects)
+
+
+def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: np.ndarray,
+                           min_support: float = 0.5, min_effect_rate: float = 0.5) -> PrecedenceGraph:
+    """The precedence graph of the demonstrations weighted by ``demo_weights`` (D,)."""
+    step_weights = demo_weights[stacked.demo_index]
+    effects = discover_effects(stacked, n_actions, step_weights, min_effect_rate)
+    bits = stacked.states > 0.5
+    predecessors = []
+    for a in range(n_actions):
+        taken = step_weights * (stacked.actions == a)
+        total = taken.sum()
+        preds = []
+        if total > 0:
+            for b in range(n_actions):
+                if b == a or effects[b] < 0 or effects[b] == effects[a]:
+                    continue
+                if taken @ bits[:, effects[b]] / total >= min_support:
+                    preds.append(b)
+        predecessors.append(tuple(preds))
+    return PrecedenceGraph(effects=effects, predecessors=tuple(predecessors))
