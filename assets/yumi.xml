@@ -262,5 +262,13 @@
                0.89291 -1.73486 -0.62832 0.37647 -1.87082 1.46800 1.65126  0.025 0.025"
          ctrl="-0.89291 -1.73486 0.62832 0.37647 1.87082 1.46800 1.65126  0.05
                0.89291 -1.73486 -0.62832 0.37647 -1.87082 1.46800 1.65126  0.05"/>
+    <!-- Start/return pose of the primitives, computed with the IK (teabot.motion): TCPs at
+         (0.36, +-0.20, 0.25) in the standalone world (0.15 m above the body frame), pointing
+         down, finger (gripper x) axes along +y (left) and -y (right); the arms are (nearly) y-mirror images, grippers open. -->
+    <key name="work"
+         qpos="-1.02064 -1.63196 0.99960 0.95397 2.17129 1.58689 0.81106  0.025 0.025
+               1.01381 -1.62643 -1.00150 0.95299 -2.16907 1.58179 -0.80805  0.025 0.025"
+         ctrl="-1.02064 -1.63196 0.99960 0.95397 2.17129 1.58689 0.81106  0.05
+               1.01381 -1.62643 -1.00150 0.95299 -2.16907 1.58179 -0.80805  0.05"/>
   </keyframe>
 </mujoco>

@@ -1,0 +1,187 @@
+"""Differential inverse kinematics for both YuMi arms with mink.
+
+The IK runs on a *robot-only* copy of ``assets/yumi.xml``, placed where the robot stands in
+the scene, plus a plane for the table top. The scene's props (free joints) and particles
+never enter the IK: a scene-sized configuration would make every forward-kinematics call pay
+for a hundred particle bodies, and freezing their 6-DoF coordinates would add constraint
+rows to every QP. Joints are mapped between the two models by name, so the configuration
+here is exactly the 14 arm joints. The fingers are rigid in this copy (their joints, tendon,
+equality and actuators are removed): the IK moves arms, the gripper actuator moves fingers.
+
+Each control tick solves one QP (daqp) over the joint displacement ``dq``::
+
+    min  sum_i || W_i (J_i dq - e_i) ||^2 + damping ||dq||^2
+    s.t. q_min <= q + dq <= q_max                 (ConfigurationLimit)
+         |dq_j| <= v_max_j * dt                   (VelocityLimit, fact-sheet speeds scaled)
+         n . (J_b - J_a) dq <= k (d - d_min)       (CollisionAvoidanceLimit per geom pair)
+
+with one ``FrameTask`` per TCP site and a low-weight ``PostureTask`` that resolves each arm's
+redundancy (7 joints, 6-D task) toward the "work" pose.
+
+mink's collision bound is written as a velocity, ``gain * (d - d_min) / dt``, but enters the QP as
+a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step closes at most a
+fraction ``k`` of the remaining gap, independent of the control rate.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import mink
+import mujoco
+import numpy as np
+
+from teabot import robot
+
+SOLVER = "daqp"
+# Geoms that may come close to the table top: everything except the fingers, which must
+# reach down to grasp low objects (their contact with the table is left to the physics).
+_TABLE_PLANE = "ik_table_top"
+_BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
+
+
+def _arm_geoms(arm: str, first_link: int, *, fingers: bool) -> list[str]:
+    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the gripper."""
+    geoms = [f"yumi_link_{i}_{arm}" for i in range(first_link, 8)] + [robot.gripper_body_name(arm)]
+    return geoms + [f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"] if fingers else geoms
+
+
+def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0) -> mujoco.MjModel:
+    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane.
+
+    Args:
+        base_pos: (3,) world position of ``yumi_body``.
+        base_quat: (4,) world orientation of ``yumi_body`` (w, x, y, z).
+        table_height: world z of the table top.
+    """
+    spec = mujoco.MjSpec.from_file(str(robot.YUMI_XML))
+    for element in [*spec.actuators, *spec.tendons, *spec.equalities, *spec.keys]:
+        spec.delete(element)
+    for arm in robot.ARMS:
+        for name in robot.finger_joint_names(arm):
+            spec.delete(spec.joint(name))
+    body = spec.body("yumi_body")
+    body.pos = np.asarray(base_pos, dtype=float)
+    body.quat = np.asarray(base_quat, dtype=float)
+    spec.worldbody.add_geom(
+        name=_TABLE_PLANE, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], pos=[0, 0, table_height]
+    )
+    return spec.compile()
+
+
+class DualArmIK:
+    """mink IK over both arms (one configuration, a FrameTask per TCP, a PostureTask).
+
+    Args:
+        base_pos, base_quat: world pose of ``yumi_body`` in the scene.
+        control_dt: the control period (s) one :meth:`step` integrates over.
+        speed_scale: fraction of the fact-sheet joint speeds the IK may use (smoothness).
+        table_height: world z of the table top.
+    """
+
+    def __init__(
+        self,
+        base_pos: np.ndarray,
+        base_quat: np.ndarray,
+        *,
+        control_dt: float = 0.02,
+        speed_scale: float = 0.5,
+        table_height: float = 0.0,
+    ) -> None:
+        self.model = build_ik_model(base_pos, base_quat, table_height)
+        self.configuration = mink.Configuration(self.model)
+        self.control_dt = control_dt
+        self.qpos_index = {
+            arm: np.array([self.model.joint(j).qposadr[0] for j in robot.arm_joint_names(arm)]) for arm in robot.ARMS
+        }
+        self.frame_tasks = {
+            arm: mink.FrameTask(
+                robot.tcp_site_name(arm), "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-3
+            )
+            for arm in robot.ARMS
+        }
+        self.posture_task = mink.PostureTask(self.model, cost=1e-3)
+        self.posture_task.set_target(self.pack({arm: robot.pose("work", arm) for arm in robot.ARMS}))
+        self.tasks = [*self.frame_tasks.values(), self.posture_task]
+
+        speeds = {
+            name: speed_scale * speed
+            for arm in robot.ARMS
+            for name, speed in zip(robot.arm_joint_names(arm), robot.JOINT_SPEED)
+        }
+        between_arms = mink.CollisionAvoidanceLimit(
+            self.model,
+            [(_arm_geoms("l", 2, fingers=True), _arm_geoms("r", 2, fingers=True))],
+            gain=0.5 * control_dt,
+            minimum_distance_from_collisions=0.02,
+            collision_detection_distance=0.06,
+        )
+        surroundings = mink.CollisionAvoidanceLimit(
+            self.model,
+            [(_arm_geoms(arm, 3, fingers=False), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS],
+            gain=0.5 * control_dt,
+            minimum_distance_from_collisions=0.01,
+            collision_detection_distance=0.04,
+        )
+        self.position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), between_arms, surroundings]
+        self.limits: list[mink.Limit] = [*self.position_limits, mink.VelocityLimit(self.model, speeds)]
+
+    # --- joint vector <-> per-arm angles -------------------------------------------------
+
+    def pack(self, arm_angles: Mapping[str, np.ndarray]) -> np.ndarray:
+        """A configuration vector from per-arm angles (missing arms: current values)."""
+        q = self.configuration.q
+        for arm, angles in arm_angles.items():
+            q[self.qpos_index[arm]] = angles
+        return q
+
+    def joint_positions(self, arm: str) -> np.ndarray:
+        return self.configuration.data.qpos[self.qpos_index[arm]].copy()
+
+    def set_joint_positions(self, arm_angles: Mapping[str, np.ndarray]) -> None:
+        self.configuration.update(self.pack(arm_angles))
+
+    # --- tasks ------------------------------------------------------------------------
+
+    def tcp_pose(self, arm: str) -> mink.SE3:
+        """World pose of the arm's TCP in the IK configuration."""
+        return self.configuration.get_transform_frame_to_world(robot.tcp_site_name(arm), "site")
+
+    def set_target(self, arm: str, target: mink.SE3) -> None:
+        self.frame_tasks[arm].set_target(target)
+
+    def hold_targets(self) -> None:
+        """Make each TCP's target its current pose (an arm without a goal holds still)."""
+        for arm in robot.ARMS:
+            self.frame_tasks[arm].set_target_from_configuration(self.configuration)
+
+    def tcp_error(self, arm: str) -> tuple[float, float]:
+        """(position error in m, orientation error in rad) of the arm's TCP to its target."""
+        error = self.frame_tasks[arm].compute_error(self.configuration)
+        return float(np.linalg.norm(error[:3])), float(np.linalg.norm(error[3:]))
+
+    # --- solving ----------------------------------------------------------------------
+
+    def step(self) -> None:
+        """One speed-limited IK step of ``control_dt``: solve the QP and integrate."""
+        velocity = mink.solve_ik(
+            self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.limits
+        )
+        self.configuration.integrate_inplace(velocity, self.control_dt)
+
+    def converge(self, arms: tuple[str, ...], tolerance: float, angle_tolerance: float, max_iterations: int) -> bool:
+        """Iterate the IK without speed limits until every listed TCP is within tolerance of its
+        target (True) or the iterations run out (False). Joint limits and collision avoidance
+        still apply. Changes the configuration."""
+        for _ in range(max_iterations):
+            if all(self._within(arm, tolerance, angle_tolerance) for arm in arms):
+                return True
+            velocity = mink.solve_ik(
+                self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.position_limits
+            )
+            self.configuration.integrate_inplace(velocity, self.control_dt)
+        return all(self._within(arm, tolerance, angle_tolerance) for arm in arms)
+
+    def _within(self, arm: str, tolerance: float, angle_tolerance: float) -> bool:
+        position_error, angle_error = self.tcp_error(arm)
+        return position_error <= tolerance and angle_error <= angle_tolerance
