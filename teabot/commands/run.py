@@ -1,0 +1,326 @@
+"""``teabot run``: learn to make tea from untrustworthy demonstrations, then make it.
+
+The main job, end to end: generate a study of demonstrations (some adversarial), fit a
+learner, show the weight it gives each demonstration and which ones it distrusts (and,
+from the labels, whether it was right), plan from the empty cup, and make the tea on the
+simulated YuMi **closed-loop** — after every primitive the state is read off the physics
+and the policy picks the next action, so a failed or partial action is retried or
+replanned (bounded). Writes ``DIR/report.json`` and the Rerun recording
+``DIR/episode.rrd``; exits 0 only when the tea was made with hot water.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+from tasks import KINDS, SOURCES, SPREADS
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError
+from teabot.commands.execute import write_json_atomically
+
+LEARNERS = ("rmaxent", "maxent", "bc")
+FLAG_BELOW = 0.5  # a demonstration whose weight is below this is reported as distrusted
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "run",
+        help="learn from (partly adversarial) demonstrations, plan, make the tea closed-loop, record it",
+        description=__doc__.splitlines()[0],
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the study, the learner and the scene (default 0)")
+    parser.add_argument("--participants", type=int, default=3, help="demonstrators in the study (default 3, the paper's)")
+    parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12, the paper's)")
+    parser.add_argument(
+        "--adversarial",
+        type=int,
+        default=None,
+        metavar="K",
+        help="how many demonstrations are adversarial (default: a third of them, 12 of 36)",
+    )
+    parser.add_argument("--kind", choices=KINDS, default="missing", help="how adversaries go wrong (default missing)")
+    parser.add_argument(
+        "--spread", choices=SPREADS, default="random",
+        help="adversaries at random, or whole participants making the same mistake (default random)",
+    )
+    parser.add_argument("--learner", choices=LEARNERS, default="rmaxent", help="the learner (default rmaxent)")
+    parser.add_argument(
+        "--trusted",
+        default=None,
+        metavar="M|auto",
+        help="R-MaxEnt's number of trusted demonstrations, or 'auto' to estimate it (default: D - K)",
+    )
+    parser.add_argument(
+        "--source", choices=SOURCES, default="symbolic",
+        help="demonstrations from the symbolic model (instant) or performed by the simulated YuMi (default symbolic)",
+    )
+    parser.add_argument("--max-attempts", type=int, default=3, help="tries of one action in one state (default 3)")
+    parser.add_argument("--out", type=Path, default=Path("runs/latest"), help="folder for report.json and episode.rrd")
+    parser.add_argument("--no-record", action="store_true", help="do not write the Rerun recording")
+    parser.set_defaults(func=run)
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """The validated arguments of one run."""
+
+    seed: int
+    participants: int
+    trials: int
+    adversarial: int
+    kind: str
+    spread: str
+    learner: str
+    trusted: int | str
+    source: str
+    max_attempts: int
+    out: Path
+    record: bool
+
+    @property
+    def n_demos(self) -> int:
+        return self.participants * self.trials
+
+
+def validate(args: argparse.Namespace) -> RunConfig:
+    """Check every argument before any work is done; raise ``UsageError`` naming the bad one."""
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    for name in ("participants", "trials", "max_attempts"):
+        if getattr(args, name) < 1:
+            raise UsageError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    n_demos = args.participants * args.trials
+    adversarial = round(n_demos / 3) if args.adversarial is None else args.adversarial
+    if not 0 <= adversarial <= n_demos:
+        raise UsageError(f"--adversarial {adversarial}: the study has {n_demos} demonstrations, K must be in 0..{n_demos}")
+    return RunConfig(
+        seed=args.seed,
+        participants=args.participants,
+        trials=args.trials,
+        adversarial=adversarial,
+        kind=args.kind,
+        spread=args.spread,
+        learner=args.learner,
+        trusted=parse_trusted(args.trusted, n_demos, adversarial, args.learner),
+        source=args.source,
+        max_attempts=args.max_attempts,
+        out=check_writable_folder(args.out),
+        record=not args.no_record,
+    )
+
+
+def parse_trusted(text: str | None, n_demos: int, adversarial: int, learner: str) -> int | str:
+    """``--trusted``: an integer 1..D, ``auto``, or by default the number of correct demonstrations."""
+    if text is None:
+        return max(n_demos - adversarial, 1)
+    if learner != "rmaxent":
+        raise UsageError(f"--trusted is R-MaxEnt's; the {learner} learner trusts every demonstration")
+    if text == "auto":
+        return "auto"
+    try:
+        trusted = int(text)
+    except ValueError:
+        raise UsageError(f"--trusted must be an integer or 'auto', got {text!r}") from None
+    if not 1 <= trusted <= n_demos:
+        raise UsageError(f"--trusted {trusted}: must be in 1..{n_demos} (the number of demonstrations)")
+    return trusted
+
+
+def check_writable_folder(out: Path) -> Path:
+    """``out`` if it is, or can be created as, a writable folder; nothing is left behind.
+
+    Writability is probed by creating and removing a temporary file in the nearest folder
+    that exists (permission bits alone say nothing when running as root).
+    """
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a folder")
+    existing = out.absolute()
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UsageError(f"--out {out}: {existing} is not a folder")
+    try:
+        with tempfile.NamedTemporaryFile(dir=existing, prefix=".teabot-probe-"):
+            pass
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write into {existing} ({exc.strerror})") from None
+    return out
+
+
+class Stopwatch:
+    """Wall-clock seconds per named stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - started
+
+
+def generate_demonstrations(config: RunConfig) -> list[Any]:
+    """The study: symbolic (the transition model) or performed by the simulated YuMi."""
+    from tasks import generate_study, plan_study
+
+    study = dict(
+        participants=config.participants, trials=config.trials, adversarial=config.adversarial,
+        kind=config.kind, spread=config.spread, seed=config.seed,
+    )
+    if config.source == "symbolic":
+        return generate_study(**study)
+    from teabot.sim_demos import simulate_study
+
+    def progress(demo: Any) -> None:
+        print(f"    {demo.id}: {' '.join(demo.actions)} -> {list(demo.final_state)} ({demo.label})", flush=True)
+
+    return simulate_study(plan_study(**study), on_done=progress)
+
+
+def detection_summary(flagged: set[str], adversarial: set[str]) -> str:
+    """How the distrusted set compares with the labels (which the learner never saw)."""
+    caught, wrongly, missed = flagged & adversarial, flagged - adversarial, adversarial - flagged
+    verdict = "exactly the adversarial ones" if flagged == adversarial else "not exactly the adversarial ones"
+    return (
+        f"distrusts {len(flagged)} (weight < {FLAG_BELOW}): {verdict} — caught {len(caught)}/{len(adversarial)} "
+        f"adversarial, {len(wrongly)} correct ones distrusted"
+        + (f"; missed: {', '.join(sorted(missed))}" if missed else "")
+        + (f"; wrongly distrusted: {', '.join(sorted(wrongly))}" if wrongly else "")
+    )
+
+
+def print_weights(demos: list[Any], weights: list[float]) -> None:
+    """One line per participant; ``*`` marks a demonstration labelled adversarial."""
+    by_participant: dict[str, list[str]] = {}
+    for demo, weight in zip(demos, weights):
+        mark = "*" if demo.label == "adversarial" else " "
+        by_participant.setdefault(demo.participant, []).append(f"{weight:4.2f}{mark}")
+    for participant, cells in by_participant.items():
+        print(f"    {participant:<4} {' '.join(cells)}")
+    print("    (* labelled adversarial; the learner never sees labels)")
+
+
+def make_tea(config: RunConfig) -> int:
+    """Generate, fit, plan, execute closed-loop, report; the exit code says whether tea was made."""
+    import numpy as np
+
+    from tasks import ACTIONS, EMPTY_CUP, is_correct, rollout
+    from teabot.closed_loop import ClosedLoopExecutor, ExecutedStep
+    from teabot.learning import make_learner, plan_tea
+
+    clock = Stopwatch()
+    learner_text = config.learner + (f" (M = {config.trusted})" if config.learner == "rmaxent" else "")
+    print(
+        f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
+        f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
+    )
+    with clock.stage("generate"):
+        demos = generate_demonstrations(config)
+    print(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
+
+    with clock.stage("fit"):
+        learner = make_learner(config.learner, n_trusted=config.trusted, seed=config.seed).fit([d.arrays() for d in demos])
+    weights = [float(w) for w in learner.weights_]
+    ids = [d.id for d in demos]
+    flagged = [i for i, w in zip(ids, weights) if w < FLAG_BELOW]
+    adversarial_ids = [d.id for d in demos if d.label == "adversarial"]
+    print(f"[2/4] fitted {config.learner} in {clock.seconds['fit']:.2f} s; weight of each demonstration:")
+    print_weights(demos, weights)
+    print(f"    {detection_summary(set(flagged), set(adversarial_ids))}")
+
+    with clock.stage("plan"):
+        plan = plan_tea(learner)
+    planned_states = rollout(plan)
+    plan_correct = bool(plan) and is_correct(planned_states[:-1], plan, planned_states[-1])
+    verdict = "makes tea in the symbolic model" if plan_correct else "does NOT make tea in the symbolic model"
+    print(f"[3/4] plan from {list(EMPTY_CUP)}: {' -> '.join(plan) or '(nothing)'} ({verdict})")
+
+    def policy(state: tuple[int, ...]) -> str:
+        return ACTIONS[int(learner.predict(np.asarray([state], dtype=float))[0])]
+
+    def show(step: ExecutedStep) -> None:
+        o = step.outcome
+        verdict = "ok" if o.ok else f"FAILED ({o.reason})"
+        retry = f" (attempt {step.attempt})" if step.attempt > 1 else ""
+        print(f"    {step.action + retry:<24} {verdict:<24} {list(o.state_after)}  {o.sim_time:6.2f} s simulated", flush=True)
+
+    from teabot.env import TeaEnv
+
+    config.out.mkdir(parents=True, exist_ok=True)
+    print(f"[4/4] making tea on the simulated YuMi, closed loop (scene seed {config.seed}):", flush=True)
+    with clock.stage("execute"):
+        env = TeaEnv(seed=config.seed)
+        recorder = open_recorder(config, env)
+        with recorder if recorder is not None else nullcontext():
+            if recorder is not None:
+                recorder.log_weights(ids, weights, flagged, [d.label for d in demos])
+            episode = ClosedLoopExecutor(policy, max_attempts=config.max_attempts).run(
+                env, listener=recorder, on_step=show
+            )
+    # The recorder's own time is its stage; the execute stage is the rest of the loop.
+    record_seconds = recorder.wall_seconds if recorder is not None else 0.0
+    clock.seconds["execute"] -= record_seconds
+    clock.seconds["record"] = record_seconds
+
+    report = {
+        "success": episode.success,
+        "stop_reason": episode.stop_reason,
+        "final_state": list(episode.final_state),
+        "water_temperature": episode.water_temperature,
+        "plan": plan,
+        "plan_makes_tea": plan_correct,
+        "executed": [step.to_dict() for step in episode.steps],
+        "weights": dict(zip(ids, weights)),
+        "flagged": flagged,
+        "adversarial_ids": adversarial_ids,
+        "learner": config.learner,
+        "trusted": config.trusted,
+        "seed": config.seed,
+        "study": {
+            "participants": config.participants, "trials": config.trials, "adversarial": config.adversarial,
+            "kind": config.kind, "spread": config.spread, "source": config.source,
+        },
+        "recording": str(recorder.path) if recorder is not None else None,
+        "timings": {name: round(seconds, 4) for name, seconds in clock.seconds.items()},
+    }
+    write_json_atomically(config.out / "report.json", report)
+    print_summary(episode, clock.seconds, config, recorder)
+    return EXIT_OK if episode.success else EXIT_FAILED
+
+
+def open_recorder(config: RunConfig, env: Any) -> Any:
+    """The Rerun recorder of the episode, unless ``--no-record``."""
+    if not config.record:
+        return None
+    from teabot.recording import Recorder
+
+    return Recorder(config.out / "episode.rrd", env)
+
+
+def print_summary(episode: Any, seconds: dict[str, float], config: RunConfig, recorder: Any) -> None:
+    simulated = sum(step.outcome.sim_time for step in episode.steps)
+    temperature = "no water" if episode.water_temperature is None else f"water {episode.water_temperature:.1f} °C"
+    headline = "TEA MADE" if episode.success else "NO TEA"
+    print(
+        f"{headline}: {episode.stop_reason}; final state {list(episode.final_state)}, {temperature}; "
+        f"{len(episode.steps)} actions ({episode.retries} retries), {simulated:.1f} s simulated"
+    )
+    print("    wall time: " + ", ".join(f"{name} {value:.2f} s" for name, value in seconds.items()))
+    print(f"    report: {config.out / 'report.json'}")
+    if recorder is not None:
+        print(f"    recording: {recorder.path} — open it with: rerun {recorder.path}")
+
+
+def run(args: argparse.Namespace) -> int:
+    config = validate(args)
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the recorder's camera
+    return make_tea(config)
