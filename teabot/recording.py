@@ -71,13 +71,15 @@ class RateLimiter:
         if hz < 0:
             raise ValueError(f"a recording rate must be >= 0 Hz, got {hz}")
         self.period = 1.0 / hz if hz > 0 else float("inf")
-        self.next_time = 0.0
+        self.next_time = 0.0 if hz > 0 else float("inf")
 
     def due(self, t: float) -> bool:
         if t + 1e-9 < self.next_time:
             return False
-        # Schedule from the grid, not from t, so a rate of 25 Hz on 50 Hz ticks stays 25 Hz.
-        self.next_time = max(self.next_time + self.period, t)
+        # Keep to the grid, so 25 Hz on 50 Hz ticks stays 25 Hz; after a gap, restart from t.
+        self.next_time += self.period
+        if self.next_time <= t:
+            self.next_time = t + self.period
         return True
 
 
@@ -258,6 +260,9 @@ class Recorder:
         started = time.perf_counter()
 
         self.stream = rr.RecordingStream(application_id)
+        # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
+        self.stream.set_log_time_enabled(False)
+        self.stream.set_log_tick_enabled(False)
         self.stream.save(self.partial_path, default_blueprint=default_blueprint())
         self.moving_bodies, self.body_paths = self._log_geometry()
         self.poses = PoseBuffer(self.moving_bodies)
@@ -483,6 +488,22 @@ class Recorder:
     ) -> None:
         # Close even when the episode raised: the recording of what happened is still wanted.
         self.close()
+
+
+def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, int]]:
+    """What a ``.rrd`` file holds, read back with the SDK: entity path -> component -> rows.
+
+    Only the recording is summarised, not the blueprint that comes with it.
+    """
+    from rerun.chunk import RrdReader
+
+    summary: dict[str, dict[str, int]] = {}
+    for chunk in RrdReader(path).store().stream():
+        components = summary.setdefault(chunk.entity_path, {})
+        for column in chunk.to_record_batch().schema.names:
+            if ":" in column:  # archetype components are named "Archetype:field"; time columns are not
+                components[column] = components.get(column, 0) + chunk.num_rows
+    return summary
 
 
 def default_blueprint() -> rrb.Blueprint:

@@ -24,7 +24,7 @@ from tasks import KINDS, SOURCES, SPREADS
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError
 from teabot.commands.execute import write_json_atomically
 
-LEARNERS = ("rmaxent", "maxent", "bc")
+LEARNERS = ("rmaxent", "maxent", "bc")  # teabot.learning.LEARNERS; not imported, so --help stays instant
 FLAG_BELOW = 0.5  # a demonstration whose weight is below this is reported as distrusted
 
 
@@ -213,9 +213,9 @@ def make_tea(config: RunConfig) -> int:
     """Generate, fit, plan, execute closed-loop, report; the exit code says whether tea was made."""
     import numpy as np
 
-    from tasks import ACTIONS, EMPTY_CUP, is_correct, rollout
+    from tasks import ACTIONS, EMPTY_CUP
     from teabot.closed_loop import ClosedLoopExecutor, ExecutedStep
-    from teabot.learning import make_learner, plan_tea
+    from teabot.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
 
     clock = Stopwatch()
     learner_text = config.learner + (f" (M = {config.trusted})" if config.learner == "rmaxent" else "")
@@ -228,7 +228,7 @@ def make_tea(config: RunConfig) -> int:
     print(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
 
     with clock.stage("fit"):
-        learner = make_learner(config.learner, n_trusted=config.trusted, seed=config.seed).fit([d.arrays() for d in demos])
+        learner = fit_learner(make_learner(config.learner, n_trusted=config.trusted, seed=config.seed), demos)
     weights = [float(w) for w in learner.weights_]
     ids = [d.id for d in demos]
     flagged = [i for i, w in zip(ids, weights) if w < FLAG_BELOW]
@@ -239,8 +239,7 @@ def make_tea(config: RunConfig) -> int:
 
     with clock.stage("plan"):
         plan = plan_tea(learner)
-    planned_states = rollout(plan)
-    plan_correct = bool(plan) and is_correct(planned_states[:-1], plan, planned_states[-1])
+    plan_correct = plan_makes_tea(plan)
     verdict = "makes tea in the symbolic model" if plan_correct else "does NOT make tea in the symbolic model"
     print(f"[3/4] plan from {list(EMPTY_CUP)}: {' -> '.join(plan) or '(nothing)'} ({verdict})")
 
