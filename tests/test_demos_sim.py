@@ -1,0 +1,163 @@
+"""The ``sim`` source: trials executed on an environment, states read from it, failures kept."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from tasks import TEA_MADE, Trial, plan_study, read_demos, transition, write_demos
+from teabot.primitives.outcome import UNCHANGED, Outcome
+from teabot.sim_demos import failed_actions, record_demonstration, simulate_study
+
+
+class ScriptedPhysics:
+    """A stand-in environment: actions work as the symbolic model says, except those told to fail.
+
+    It logs the state it is in whenever it is asked to act, so a test can compare what
+    the recorder wrote with what the environment really was.
+    """
+
+    def __init__(self, failing: set[str] = frozenset()) -> None:
+        self.bits = (0,) * 6
+        self.failing = failing
+        self.before_each: list[tuple[int, ...]] = []
+        self.noise_seen: list[float | None] = []
+
+    def state(self) -> tuple[int, ...]:
+        return self.bits
+
+    def water_temperature(self) -> float | None:
+        return 85.0 if self.bits[1] else None
+
+    def execute(self, action: str, noise: float | None = None) -> Outcome:
+        self.before_each.append(self.bits)
+        self.noise_seen.append(noise)
+        before = self.bits
+        if action not in self.failing:
+            self.bits = transition(self.bits, action)
+        ok = action not in self.failing
+        return Outcome(ok, None if ok else UNCHANGED, before, self.bits, 1.5)
+
+
+def first_trial(**study: Any) -> Trial:
+    return plan_study(participants=1, trials=1, seed=3, **study)[0]
+
+
+def test_recorded_states_are_the_environments_and_noise_is_the_participants() -> None:
+    trial = first_trial(hesitation=0.3)
+    env = ScriptedPhysics()
+    demo = record_demonstration(env, trial)
+    assert demo.states == tuple(env.before_each)
+    assert demo.final_state == env.state() == TEA_MADE
+    assert env.noise_seen == [trial.noise] * len(trial.actions)
+    assert demo.actions == trial.actions and demo.source == "sim" and demo.label == "correct"
+    assert demo.meta["water_temperature"] == 85.0 and demo.meta["planned_label"] == "correct"
+
+
+def test_a_failed_primitive_is_recorded_as_what_happened_not_what_was_meant(tmp_path: Path) -> None:
+    trial = first_trial()
+    env = ScriptedPhysics(failing={"add_milk"})
+    demo = record_demonstration(env, trial)
+    milk = demo.actions.index("add_milk")
+    assert demo.steps[milk + 1].state == demo.steps[milk].state  # the bit stayed 0
+    assert demo.final_state[2] == 0
+    assert demo.label == "adversarial" and demo.meta["planned_label"] == "correct"
+    assert failed_actions([demo]) == [(trial.id, "add_milk", UNCHANGED)]
+    path = tmp_path / "sim.jsonl"
+    write_demos(path, [demo])
+    assert read_demos(path) == [demo]
+
+
+def test_simulate_study_gives_each_trial_a_fresh_environment_seeded_by_the_trial() -> None:
+    plan = plan_study(participants=2, trials=2, adversarial=1, seed=5)
+    seeds: list[int] = []
+
+    def make_env(seed: int) -> ScriptedPhysics:
+        seeds.append(seed)
+        return ScriptedPhysics()
+
+    done: list[str] = []
+    demos = simulate_study(plan, make_env=make_env, on_done=lambda d: done.append(d.id))
+    assert seeds == [t.seed for t in plan] and done == [t.id for t in plan]
+    assert [d.label for d in demos] == [t.label for t in plan]
+
+
+# -- the real simulator --------------------------------------------------------------------
+
+
+def _simulator_missing() -> str | None:
+    """Why the real simulator cannot run a demonstration yet, or None when it can."""
+    try:
+        from teabot.env import TeaEnv
+    except ImportError as exc:
+        return f"teabot.env.TeaEnv is not available yet ({exc}); it comes with the scene issue"
+    if not callable(getattr(TeaEnv, "execute", None)):
+        return "TeaEnv.execute (the primitives issue) does not exist yet"
+    return None
+
+
+SIM_MISSING = _simulator_missing()
+needs_simulator = pytest.mark.skipif(SIM_MISSING is not None, reason=SIM_MISSING or "")
+
+
+class Spy:
+    """Wraps a real environment and reads its state right after each primitive."""
+
+    def __init__(self, env: Any) -> None:
+        self.env = env
+        self.after_each: list[tuple[int, ...]] = []
+
+    def state(self) -> tuple[int, ...]:
+        return self.env.state()
+
+    def water_temperature(self) -> float | None:
+        return self.env.water_temperature()
+
+    def execute(self, action: str, noise: float | None = None) -> Any:
+        outcome = self.env.execute(action, noise=noise)
+        self.after_each.append(self.env.state())
+        return outcome
+
+
+def _move_body_far_away(env: Any, body: str) -> None:
+    """Put a free-floating prop out of every arm's reach (on the floor, two metres away)."""
+    import mujoco
+
+    body_id = mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_BODY, body)
+    joint = env.model.body_jntadr[body_id]
+    address = env.model.jnt_qposadr[joint]
+    env.data.qpos[address : address + 3] = np.array([2.0, 2.0, 0.05])
+    env.data.qvel[env.model.jnt_dofadr[joint] : env.model.jnt_dofadr[joint] + 6] = 0.0
+    mujoco.mj_forward(env.model, env.data)
+
+
+@needs_simulator
+def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened() -> None:
+    from teabot.env import TeaEnv
+
+    trial = dataclasses.replace(first_trial(), actions=("add_teabag", "do_nothing"), label="adversarial")
+    env = TeaEnv(seed=trial.seed)
+    _move_body_far_away(env, "teabag")  # add_teabag cannot succeed now
+    spy = Spy(env)
+    demo = record_demonstration(spy, trial)
+    assert list(demo.states[1:]) + [demo.final_state] == spy.after_each
+    assert demo.final_state[4] == 0  # the teabag bit stayed 0, as the physics says
+    assert demo.meta["outcomes"][0]["ok"] is False and demo.meta["outcomes"][0]["reason"]
+
+
+@pytest.mark.slow
+@needs_simulator
+def test_simulated_study_trials_make_tea_or_miss_what_was_left_out(tmp_path: Path) -> None:
+    plan = plan_study(participants=3, trials=1, adversarial=1, seed=0)
+    demos = simulate_study(plan)
+    for trial, demo in zip(plan, demos):
+        if trial.label == "correct":
+            assert demo.final_state == TEA_MADE and demo.label == "correct", failed_actions([demo])
+        else:
+            assert demo.label == "adversarial"
+    write_demos(tmp_path / "sim.jsonl", demos)
+    assert read_demos(tmp_path / "sim.jsonl") == demos
