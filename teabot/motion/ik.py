@@ -174,14 +174,15 @@ class DualArmIK:
         target (True) or the iterations run out (False). Joint limits and collision avoidance
         still apply. Changes the configuration."""
         for _ in range(max_iterations):
-            if all(self._within(arm, tolerance, angle_tolerance) for arm in arms):
+            if all(self.within(arm, tolerance, angle_tolerance) for arm in arms):
                 return True
             velocity = mink.solve_ik(
                 self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.position_limits
             )
             self.configuration.integrate_inplace(velocity, self.control_dt)
-        return all(self._within(arm, tolerance, angle_tolerance) for arm in arms)
+        return all(self.within(arm, tolerance, angle_tolerance) for arm in arms)
 
-    def _within(self, arm: str, tolerance: float, angle_tolerance: float) -> bool:
+    def within(self, arm: str, tolerance: float, angle_tolerance: float) -> bool:
+        """Whether the arm's TCP in the IK configuration is within tolerance of its target."""
         position_error, angle_error = self.tcp_error(arm)
         return position_error <= tolerance and angle_error <= angle_tolerance

@@ -1,0 +1,413 @@
+"""Physics-in-the-loop arm motion: mink IK sets joint targets, MuJoCo moves the arms.
+
+Every control tick (``control_dt``, 20 ms by default) the IK advances its reference
+configuration one speed-limited step toward the TCP targets on the path and writes it to the
+joint-position servos, ``tau = kp (q_ref - q) - kv qdot`` (clipped to the joint's torque
+limit; gravity of the links is compensated by ``gravcomp``). Then the environment steps the
+physics for ``control_dt / timestep`` steps. The IK never reads the measured joints during a
+move: the servo targets in ``data.ctrl`` *are* the reference, so a payload that makes the arm
+sag a little does not accumulate into the next move.
+
+A move ends ``ok`` when the measured TCP is within tolerance of its goal. It fails, without
+raising, with reason ``"unreachable"`` (the IK cannot bring its reference within tolerance:
+workspace, joint limits, collision avoidance), ``"collision"`` (the physics reports a contact
+between the two arms, or of an arm link with anything else; the arm stops where it is) or
+``"timeout"`` (the IK got there but the arm did not, e.g. blocked by an object).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Protocol
+
+import mink
+import mujoco
+import numpy as np
+
+from teabot import robot
+from teabot.motion.ik import DualArmIK
+from teabot.motion.path import PEAK_TO_MEAN_RATE, CartesianPath, as_rotation, min_jerk
+
+REASONS: tuple[str, ...] = ("unreachable", "timeout", "collision")
+
+# Owner classes of geoms for the collision check.
+_WORLD, _LINK_L, _GRIPPER_L, _LINK_R, _GRIPPER_R, _BODY = range(6)
+
+
+class SteppableEnv(Protocol):
+    """What the motion layer needs of an environment (``teabot.TeaEnv`` is one)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+
+    def step(self, n: int = 1) -> None: ...
+
+
+@dataclass(frozen=True)
+class MoveResult:
+    """Outcome of one motion command.
+
+    Attributes:
+        ok: the motion reached its goal.
+        reason: ``None`` when ok, else one of :data:`REASONS`.
+        sim_time: simulated seconds the command took.
+    """
+
+    ok: bool
+    reason: str | None
+    sim_time: float
+
+
+Target = tuple[np.ndarray, np.ndarray | None]  # (position (3,), orientation quaternion / matrix or None)
+
+
+def _rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) of the rotation between two 3x3 rotation matrices."""
+    cos = (np.trace(a.T @ b) - 1.0) / 2.0
+    return math.acos(min(1.0, max(-1.0, cos)))
+
+
+class ArmMotion:
+    """Motion commands for both YuMi arms in a MuJoCo environment.
+
+    Args:
+        env: anything with ``model``, ``data`` and ``step(n)`` (all stepping goes through it).
+        control_dt: control period (s); must be a multiple of the physics time step.
+        speed_scale: fraction of the fact-sheet joint speeds the IK may command.
+        table_height: world z of the table top (a plane the IK keeps the links above).
+        max_speed: default TCP speed limit (m/s) of Cartesian moves.
+        max_angular_speed: default TCP rotation-rate limit (rad/s).
+    """
+
+    def __init__(
+        self,
+        env: SteppableEnv,
+        *,
+        control_dt: float = 0.02,
+        speed_scale: float = 0.5,
+        table_height: float = 0.0,
+        max_speed: float = 0.25,
+        max_angular_speed: float = 1.5,
+    ) -> None:
+        model = env.model
+        substeps = control_dt / model.opt.timestep
+        if substeps < 1 or abs(substeps - round(substeps)) > 1e-6:
+            raise ValueError(f"control_dt={control_dt} is not a multiple of the time step {model.opt.timestep}")
+        self.env = env
+        self.control_dt = control_dt
+        self.substeps = round(substeps)
+        self.speed_scale = speed_scale
+        self.max_speed = max_speed
+        self.max_angular_speed = max_angular_speed
+        self.arms = {arm: robot.ArmIndex.from_model(model, arm) for arm in robot.ARMS}
+
+        # yumi_body is welded to the world: its pose follows from kinematics alone.
+        scratch = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, scratch)
+        base = model.body("yumi_body").id
+        self.ik = DualArmIK(
+            scratch.xpos[base].copy(),
+            scratch.xquat[base].copy(),
+            control_dt=control_dt,
+            speed_scale=speed_scale,
+            table_height=table_height,
+        )
+        self._ctrl_ids = np.concatenate([self.arms[arm].actuators for arm in robot.ARMS])
+        self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
+        self._ik_q = np.empty(len(self._ik_ids))
+        self._geom_owner = self._classify_geoms(model)
+        self._forbidden = self._forbidden_contacts()
+        self._adopt_measured_if_unset()
+
+    # --- public API -------------------------------------------------------------------
+
+    def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """Measured TCP pose: (position (3,), quaternion (w, x, y, z)) in the world frame."""
+        site = self.arms[arm].tcp_site
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, self.env.data.site_xmat[site])
+        return self.env.data.site_xpos[site].copy(), quat
+
+    def move_tcp(
+        self,
+        arm: str,
+        position: np.ndarray,
+        orientation: np.ndarray | None = None,
+        *,
+        max_speed: float | None = None,
+        tolerance: float = 0.005,
+        angle_tolerance: float = 0.05,
+        timeout: float | None = None,
+    ) -> MoveResult:
+        """Move one TCP along a straight line to ``position`` (world, m), turning to
+        ``orientation`` (quaternion w, x, y, z or rotation matrix; None keeps the current one);
+        the other arm holds its pose (yielding only to avoid a collision).
+
+        Args:
+            max_speed: TCP speed limit (m/s); default the instance's.
+            tolerance: position tolerance (m) of the measured TCP at the goal.
+            angle_tolerance: orientation tolerance (rad).
+            timeout: simulated seconds allowed (default: path duration + 2 s).
+        """
+        return self.move_tcps({arm: (position, orientation)}, max_speed=max_speed, tolerance=tolerance,
+                              angle_tolerance=angle_tolerance, timeout=timeout)
+
+    def move_tcps(
+        self,
+        targets: Mapping[str, Target],
+        *,
+        max_speed: float | None = None,
+        tolerance: float = 0.005,
+        angle_tolerance: float = 0.05,
+        timeout: float | None = None,
+    ) -> MoveResult:
+        """Move several TCPs at once (``{arm: (position, orientation or None)}``), each on its
+        straight path, all timed to arrive together. Arms not listed hold their pose."""
+        self._sync_reference()
+        self.ik.hold_targets()
+        goals = {arm: self._goal_pose(arm, position, orientation) for arm, (position, orientation) in targets.items()}
+        if not self._solvable(goals, tolerance, angle_tolerance):
+            return MoveResult(False, "unreachable", 0.0)
+        speed = self.max_speed if max_speed is None else max_speed
+        paths = {
+            arm: CartesianPath(self.ik.tcp_pose(arm), goal, speed, self.max_angular_speed, 2 * self.control_dt)
+            for arm, goal in goals.items()
+        }
+        duration = max(path.duration for path in paths.values())
+        for path in paths.values():
+            path.duration = duration  # arrive together
+        return self._follow(paths, goals, tolerance, angle_tolerance, duration + 2.0 if timeout is None else timeout)
+
+    def reachable(self, arm: str, position: np.ndarray, orientation: np.ndarray | None = None,
+                  *, tolerance: float = 0.005, angle_tolerance: float = 0.05) -> bool:
+        """Whether the IK can bring the arm's TCP to the pose from the current configuration
+        (joint limits and collision avoidance included), without stepping the physics."""
+        self._sync_reference()
+        self.ik.hold_targets()
+        goal = self._goal_pose(arm, position, orientation)
+        return self._solvable({arm: goal}, tolerance, angle_tolerance)
+
+    def move_joints(self, arm: str, q: np.ndarray, *, speed_scale: float | None = None,
+                    tolerance: float = 0.01, timeout: float | None = None) -> MoveResult:
+        """Move one arm in joint space to ``q`` (7 angles, chain order) on a minimum-jerk
+        profile limited by the fact-sheet joint speeds times ``speed_scale``. No IK and no
+        collision avoidance (the physics still reports collisions)."""
+        index = self.arms[arm]
+        q = np.asarray(q, dtype=float)
+        if q.shape != (robot.N_ARM_JOINTS,) or np.any(q < index.lower) or np.any(q > index.upper):
+            raise ValueError(f"joint target for arm {arm!r} must be 7 angles within the joint limits, got {q}")
+        self._sync_reference()
+        start = self.ik.joint_positions(arm)
+        scale = self.speed_scale if speed_scale is None else speed_scale
+        duration = max(
+            PEAK_TO_MEAN_RATE * float(np.max(np.abs(q - start) / (scale * robot.JOINT_SPEED))), 2 * self.control_dt
+        )
+        limit = duration + 2.0 if timeout is None else timeout
+        start_time = self.env.data.time
+        for tick in range(1, math.ceil(limit / self.control_dt) + 1):
+            s = min_jerk(tick * self.control_dt / duration)
+            self.ik.set_joint_positions({arm: start + s * (q - start)})
+            self._command_and_step()
+            if self._in_collision():
+                return MoveResult(False, "collision", self.env.data.time - start_time)
+            if s >= 1.0 and np.max(np.abs(self.env.data.qpos[index.qpos] - q)) <= tolerance:
+                return MoveResult(True, None, self.env.data.time - start_time)
+        return MoveResult(False, "timeout", self.env.data.time - start_time)
+
+    def move_to_pose(self, name: str, *, speed_scale: float | None = None) -> MoveResult:
+        """Both arms, in joint space, to a named pose of :mod:`teabot.robot` (e.g. "work")."""
+        start_time = self.env.data.time
+        for arm in robot.ARMS:
+            result = self.move_joints(arm, robot.pose(name, arm), speed_scale=speed_scale)
+            if not result.ok:
+                return MoveResult(False, result.reason, self.env.data.time - start_time)
+        return MoveResult(True, None, self.env.data.time - start_time)
+
+    def set_gripper(self, arm: str, gap: float, *, force: float = robot.GRIPPER_MAX_FORCE,
+                    timeout: float = 3.0) -> MoveResult:
+        """Open or close a gripper to a finger gap (m, 0 = closed, 0.05 = open) at the real
+        gripper's finger speed, squeezing with at most ``force`` (N per finger). Ends ok when
+        the gap is reached or the fingers stall on an object (check contacts for a grasp)."""
+        if not 0.0 <= gap <= robot.GRIPPER_MAX_GAP:
+            raise ValueError(f"gripper gap must be in [0, {robot.GRIPPER_MAX_GAP}] m, got {gap}")
+        if not 0.0 < force <= robot.GRIPPER_MAX_FORCE:
+            raise ValueError(f"gripper force must be in (0, {robot.GRIPPER_MAX_FORCE}] N, got {force}")
+        index = self.arms[arm]
+        data = self.env.data
+        self.env.model.actuator_forcerange[index.gripper_actuator] = (-force, force)
+        step = 2 * robot.FINGER_SPEED * self.control_dt  # the gap changes at twice the finger speed
+        start_time = data.time
+        stalled_ticks = 0
+        for _ in range(math.ceil(timeout / self.control_dt)):
+            ctrl = data.ctrl[index.gripper_actuator]
+            data.ctrl[index.gripper_actuator] = ctrl + min(max(gap - ctrl, -step), step)
+            previous_gap = index.gripper_gap(data)
+            self.env.step(self.substeps)
+            current_gap = index.gripper_gap(data)
+            if abs(current_gap - gap) < 1e-3 and data.ctrl[index.gripper_actuator] == gap:
+                return MoveResult(True, None, data.time - start_time)
+            # Stalled: the fingers stopped well short of the commanded gap (they pinch something).
+            # Command the final gap at once: the force limit, not the ramp, sets the squeeze.
+            lagging = abs(data.ctrl[index.gripper_actuator] - current_gap) > 0.004
+            stalled_ticks = stalled_ticks + 1 if lagging and abs(current_gap - previous_gap) < 1e-4 else 0
+            if stalled_ticks >= 3:
+                data.ctrl[index.gripper_actuator] = gap
+                self.env.step(self.substeps)
+                return MoveResult(True, None, data.time - start_time)
+        return MoveResult(False, "timeout", data.time - start_time)
+
+    def gripper_gap(self, arm: str) -> float:
+        """Measured finger gap (m)."""
+        return self.arms[arm].gripper_gap(self.env.data)
+
+    def hold(self, seconds: float) -> MoveResult:
+        """Keep every servo target and let the physics run for ``seconds``."""
+        start_time = self.env.data.time
+        for _ in range(math.ceil(seconds / self.control_dt - 1e-9)):
+            self.env.step(self.substeps)
+        return MoveResult(True, None, self.env.data.time - start_time)
+
+    # --- the control loop -------------------------------------------------------------
+
+    def _follow(self, paths: Mapping[str, CartesianPath], goals: Mapping[str, mink.SE3], tolerance: float,
+                angle_tolerance: float, timeout: float) -> MoveResult:
+        data = self.env.data
+        start_time = data.time
+        path_ticks = math.ceil(next(iter(paths.values())).duration / self.control_dt)
+        goal_positions = {arm: goal.translation() for arm, goal in goals.items()}
+        goal_rotations = {arm: goal.rotation().as_matrix() for arm, goal in goals.items()}
+        for tick in range(1, max(math.ceil(timeout / self.control_dt), 1) + 1):
+            if tick <= path_ticks:
+                for arm, path in paths.items():
+                    self.ik.set_target(arm, path.pose_at(tick * self.control_dt))
+                self.ik.step()
+            elif not all(self.ik.within(arm, 0.1 * tolerance, 0.1 * angle_tolerance) for arm in goals):
+                self.ik.step()  # the reference still closes in on the goal; once there it stays
+            self._command_and_step()
+            if self._in_collision():
+                self._sync_reference_to_measured()
+                return MoveResult(False, "collision", data.time - start_time)
+            if tick >= path_ticks and all(
+                self._measured_within(arm, goal_positions[arm], goal_rotations[arm], tolerance, angle_tolerance)
+                for arm in goals
+            ):
+                return MoveResult(True, None, data.time - start_time)
+        ik_arrived = all(self.ik.within(arm, tolerance, angle_tolerance) for arm in goals)
+        return MoveResult(False, "timeout" if ik_arrived else "unreachable", data.time - start_time)
+
+    def _command_and_step(self) -> None:
+        self._write_reference()
+        self.env.step(self.substeps)
+
+    def _measured_within(self, arm: str, position: np.ndarray, rotation: np.ndarray, tolerance: float,
+                         angle_tolerance: float) -> bool:
+        data = self.env.data
+        site = self.arms[arm].tcp_site
+        if np.linalg.norm(data.site_xpos[site] - position) > tolerance:
+            return False
+        return _rotation_angle(data.site_xmat[site].reshape(3, 3), rotation) <= angle_tolerance
+
+    # --- the reference configuration --------------------------------------------------
+
+    def _goal_pose(self, arm: str, position: np.ndarray, orientation: np.ndarray | None) -> mink.SE3:
+        if arm not in self.arms:
+            raise ValueError(f"unknown arm {arm!r}; expected one of {robot.ARMS}")
+        position = np.asarray(position, dtype=float)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise ValueError(f"TCP position must be 3 finite numbers, got {position}")
+        rotation = self.ik.tcp_pose(arm).rotation() if orientation is None else as_rotation(orientation)
+        return mink.SE3.from_rotation_and_translation(rotation, position)
+
+    def _solvable(self, goals: Mapping[str, mink.SE3], tolerance: float, angle_tolerance: float) -> bool:
+        """IK-only check from the current reference; the reference is left unchanged."""
+        start = self.ik.configuration.q
+        held = {arm: self.ik.frame_tasks[arm].transform_target_to_world for arm in robot.ARMS}
+        for arm, goal in goals.items():
+            self.ik.set_target(arm, goal)
+        ok = self.ik.converge(tuple(goals), 0.5 * tolerance, 0.5 * angle_tolerance, max_iterations=150)
+        self.ik.configuration.update(start)
+        for arm, target in held.items():
+            self.ik.set_target(arm, target)
+        return ok
+
+    def _sync_reference(self) -> None:
+        """The servo targets are the reference: load them into the IK configuration."""
+        self.ik.configuration.update(self._reference_from(self.env.data.ctrl, "ctrl"))
+
+    def _sync_reference_to_measured(self) -> None:
+        """Stop where the arms are: servo targets := measured joints."""
+        self.ik.configuration.update(self._reference_from(self.env.data.qpos, "qpos"))
+        self._write_reference()
+
+    def _write_reference(self) -> None:
+        """Servo targets := the IK reference (both arms)."""
+        np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._ik_q)
+        self.env.data.ctrl[self._ctrl_ids] = self._ik_q
+
+    def _reference_from(self, values: np.ndarray, source: str) -> np.ndarray:
+        q = self.ik.configuration.q
+        for arm, index in self.arms.items():
+            q[self.ik.qpos_index[arm]] = values[index.actuators if source == "ctrl" else index.qpos]
+        return q
+
+    def _adopt_measured_if_unset(self) -> None:
+        """If the servo targets do not describe the arms (e.g. ctrl left at zero after a
+        reset), command the measured joints so that the first move starts where the arms are."""
+        data = self.env.data
+        for index in self.arms.values():
+            if np.max(np.abs(data.ctrl[index.actuators] - data.qpos[index.qpos])) > 0.05:
+                data.ctrl[index.actuators] = data.qpos[index.qpos]
+
+    # --- collisions -------------------------------------------------------------------
+
+    @staticmethod
+    def _classify_geoms(model: mujoco.MjModel) -> np.ndarray:
+        owner = np.full(model.ngeom, _WORLD, dtype=np.int8)
+        base = model.body("yumi_body").id
+        grippers = {model.body(robot.gripper_body_name(arm)).id: arm for arm in robot.ARMS}
+        for geom in range(model.ngeom):
+            body = model.geom_bodyid[geom]
+            arm, in_gripper = None, False
+            while body not in (base, 0):
+                name = model.body(body).name
+                if body in grippers:
+                    in_gripper = True
+                if name.startswith("yumi_link_1_"):
+                    arm = name[-1]
+                body = model.body_parentid[body]
+            if body != base:
+                continue
+            if arm is None:
+                owner[geom] = _BODY
+            elif arm == "l":
+                owner[geom] = _GRIPPER_L if in_gripper else _LINK_L
+            else:
+                owner[geom] = _GRIPPER_R if in_gripper else _LINK_R
+        return owner
+
+    @staticmethod
+    def _forbidden_contacts() -> np.ndarray:
+        """forbidden[a, b]: a contact between owner classes a and b is a collision. Grippers
+        may touch the world (that is how they grasp, push and pour); nothing else of an arm may,
+        and the two arms may not touch each other."""
+        forbidden = np.zeros((6, 6), dtype=bool)
+        left, right = (_LINK_L, _GRIPPER_L), (_LINK_R, _GRIPPER_R)
+        for a in left:
+            for b in right:
+                forbidden[a, b] = forbidden[b, a] = True
+        for link in (_LINK_L, _LINK_R):
+            forbidden[link, :] = forbidden[:, link] = True
+        for gripper in (_GRIPPER_L, _GRIPPER_R):
+            forbidden[gripper, _BODY] = forbidden[_BODY, gripper] = True
+        forbidden[_BODY, _BODY] = forbidden[_WORLD, _WORLD] = False
+        forbidden[_BODY, _WORLD] = forbidden[_WORLD, _BODY] = False
+        return forbidden
+
+    def _in_collision(self) -> bool:
+        data = self.env.data
+        if data.ncon == 0:
+            return False
+        geoms = data.contact.geom[: data.ncon]
+        owners = self._geom_owner[geoms]
+        return bool(self._forbidden[owners[:, 0], owners[:, 1]].any())
