@@ -5,7 +5,7 @@ from tasks.demo_file import FORMAT, DemoFileError, read_demos, write_demos
 from tasks.demonstration import LABELS, SOURCES, Demonstration, Step, steps_from
 from tasks.orders import MallowsOrder, kendall_distance
 from tasks.participants import KETTLE_HABITS, PAPER_PARTICIPANTS, Participant, Script, make_participants
-from tasks.study import Trial, generate_study, plan_study, symbolic_demonstration
+from tasks.study import StudyDesign, Trial, generate_study, plan_study, symbolic_demonstration
 from tasks.task import (
     ACTION_BIT,
     ACTION_INDEX,
@@ -62,6 +62,7 @@ __all__ = [
     "MallowsOrder",
     "Participant",
     "Script",
+    "StudyDesign",
     "Trial",
     "adversary_count",
     "assign_adversaries",

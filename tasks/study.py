@@ -46,22 +46,18 @@ class Trial:
     meta: Mapping[str, Any]
 
 
+def _require_integer(name: str, value: Any, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
 def _stream(seed: int, *key: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(seed, spawn_key=key)
 
 
-def plan_study(
-    participants: int | Sequence[Participant] = 3,
-    trials: int = 12,
-    adversarial: int | float = 0,
-    kind: str = "missing",
-    spread: str = "random",
-    seed: int = 0,
-    hesitation: float | None = None,
-    missing: int = 1,
-    noise: float = 1.0,
-) -> list[Trial]:
-    """Script ``participants × trials`` trials, ``adversarial`` of them wrong.
+@dataclass(frozen=True)
+class StudyDesign:
+    """The design of a study: ``participants × trials`` trials, ``adversarial`` of them wrong.
 
     Parameters
     ----------
@@ -70,39 +66,76 @@ def plan_study(
     trials : trials per participant.
     adversarial : a count ``0..D`` (int) or a fraction of ``D`` (float), ``D = participants × trials``.
     kind, spread : see :mod:`tasks.adversaries`.
-    seed : a non-negative integer; the same arguments and seed give the same study.
+    seed : a non-negative integer; the same design gives the same study.
     hesitation : if given, every participant's hesitation rate (per action) is this.
     missing : how many ingredients a ``missing`` adversary leaves out.
     noise : multiplies every participant's motion noise (0: clean motions).
-    """
-    people = make_participants(participants) if isinstance(participants, int) else tuple(participants)
-    if not people:
-        raise ValueError("a study needs at least one participant")
-    if len({p.name for p in people}) != len(people):
-        raise ValueError("participant names must be unique")
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        raise ValueError(f"trials per participant must be an integer >= 1, got {trials!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"the seed must be an integer >= 0, got {seed!r}")
-    if not (noise >= 0.0 and np.isfinite(noise)):
-        raise ValueError(f"the noise scale must be a finite number >= 0, got {noise}")
-    if hesitation is not None:
-        if not 0.0 <= hesitation <= 1.0:
-            raise ValueError(f"the hesitation rate is a probability per action in [0, 1], got {hesitation}")
-        people = tuple(dataclasses.replace(p, hesitation=float(hesitation)) for p in people)
 
-    count = adversary_count(adversarial, len(people) * trials)
-    mistakes = assign_adversaries(
-        len(people), trials, count, kind=kind, spread=spread, missing=missing,
-        rng=np.random.default_rng(_stream(seed, _ADVERSARY_STREAM)),
-    )
-    width = max(2, len(str(trials)))
-    plan = []
-    for p, person in enumerate(people):
-        for t in range(trials):
-            mistake = mistakes.get((p, t))
-            plan.append(_script_trial(person, p, t, f"{person.name}-t{t + 1:0{width}d}", mistake, seed, noise))
-    return plan
+    Every value is checked when the design is made, before anything is scripted.
+    """
+
+    participants: int | Sequence[Participant] = 3
+    trials: int = 12
+    adversarial: int | float = 0
+    kind: str = "missing"
+    spread: str = "random"
+    seed: int = 0
+    hesitation: float | None = None
+    missing: int = 1
+    noise: float = 1.0
+
+    def __post_init__(self) -> None:
+        _require_integer("trials", self.trials, minimum=1)
+        _require_integer("seed", self.seed, minimum=0)
+        if not (self.noise >= 0.0 and np.isfinite(self.noise)):
+            raise ValueError(f"the noise scale must be a finite number >= 0, got {self.noise}")
+        if self.hesitation is not None and not 0.0 <= self.hesitation <= 1.0:
+            raise ValueError(f"the hesitation rate is a probability per action in [0, 1], got {self.hesitation}")
+        people = self.people  # checks the participants
+        if len({p.name for p in people}) != len(people):
+            raise ValueError("participant names must be unique")
+        self.mistakes()  # checks adversarial, kind, spread and missing
+
+    @property
+    def people(self) -> tuple[Participant, ...]:
+        """The participants, with the hesitation override applied."""
+        if isinstance(self.participants, int):
+            people = make_participants(self.participants)
+        else:
+            people = tuple(self.participants)
+            if not people:
+                raise ValueError("a study needs at least one participant")
+        if self.hesitation is None:
+            return people
+        return tuple(dataclasses.replace(p, hesitation=float(self.hesitation)) for p in people)
+
+    def mistakes(self) -> dict[tuple[int, int], Adversary]:
+        """Which ``(participant, trial)`` go wrong, and how (seeded, independent of the scripts)."""
+        n_people = len(self.people)
+        count = adversary_count(self.adversarial, n_people * self.trials)
+        return assign_adversaries(
+            n_people, self.trials, count, kind=self.kind, spread=self.spread, missing=self.missing,
+            rng=np.random.default_rng(_stream(self.seed, _ADVERSARY_STREAM)),
+        )
+
+    def plan(self) -> list[Trial]:
+        """Every trial, scripted, in participant-then-trial order (ids ``p1-t01`` …)."""
+        mistakes = self.mistakes()
+        width = max(2, len(str(self.trials)))
+        return [
+            _script_trial(person, p, t, f"{person.name}-t{t + 1:0{width}d}", mistakes.get((p, t)), self.seed, self.noise)
+            for p, person in enumerate(self.people)
+            for t in range(self.trials)
+        ]
+
+
+def plan_study(*args: Any, **design: Any) -> list[Trial]:
+    """Script a study without executing it: ``StudyDesign(*args, **design).plan()``.
+
+    Takes :class:`StudyDesign`'s parameters: ``participants=3, trials=12, adversarial=0,
+    kind="missing", spread="random", seed=0, hesitation=None, missing=1, noise=1.0``.
+    """
+    return StudyDesign(*args, **design).plan()
 
 
 def _script_trial(
@@ -146,17 +179,6 @@ def symbolic_demonstration(trial: Trial) -> Demonstration:
     )
 
 
-def generate_study(
-    participants: int | Sequence[Participant] = 3,
-    trials: int = 12,
-    adversarial: int | float = 0,
-    kind: str = "missing",
-    spread: str = "random",
-    seed: int = 0,
-    hesitation: float | None = None,
-    missing: int = 1,
-    noise: float = 1.0,
-) -> list[Demonstration]:
-    """The symbolic demonstrations of :func:`plan_study` (same arguments)."""
-    plan = plan_study(participants, trials, adversarial, kind, spread, seed, hesitation, missing, noise)
-    return [symbolic_demonstration(trial) for trial in plan]
+def generate_study(*args: Any, **design: Any) -> list[Demonstration]:
+    """The symbolic demonstrations of a study (the parameters of :class:`StudyDesign`)."""
+    return [symbolic_demonstration(trial) for trial in plan_study(*args, **design)]

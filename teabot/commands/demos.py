@@ -106,8 +106,6 @@ def generate(args: argparse.Namespace) -> int:
             raise UsageError("--record needs --source sim (symbolic demonstrations have no motion to record)")
         if args.record.exists() and not args.record.is_dir():
             raise UsageError(f"--record {args.record} exists and is not a folder")
-    if args.participants < 1 or args.trials < 1:
-        raise UsageError("--participants and --trials must be >= 1")
     started = time.perf_counter()
     plan = plan_study(
         participants=args.participants, trials=args.trials, adversarial=parse_adversarial(args.adversarial),
