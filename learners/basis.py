@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-Demo = tuple[np.ndarray, np.ndarray]
+from learners.demos import Demo, check_demo_weights, check_states, stack_demos
 
 # A standard deviation below this is a constant coordinate: scale it by 1, not by ~0.
 _MIN_SCALE = 1e-8
@@ -56,6 +56,7 @@ class RBFFeatures:
 
     Attributes (after ``fit``)
     --------------------------
+    n_state_dims_ : int, d.
     mean_, scale_ : (d,) standardisation of the states.
     centers_ : (n_centers, d) centres in standardised coordinates.
     sigma_ : float, the bump width in standardised coordinates.
@@ -86,24 +87,30 @@ class RBFFeatures:
 
     def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "RBFFeatures":
         """Standardise the states and place the centres, from the (weighted) demonstrations."""
-        states, state_weights = _pooled_states(demos, weights)
+        stacked = stack_demos(demos, self.n_actions)
+        demo_weights = check_demo_weights(weights, stacked.n_demos)
+        if demo_weights.sum() <= 0:
+            raise ValueError("at least one demonstration needs a positive weight")
+        states = stacked.states
+        state_weights = (demo_weights / stacked.lengths)[stacked.demo_index]  # w_d / T_d per state
+        self.n_state_dims_ = stacked.n_state_dims
         total = state_weights.sum()
         self.mean_ = state_weights @ states / total
         spread = np.sqrt(state_weights @ (states - self.mean_) ** 2 / total)
         self.scale_ = np.where(spread > _MIN_SCALE, spread, 1.0)
         standardised = self._standardise(states)
         if self.centers is not None:
-            self.centers_ = self._standardise(np.asarray(self.centers, dtype=float))
+            self.centers_ = self._standardise(check_states(self.centers, self.n_state_dims_, what="centers"))
         else:
             self.centers_ = _kmeans_centers(standardised, state_weights, self.n_centers, self.seed)
         self.sigma_ = self.width * _median_nearest_distance(self.centers_)
-        n_state = len(self.centers_) + (states.shape[1] if self.include_linear else 0) + 1
+        n_state = len(self.centers_) + (self.n_state_dims_ if self.include_linear else 0) + 1
         self.n_features_ = self.n_actions * n_state
         return self
 
     def state_features(self, states: np.ndarray) -> np.ndarray:
         """The action-independent part ``[phi(s), z(s), 1]``, shape ``(N, K / n_actions)``."""
-        z = self._standardise(np.atleast_2d(np.asarray(states, dtype=float)))
+        z = self._standardise(check_states(states, self.n_state_dims_))
         squared = ((z[:, None, :] - self.centers_[None, :, :]) ** 2).sum(axis=2)
         parts = [np.exp(-squared / (2.0 * self.sigma_**2))]
         if self.include_linear:
@@ -118,23 +125,7 @@ class RBFFeatures:
         return (eye[None, :, :, None] * phi[:, None, None, :]).reshape(len(phi), self.n_actions, -1)
 
     def _standardise(self, states: np.ndarray) -> np.ndarray:
-        if states.shape[-1] != len(self.mean_):
-            raise ValueError(f"states have {states.shape[-1]} coordinates, the features were fit on {len(self.mean_)}")
         return (states - self.mean_) / self.scale_
-
-
-def _pooled_states(demos: Sequence[Demo], weights: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """All demonstrated states, and a weight per state: w_d / T_d (each demonstration counts once)."""
-    if len(demos) == 0:
-        raise ValueError("no demonstrations to fit the features on")
-    demo_weights = np.ones(len(demos)) if weights is None else np.asarray(weights, dtype=float)
-    if demo_weights.shape != (len(demos),) or np.any(demo_weights < 0) or demo_weights.sum() <= 0:
-        raise ValueError(f"weights must be {len(demos)} non-negative numbers, not all zero")
-    states = [np.atleast_2d(np.asarray(s, dtype=float)) for s, _ in demos]
-    if any(len(s) == 0 for s in states):
-        raise ValueError("a demonstration has no states")
-    per_state = [np.full(len(s), w / len(s)) for s, w in zip(states, demo_weights)]
-    return np.concatenate(states), np.concatenate(per_state)
 
 
 def _kmeans_centers(points: np.ndarray, weights: np.ndarray, n_centers: int, seed: int) -> np.ndarray:

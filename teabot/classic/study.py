@@ -96,11 +96,13 @@ def make_learner(name: str, features: str, n_actions: int, n_trusted_demos: int,
     from learners import BehaviorCloning, MaxEnt, RMaxEnt
 
     if name == "rmaxent":
-        return RMaxEnt(make_features(features, n_actions, seed), n_trusted=n_trusted_demos)
+        # The feature map is fitted once on all demonstrations: the solver solves exactly Fig. 2.
+        return RMaxEnt(make_features(features, n_actions, seed), n_trusted=n_trusted_demos,
+                       refit_features=False, random_state=seed)
     if name == "maxent":
         return MaxEnt(make_features(features, n_actions, seed))
     if name == "bc":
-        return BehaviorCloning(random_state=seed)
+        return BehaviorCloning(n_actions, random_state=seed)
     raise ValueError(f"unknown learner {name!r} (known: {', '.join(LEARNER_NAMES)})")
 
 
