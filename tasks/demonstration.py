@@ -84,7 +84,7 @@ class Demonstration:
         for i, (step, after) in enumerate(zip(self.steps, observed)):
             expected = transition(step.state, step.action)
             if after != expected:
-                where = "final_state" if i == len(self.steps) - 1 else f"the state of step {i + 1}"
+                where = "final_state" if i == len(self.steps) - 1 else f"steps[{i + 1}].state"
                 raise ValueError(
                     f"symbolic demonstration: {where} is {list(after)} but {step.action} "
                     f"in {list(step.state)} gives {list(expected)}"

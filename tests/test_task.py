@@ -41,3 +41,11 @@ def test_bad_states_are_rejected(bad):
 def test_unknown_action_is_rejected():
     with pytest.raises(ValueError, match="unknown action"):
         transition(EMPTY_CUP, "add_lemon")
+
+
+def test_rollout_visits_one_state_more_than_there_are_actions():
+    from tasks import rollout
+
+    states = rollout(["switch_kettle", "do_nothing", "add_milk"])
+    assert states == [EMPTY_CUP, (1, 0, 0, 0, 0, 0), (1, 0, 0, 0, 0, 0), (1, 0, 1, 0, 0, 0)]
+    assert rollout([], start=TEA_MADE) == [TEA_MADE]

@@ -78,7 +78,7 @@ BAD_LINES = [
     ("symbolic middle state off the model",
      with_(steps=[{"state": [0] * 6, "action": "switch_kettle"}, {"state": [0] * 6, "action": "add_teabag"}],
            final_state=[0, 0, 0, 0, 1, 0]),
-     "the state of step 1 is"),
+     r"steps\[1\].state is \[0, 0, 0, 0, 0, 0\] but switch_kettle"),
     ("label contradicts the predicate", with_(label="correct"), "label 'correct' but the demonstration violates"),
 ]
 
