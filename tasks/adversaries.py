@@ -75,14 +75,16 @@ def assign_adversaries(
     participants: int,
     trials: int,
     count: int,
+    *,
+    rng: np.random.Generator,
     kind: str = "missing",
     spread: str = "random",
     missing: int = 1,
-    rng: np.random.Generator | None = None,
 ) -> dict[tuple[int, int], Adversary]:
     """Map ``(participant index, trial index)`` to its mistake for ``count`` of ``participants × trials``.
 
-    ``missing`` is how many ingredients a ``missing`` adversary leaves out (1..4).
+    ``missing`` is how many ingredients a ``missing`` adversary leaves out (1..4); every
+    draw comes from ``rng``, so a seeded generator gives a reproducible assignment.
     """
     if kind not in KINDS:
         raise ValueError(f"adversarial kind must be one of {', '.join(KINDS)}, got {kind!r}")
@@ -92,7 +94,6 @@ def assign_adversaries(
         raise ValueError(f"a 'missing' adversary leaves out 1 to {len(INGREDIENT_ACTIONS)} ingredients, got {missing}")
     if not 0 <= count <= participants * trials:
         raise ValueError(f"{count} adversarial demonstrations asked for, but the study has only {participants * trials}")
-    rng = rng if rng is not None else np.random.default_rng()
 
     def mistake() -> Adversary:
         if kind == "cold":
