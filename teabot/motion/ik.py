@@ -34,14 +34,13 @@ import numpy as np
 from teabot import robot
 
 SOLVER = "daqp"
-# Geoms that may come close to the table top: everything except the fingers, which must
-# reach down to grasp low objects (their contact with the table is left to the physics).
 _TABLE_PLANE = "ik_table_top"
 _BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
 
 
 def _arm_geoms(arm: str, first_link: int, *, fingers: bool) -> list[str]:
-    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the gripper."""
+    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the gripper (with or
+    without the fingers, which get their own, closer, table clearance)."""
     geoms = [f"yumi_link_{i}_{arm}" for i in range(first_link, 8)] + [robot.gripper_body_name(arm)]
     return geoms + [f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"] if fingers else geoms
 
@@ -123,7 +122,17 @@ class DualArmIK:
             minimum_distance_from_collisions=0.01,
             collision_detection_distance=0.04,
         )
-        self.position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), between_arms, surroundings]
+        # The fingertips may come down to the table top (to pinch a sugar cube), not through it.
+        fingertips = mink.CollisionAvoidanceLimit(
+            self.model,
+            [([f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"], [_TABLE_PLANE]) for arm in robot.ARMS],
+            gain=0.5 * control_dt,
+            minimum_distance_from_collisions=0.001,
+            collision_detection_distance=0.03,
+        )
+        self.position_limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(self.model), between_arms, surroundings, fingertips
+        ]
         self.limits: list[mink.Limit] = [*self.position_limits, mink.VelocityLimit(self.model, speeds)]
 
     # --- joint vector <-> per-arm angles -------------------------------------------------
