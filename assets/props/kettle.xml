@@ -1,0 +1,92 @@
+<!--
+  The electric kettle, its water, and its switch.
+
+  Frame: origin at the centre of the base on the table, z up, the spout along +x. The scene
+  turns the kettle so that the spout points at the cup.
+
+  Body: a 12-gon of wall boxes (inner radius 0.040 m, inner height 0.080 m from z = 0.005 to
+  the lid at z = 0.085) closed by a lid. The front wall segment (+x) has a window from
+  z = 0.035 to 0.062 that opens into the spout: a closed tube rising at 35 degrees, 0.021 m
+  wide and 0.022 m high inside, so water leaves only through the spout tip (`kettle_spout`,
+  x along the outflow) once the kettle tilts forward (about its y axis) past about 35 degrees.
+  The water's surface at rest (two layers, z < 0.03) stays below the window.
+
+  Grasp: a bail handle across the top, a bar along y of 0.016 m square section at z = 0.147;
+  `kettle_grasp` is its centre with z pointing down (the top-down approach) and x across the
+  bar (the fingers close along x). Tilting about the bar pours.
+
+  Switch: `kettle_button`, a push button on a ledge at the back (-x), a slide joint along z
+  with a spring (600 N/m, 8 mm of travel: 3 N latches it at 5 mm). `kettle_switch` is the
+  centre of its top face, z pointing down (the direction a finger presses). The latch and
+  the heating are software (teabot/kettle.py) driven by this joint's position.
+
+  Water: 32 spheres (r 0.005 m, 2 g each) in a 4 x 4 x 2 grid resting on the kettle's
+  bottom, free bodies of their own (siblings of the kettle, not children). Frictionless
+  contacts (condim 1, priority over the walls) let them flow like a coarse liquid.
+  Mass: kettle 0.31 kg + water 0.064 kg = 0.37 kg, within the YuMi's 0.5 kg payload.
+-->
+<mujoco model="kettle">
+  <compiler angle="radian" autolimits="true"/>
+  <default>
+    <default class="kettle">
+      <geom type="box" condim="4" friction="0.9 0.02 0.001" rgba="0.72 0.74 0.78 1" mass="0.01"/>
+      <site group="5" rgba="1 0.4 0.1 0.5" size="0.004"/>
+      <default class="kettle_handle">
+        <geom rgba="0.12 0.12 0.12 1" condim="4" friction="1.2 0.02 0.002"/>
+      </default>
+    </default>
+    <default class="water">
+      <geom type="sphere" size="0.005" mass="0.002" condim="1" priority="2" solref="0.004 1"
+            rgba="0.25 0.55 0.95 1"/>
+    </default>
+  </default>
+  <worldbody>
+    <body name="kettle" childclass="kettle">
+      <freejoint name="kettle"/>
+      <geom name="kettle_bottom" type="cylinder" size="0.044 0.0025" pos="0 0 0.0025" mass="0.06"/>
+      <!-- Eleven of twelve wall segments; the twelfth (+x) is the spout window, below. -->
+      <frame euler="0 0 0.52359878">
+        <replicate count="11" euler="0 0 0.52359878">
+          <geom name="kettle_wall" size="0.002 0.0120 0.040" pos="0.042 0 0.045"/>
+        </replicate>
+      </frame>
+      <geom name="kettle_front_low" size="0.002 0.0120 0.015" pos="0.042 0 0.020"/>
+      <geom name="kettle_front_high" size="0.002 0.0120 0.0115" pos="0.042 0 0.0735"/>
+      <geom name="kettle_lid" type="cylinder" size="0.046 0.002" pos="0 0 0.087" mass="0.03"/>
+      <!-- Spout: a rectangular tube from the window, its floor at the window's lower edge. -->
+      <frame pos="0.040 0 0.035" euler="0 -0.61086524 0">
+        <geom name="kettle_spout_floor" size="0.030 0.0128 0.002" pos="0.030 0 -0.002"/>
+        <geom name="kettle_spout_roof" size="0.030 0.0128 0.002" pos="0.030 0 0.024"/>
+        <geom name="kettle_spout_side_l" size="0.030 0.002 0.013" pos="0.030 0.0126 0.011"/>
+        <geom name="kettle_spout_side_r" size="0.030 0.002 0.013" pos="0.030 -0.0126 0.011"/>
+        <site name="kettle_spout" pos="0.060 0 0.011"/>
+      </frame>
+      <!-- Bail handle: two posts and a bar along y. -->
+      <geom name="kettle_post_l" class="kettle_handle" size="0.006 0.004 0.026" pos="0 0.036 0.115"/>
+      <geom name="kettle_post_r" class="kettle_handle" size="0.006 0.004 0.026" pos="0 -0.036 0.115"/>
+      <geom name="kettle_bar" class="kettle_handle" size="0.008 0.040 0.008" pos="0 0 0.147"/>
+      <site name="kettle_grasp" pos="0 0 0.147" quat="0 1 0 0"/>
+      <site name="kettle_inner" type="cylinder" size="0.040 0.040" pos="0 0 0.045"/>
+      <!-- The switch: a ledge at the back carrying the spring-loaded button. -->
+      <geom name="kettle_ledge" size="0.013 0.015 0.004" pos="-0.056 0 0.062"/>
+      <body name="kettle_button" pos="-0.058 0 0.066">
+        <joint name="kettle_button" type="slide" axis="0 0 1" range="-0.008 0" stiffness="600"
+               damping="1" armature="0.01"/>
+        <geom name="kettle_button" size="0.010 0.011 0.005" pos="0 0 0.014" mass="0.02"
+              rgba="0.85 0.15 0.1 1"/>
+        <site name="kettle_switch" pos="0 0 0.019" quat="0 1 0 0"/>
+      </body>
+    </body>
+    <!-- 32 water particles on the kettle's bottom (inner bottom z = 0.005). -->
+    <replicate count="2" offset="0.00525 0.00525 0.0075">
+      <replicate count="4" offset="0 0.0105 0">
+        <replicate count="4" offset="0.0105 0 0">
+          <body name="water_" pos="-0.01575 -0.01575 0.0106">
+            <joint type="free" damping="0.01"/>
+            <geom class="water"/>
+          </body>
+        </replicate>
+      </replicate>
+    </replicate>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,112 @@
+"""The task state read off the physics: what is in the cup, and where the spoon tip is.
+
+The cup's inner volume is the cylinder site ``cup_inner`` (radius r, half-height h, centre
+c, orientation R, all from the model and the current pose): a point p is *in the cup* when
+its coordinates q = Rᵀ(p − c) satisfy q_x² + q_y² ≤ r² and |q_z| ≤ h, i.e. between the
+inner bottom and the rim, whether the cup stands upright or not. Points are centres of
+mass: particle centres, a sugar cube's centre, the teabag's centre of mass.
+
+Bits (``tasks.task.BITS`` order):
+- ``water_hot``: the kettle's water is at least 90 °C (see :mod:`teabot.kettle`);
+- ``cup_water`` / ``cup_milk``: at least ``min_fraction`` (25 %) of that liquid's particles
+  are in the cup — a real pour, not a stray drop;
+- ``cup_sugar``: a sugar cube is in the cup; ``cup_teabag``: the teabag is;
+- ``stirred``: from :class:`teabot.stirring.StirTracker`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from teabot.props import CUP_INNER, KETTLE_INNER, MILK_PREFIX, SPOON_TIP, SUGAR_CUBES, WATER_PREFIX
+
+
+class Contents(NamedTuple):
+    """How many of each kind of thing are in the cup."""
+
+    water: int
+    milk: int
+    sugar: int
+    teabag: int
+
+
+def bodies_named(model: mujoco.MjModel, prefix: str) -> np.ndarray:
+    """Ids of the bodies whose names start with ``prefix``, in id order."""
+    return np.array([b for b in range(model.nbody) if model.body(b).name.startswith(prefix)], dtype=int)
+
+
+class CylinderVolume:
+    """The inside of a cylinder site, following the site's pose."""
+
+    def __init__(self, model: mujoco.MjModel, site: str) -> None:
+        self.site_id = model.site(site).id
+        if model.site_type[self.site_id] != mujoco.mjtGeom.mjGEOM_CYLINDER:
+            raise ValueError(f"site {site!r} must be a cylinder to describe a volume")
+        self.radius, self.half_height = (float(v) for v in model.site_size[self.site_id, :2])
+
+    def local(self, data: mujoco.MjData, points: np.ndarray) -> np.ndarray:
+        """``points`` (N, 3) in world coordinates, expressed in the site's frame."""
+        rotation = data.site_xmat[self.site_id].reshape(3, 3)
+        return (np.atleast_2d(points) - data.site_xpos[self.site_id]) @ rotation
+
+    def contains(self, data: mujoco.MjData, points: np.ndarray) -> np.ndarray:
+        """Boolean mask: which of ``points`` (N, 3) are inside."""
+        q = self.local(data, points)
+        return (q[:, 0] ** 2 + q[:, 1] ** 2 <= self.radius**2) & (np.abs(q[:, 2]) <= self.half_height)
+
+
+class CupReadout:
+    """Counts the cup's contents and follows the spoon tip, from body and site poses."""
+
+    def __init__(self, model: mujoco.MjModel, min_fraction: float = 0.25) -> None:
+        self.cup = CylinderVolume(model, CUP_INNER)
+        self.kettle = CylinderVolume(model, KETTLE_INNER)
+        self.water = bodies_named(model, WATER_PREFIX)
+        self.milk = bodies_named(model, MILK_PREFIX)
+        self.sugar = np.array([model.body(cube).id for cube in SUGAR_CUBES])
+        self.teabag = np.array([model.body("teabag").id])
+        self.spoon_tip = model.site(SPOON_TIP).id
+        self.min_water = math.ceil(min_fraction * len(self.water))
+        self.min_milk = math.ceil(min_fraction * len(self.milk))
+
+    def _count(self, data: mujoco.MjData, bodies: np.ndarray) -> int:
+        return int(self.cup.contains(data, data.xipos[bodies]).sum())
+
+    def contents(self, data: mujoco.MjData) -> Contents:
+        """What is in the cup now."""
+        return Contents(
+            water=self._count(data, self.water),
+            milk=self._count(data, self.milk),
+            sugar=self._count(data, self.sugar),
+            teabag=self._count(data, self.teabag),
+        )
+
+    def water_in_cup(self, data: mujoco.MjData) -> np.ndarray:
+        """Boolean mask over the water particles: in the cup."""
+        return self.cup.contains(data, data.xipos[self.water])
+
+    def water_in_kettle(self, data: mujoco.MjData) -> np.ndarray:
+        """Boolean mask over the water particles: in the kettle."""
+        return self.kettle.contains(data, data.xipos[self.water])
+
+    def spoon_tip_in_cup(self, data: mujoco.MjData) -> np.ndarray | None:
+        """The spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` if outside."""
+        tip = data.site_xpos[self.spoon_tip]
+        if not self.cup.contains(data, tip)[0]:
+            return None
+        return self.cup.local(data, tip)[0]
+
+    def bits(self, contents: Contents, water_hot: bool, stirred: bool) -> tuple[int, int, int, int, int, int]:
+        """The six task bits from the cup's contents, the kettle and the stirring tracker."""
+        return (
+            int(water_hot),
+            int(contents.water >= self.min_water),
+            int(contents.milk >= self.min_milk),
+            int(contents.sugar >= 1),
+            int(contents.teabag >= 1),
+            int(stirred),
+        )

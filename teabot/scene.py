@@ -1,0 +1,134 @@
+"""Compose the tea scene with ``mujoco.MjSpec``: arena + YuMi + props, attached, not copied.
+
+The arena (``assets/arena.xml``) is the parent spec. The robot (``assets/yumi.xml``, which
+places its base body 0.10 m above its world plane) is attached at the world origin, so it
+stands on the table top (z = 0) facing +x, and brings its keyframes along. Each prop file
+``assets/props/<entry>.xml`` is attached in a frame at the entry's position on the table;
+the kettle and the milk jug are turned about z so that their spouts point at the cup. All
+files name their elements in full (``cup``, ``tcp_l``, ``water_012``), so they are attached
+with an empty prefix.
+
+On top of the files the composition adds what only the whole scene knows: the physics
+options and, per hand and graspable prop, an inactive weld ``grasp_{l,r}_<prop>`` from the
+hand body to the prop (see :mod:`teabot.grasp`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator, Mapping
+
+import mujoco
+
+from teabot.layout import XY
+from teabot.props import GRASPABLE, HAND_BODY, PROP_FILES
+
+ASSETS = Path(__file__).resolve().parents[1] / "assets"
+ARENA_FILE = ASSETS / "arena.xml"
+ROBOT_FILE = ASSETS / "yumi.xml"
+SPOUTED = ("kettle", "milk_jug")  # entries turned to point their spout (+x) at the cup
+
+# Physics: 2 ms steps, implicit-in-velocity integration (the robot's servo damping), Newton
+# solver with few iterations (it converges in 2-4 on this scene), and sleeping, so that
+# props and liquid at rest drop out of the pipeline until something touches them.
+TIMESTEP = 0.002
+SOLVER_ITERATIONS = 20
+LINESEARCH_ITERATIONS = 10
+
+_EMPTY_PREFIX_WARNING = "Attaching a spec with an empty prefix"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A compiled tea scene.
+
+    ``groups`` maps each layout entry to the free bodies its file holds (the kettle and its
+    water particles, the bowl and its cubes, ...): they are placed, and jittered, together.
+    """
+
+    model: mujoco.MjModel
+    groups: dict[str, tuple[str, ...]]
+
+
+def spout_yaw(position: XY, target: XY) -> float:
+    """The rotation about z (rad) that turns a prop's +x axis from ``position`` to ``target``."""
+    return math.atan2(target[1] - position[1], target[0] - position[0])
+
+
+def build_scene(layout: Mapping[str, XY], sleep: bool = True) -> Scene:
+    """Compose and compile the scene with each entry of ``layout`` at its (x, y) position.
+
+    ``layout`` must name every entry of :data:`teabot.props.PROP_FILES` (see
+    :func:`teabot.layout.validate_layout`). ``sleep`` enables MuJoCo's sleeping islands.
+    """
+    missing = [name for name in PROP_FILES if name not in layout]
+    if missing:
+        raise ValueError(f"layout lacks {', '.join(missing)}")
+    spec = mujoco.MjSpec.from_file(str(ARENA_FILE))
+    _set_physics(spec, sleep)
+    groups: dict[str, tuple[str, ...]] = {}
+    with _empty_prefix_allowed():
+        spec.attach(mujoco.MjSpec.from_file(str(ROBOT_FILE)), frame=spec.worldbody.add_frame(), prefix="")
+        for name in PROP_FILES:
+            prop = mujoco.MjSpec.from_file(str(ASSETS / "props" / f"{name}.xml"))
+            groups[name] = tuple(body.name for body in prop.worldbody.bodies)
+            x, y = layout[name]
+            yaw = spout_yaw((x, y), layout["cup"]) if name in SPOUTED else 0.0
+            frame = spec.worldbody.add_frame(pos=[x, y, 0.0], quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
+            spec.attach(prop, frame=frame, prefix="")
+        _add_grasp_welds(spec)
+        model = spec.compile()
+    return Scene(model=model, groups=groups)
+
+
+def _set_physics(spec: mujoco.MjSpec, sleep: bool) -> None:
+    option = spec.option
+    option.timestep = TIMESTEP
+    option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    option.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    option.iterations = SOLVER_ITERATIONS
+    option.ls_iterations = LINESEARCH_ITERATIONS
+    if sleep:
+        option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+    else:
+        option.enableflags &= ~mujoco.mjtEnableBit.mjENBL_SLEEP
+
+
+def _add_grasp_welds(spec: mujoco.MjSpec) -> None:
+    """An inactive weld per (hand, graspable prop); its relative pose is set when it engages."""
+    for hand, hand_body in HAND_BODY.items():
+        for prop in GRASPABLE:
+            spec.add_equality(
+                name=f"grasp_{hand}_{prop}",
+                type=mujoco.mjtEq.mjEQ_WELD,
+                objtype=mujoco.mjtObj.mjOBJ_BODY,
+                name1=hand_body,
+                name2=prop,
+                active=False,
+            )
+
+
+@contextlib.contextmanager
+def _empty_prefix_allowed() -> Iterator[None]:
+    """Silence MuJoCo's one warning about empty attach prefixes, pass every other on.
+
+    The files name their elements in full, so the empty prefix is intended; the warning
+    concerns saving the composed spec back to XML, which the scene never does.
+    """
+    previous = mujoco.get_mju_user_warning()
+
+    def forward(message: str) -> None:
+        if not message.startswith(_EMPTY_PREFIX_WARNING):
+            warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
+
+    mujoco.set_mju_user_warning(forward)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=_EMPTY_PREFIX_WARNING)
+            yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
