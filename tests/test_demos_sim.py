@@ -97,6 +97,10 @@ def _simulator_missing() -> str | None:
         return f"teabot.env.TeaEnv is not available yet ({exc}); it comes with the scene issue"
     if not callable(getattr(TeaEnv, "execute", None)):
         return "TeaEnv.execute (the primitives issue) does not exist yet"
+    try:
+        from teabot.primitives import execute  # noqa: F401 - what TeaEnv.execute delegates to
+    except ImportError as exc:
+        return f"teabot.primitives.execute, which TeaEnv.execute delegates to, is not available yet ({exc})"
     return None
 
 
