@@ -1,0 +1,57 @@
+"""The motion layer in the tea scene (``TeaEnv``): reach of every prop, moves among the props."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from teabot import TeaEnv
+from teabot.motion import ArmMotion
+from teabot.props import GRASPABLE, KETTLE_SWITCH, PROP_ARM, grasp_site
+
+ABOVE_CUP = np.array([0.0, 0.0, 0.15])  # a pouring/dropping point above the cup's inner bottom
+DOWN = {  # TCP z down, fingers across the table (the work pose's orientation)
+    "l": np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
+    "r": np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
+}
+
+
+@pytest.fixture(scope="module", params=[0, 1, 2], ids=lambda seed: f"seed{seed}")
+def scene(request: pytest.FixtureRequest) -> tuple[TeaEnv, ArmMotion]:
+    env = TeaEnv(seed=request.param, robot_pose="work")
+    return env, ArmMotion(env)
+
+
+@pytest.mark.parametrize("prop", [*GRASPABLE, KETTLE_SWITCH])
+def test_every_prop_is_reachable_by_the_arm_on_its_side(scene: tuple[TeaEnv, ArmMotion], prop: str) -> None:
+    """IK reachability of each grasp site in its grasp orientation, and of the pre-grasp
+    pose 10 cm back along the approach axis (the kettle switch is pressed by the right hand)."""
+    env, motion = scene
+    position, rotation = env.site_pose(grasp_site(prop) if prop in GRASPABLE else prop)
+    arm = PROP_ARM.get(prop, "r")
+    assert motion.reachable(arm, position, rotation), f"{prop} at {position} out of reach of arm {arm}"
+    assert motion.reachable(arm, position - 0.10 * rotation[:, 2], rotation)
+
+
+@pytest.mark.parametrize("arm", ["l", "r"])
+def test_the_cup_is_reachable_by_both_arms(scene: tuple[TeaEnv, ArmMotion], arm: str) -> None:
+    env, motion = scene
+    cup, _ = env.site_pose("cup_center")
+    assert motion.reachable(arm, cup + ABOVE_CUP, DOWN[arm])
+    assert motion.reachable(arm, cup + [0, 0, 0.06], DOWN[arm])  # down at the rim, as to drop or stir
+
+
+def test_moves_over_the_props_under_physics_leave_them_alone() -> None:
+    env = TeaEnv(seed=3, robot_pose="work")
+    motion = ArmMotion(env)
+    state = env.state()
+    cup, _ = env.site_pose("cup_center")
+    start = {arm: motion.tcp_pose(arm)[0] for arm in "lr"}
+    for arm, side in (("r", -1), ("l", 1)):
+        goal = cup + ABOVE_CUP + [0, side * 0.03, 0]
+        result = motion.move_tcp(arm, goal, DOWN[arm])
+        assert result.ok, result
+        assert np.linalg.norm(motion.tcp_pose(arm)[0] - goal) <= 0.005
+        assert motion.move_tcp(arm, start[arm]).ok
+    assert env.state() == state
+    assert np.linalg.norm(env.site_pose("cup_center")[0] - cup) < 1e-3  # nothing was knocked
