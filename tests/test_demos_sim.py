@@ -6,7 +6,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 from tasks import TEA_MADE, Trial, plan_study, read_demos, transition, write_demos
@@ -128,14 +127,14 @@ class Spy:
 
 
 def _move_body_far_away(env: Any, body: str) -> None:
-    """Put a free-floating prop out of every arm's reach (on the floor, two metres away)."""
+    """Put a free-floating prop out of every arm's reach: on the floor, 1.5 m to the side."""
     import mujoco
 
-    body_id = mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_BODY, body)
-    joint = env.model.body_jntadr[body_id]
-    address = env.model.jnt_qposadr[joint]
-    env.data.qpos[address : address + 3] = np.array([2.0, 2.0, 0.05])
-    env.data.qvel[env.model.jnt_dofadr[joint] : env.model.jnt_dofadr[joint] + 6] = 0.0
+    floor = mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    joint = env.model.body_jntadr[mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_BODY, body)]
+    address, dof = env.model.jnt_qposadr[joint], env.model.jnt_dofadr[joint]
+    env.data.qpos[address : address + 3] = [1.5, 1.5, env.data.geom_xpos[floor][2] + 0.05]
+    env.data.qvel[dof : dof + 6] = 0.0
     mujoco.mj_forward(env.model, env.data)
 
 
