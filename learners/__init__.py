@@ -5,8 +5,8 @@ Nothing in this package knows about tea or MuJoCo. A demonstration is a pair
 """
 
 from learners.bc import BehaviorCloning
-from learners.demos import Demo
-from learners.features import StateActionFeatures, TPGFeatures
+from learners.demos import Demo, drop_idle_steps
+from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.planning import plan
 from learners.rmaxent import MaxEnt, RMaxEnt
 from learners.tpg import PrecedenceGraph, build_precedence_graph
@@ -15,10 +15,12 @@ __all__ = [
     "BehaviorCloning",
     "Demo",
     "MaxEnt",
+    "PrecedenceFeatures",
     "PrecedenceGraph",
     "RMaxEnt",
     "StateActionFeatures",
     "TPGFeatures",
     "build_precedence_graph",
+    "drop_idle_steps",
     "plan",
 ]

@@ -85,10 +85,10 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
             demo_states, demo_actions = demo
         except (TypeError, ValueError):
             raise ValueError(f"demonstration {d} is not a pair (states, actions)") from None
+        if len(demo_actions) == 0:
+            raise ValueError(f"demonstration {d} has no steps")
         s = check_states(demo_states, n_state_dims, what=f"states of demonstration {d}")
         a = check_actions(demo_actions, n_actions, what=f"actions of demonstration {d}")
-        if len(a) == 0:
-            raise ValueError(f"demonstration {d} has no steps")
         if len(s) != len(a):
             raise ValueError(f"demonstration {d} has {len(s)} states but {len(a)} actions")
         n_state_dims = s.shape[1]
@@ -105,7 +105,7 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
 
 
 def check_demo_weights(weights: np.ndarray | Sequence | None, n_demos: int) -> np.ndarray:
-    """Per-demonstration weights in [0, 1] (``None``: all ones), else ``ValueError``."""
+    """Non-negative per-demonstration weights (``None``: all ones), else ``ValueError``."""
     if weights is None:
         return np.ones(n_demos)
     w = np.asarray(weights, dtype=float)
@@ -114,3 +114,22 @@ def check_demo_weights(weights: np.ndarray | Sequence | None, n_demos: int) -> n
     if not np.all(np.isfinite(w)) or np.any(w < 0):
         raise ValueError("weights must be finite and >= 0")
     return w
+
+
+def drop_idle_steps(demos: Sequence[Demo]) -> list[Demo]:
+    """The demonstrations without the steps after which the state did not change.
+
+    Such a step (a hesitation, a repeated or a failed action) tells nothing about how the
+    task is done, but under a per-step likelihood it costs a correct demonstration as
+    much as a real mistake. A demonstration's last step is kept (what follows it is
+    unknown), and so is every step of a demonstration that would otherwise be empty.
+    """
+    kept = []
+    for states, actions in demos:
+        s, a = np.asarray(states), np.asarray(actions)
+        if len(a) == 0:
+            kept.append((s, a))
+            continue
+        changed = np.r_[np.any(s[1:] != s[:-1], axis=tuple(range(1, s.ndim))), True]
+        kept.append((s[changed], a[changed]))
+    return kept

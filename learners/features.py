@@ -108,3 +108,66 @@ class TPGFeatures:
         for k, (a, coords) in enumerate(self.terms_):
             out[:, a, k] = np.all(bits[:, list(coords)], axis=1)
         return out
+
+
+class PrecedenceFeatures:
+    """Action-generic features of a strict task precedence graph, with weights shared by all actions.
+
+    :class:`TPGFeatures` gives every action its own weights, so its policy also learns
+    each demonstrator's habits (which ingredient first); a demonstrator with a rare habit
+    is then as badly explained as a wrong one, which is what R-MaxEnt looks at. Here the
+    K = 5 features mean the same for every action, so the policy only learns *whether an
+    action is allowed by the graph*, not which allowed action people prefer:
+
+    * ``progress`` — the action has an effect that is not in the state yet;
+    * ``enabled`` — every predecessor's effect is in the state;
+    * ``progress · enabled``;
+    * ``violation`` — some successor's effect is already in the state;
+    * ``idle`` — the action has no effect (a hesitation).
+
+    The graph is the precedence graph of the trusted demonstrations: an edge must hold
+    in a fraction ``min_support`` of the trusted weight. With fractional weights the bar
+    is lowered in proportion to the mean weight of the demonstrations in play,
+    τ = min_support · Σw / #{d : w_d > 0}: at w ≡ M/D (before anything is known) an edge
+    contradicted by up to D − M demonstrations may still be true, with 0/1 weights the
+    trusted ones must agree. Ties among allowed actions go to the lowest index in a plan.
+    """
+
+    def __init__(self, n_actions: int, min_support: float = 1.0, min_effect_rate: float = 0.5) -> None:
+        if n_actions < 1:
+            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
+        if not 0 < min_support <= 1:
+            raise ValueError(f"min_support must be in (0, 1], got {min_support}")
+        if not 0 < min_effect_rate <= 1:
+            raise ValueError(f"min_effect_rate must be in (0, 1], got {min_effect_rate}")
+        self.n_actions = n_actions
+        self.min_support = min_support
+        self.min_effect_rate = min_effect_rate
+
+    feature_names_ = ("progress", "enabled", "progress·enabled", "violation", "idle")
+
+    def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "PrecedenceFeatures":
+        stacked = stack_demos(demos, self.n_actions)
+        w = check_demo_weights(weights, stacked.n_demos)
+        if not np.any(w > 0):
+            raise ValueError("at least one demonstration needs a positive weight")
+        self.n_state_dims_ = stacked.n_state_dims
+        threshold = self.min_support * w.sum() / np.count_nonzero(w)
+        self.graph_: PrecedenceGraph = build_precedence_graph(
+            stacked, self.n_actions, w, threshold * (1 - 1e-9), self.min_effect_rate)
+        self.n_features_ = len(self.feature_names_)
+        return self
+
+    def transform(self, states: np.ndarray) -> np.ndarray:
+        bits = check_states(states, self.n_state_dims_) > 0.5
+        graph = self.graph_
+        out = np.zeros((len(bits), self.n_actions, self.n_features_))
+        for a, effect in enumerate(graph.effects):
+            if effect < 0:
+                out[:, a, 4] = 1.0
+                continue
+            progress = ~bits[:, effect]
+            enabled = np.all(bits[:, [graph.effects[b] for b in graph.predecessors[a]]], axis=1)
+            violation = np.any(bits[:, [graph.effects[c] for c in graph.successors[a]]], axis=1)
+            out[:, a, :4] = np.column_stack([progress, enabled, progress & enabled, violation])
+        return out

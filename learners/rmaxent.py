@@ -26,7 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from learners.demos import Demo, StackedDemos, check_states, stack_demos
+from learners.demos import Demo, StackedDemos, check_states, drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
 from learners.policy import PolicyMixin
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
@@ -40,6 +40,15 @@ class _LogLinearPolicy(PolicyMixin):
     features: Any
     alpha: float
     refit_features: bool
+    skip_idle_steps: bool
+
+    def _prepare(self, demos: Sequence[Demo]) -> tuple[Sequence[Demo], StackedDemos]:
+        """Check the demonstrations (before anything is dropped) and stack what is learned from."""
+        stacked = stack_demos(demos, self.features.n_actions)
+        if not self.skip_idle_steps:
+            return demos, stacked
+        demos = drop_idle_steps(demos)
+        return demos, stack_demos(demos, self.features.n_actions)
 
     def _builder(self, demos: Sequence[Demo], stacked: StackedDemos) -> Builder:
         """``build(w)``: fit the feature map on the demonstrations weighted by w (once, when
@@ -87,21 +96,23 @@ class MaxEnt(_LogLinearPolicy):
 
     The dual of feature-expectation matching (paper, eq. 2–3): multinomial logistic
     regression on f(s, a), each demonstration's steps weighted 1/T_d, plus (α/2)‖λ‖².
+    ``skip_idle_steps`` as for :class:`RMaxEnt`.
     Attributes after ``fit``: ``coef_`` (λ), ``weights_`` (ones), ``objective_`` (Λ),
     ``n_iter_`` (L-BFGS iterations), ``fit_seconds_``, ``features_``, ``demo_loglik_``.
     """
 
     refit_features = False
 
-    def __init__(self, features: Any, alpha: float = 1e-2, tol: float = 1e-8) -> None:
+    def __init__(self, features: Any, alpha: float = 1e-2, skip_idle_steps: bool = False, tol: float = 1e-8) -> None:
         self.features = features
         self.alpha = alpha
+        self.skip_idle_steps = skip_idle_steps
         self.tol = tol
 
     def fit(self, demos: Sequence[Demo]) -> "MaxEnt":
         started = time.perf_counter()
         _check_alpha(self.alpha)
-        stacked = stack_demos(demos, self.features.n_actions)
+        demos, stacked = self._prepare(demos)
         w = np.ones(stacked.n_demos)
         problem, feature_map = self._builder(demos, stacked)(w)
         lam, n_iter = fit_lambda(problem, w, stacked.n_demos, self.alpha, tol=self.tol)
@@ -130,6 +141,9 @@ class RMaxEnt(_LogLinearPolicy):
         (SLSQP on λ and w jointly, as in the paper); see :mod:`learners.solvers`.
     alpha:
         The L2 weight on λ (see the module docstring for why it is needed).
+    skip_idle_steps:
+        Learn only from the steps that changed the state (:func:`learners.demos.drop_idle_steps`):
+        a hesitation then costs a correct demonstration nothing. Off: every step counts, as in the paper.
     refit_features:
         Rebuild the feature map from the current weights as they change (a precedence
         graph of the trusted demonstrations only). Off: the map is fitted once on all
@@ -145,12 +159,13 @@ class RMaxEnt(_LogLinearPolicy):
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
-                 refit_features: bool = True, n_restarts: int = 4, max_iter: int = 50, auto_min_gap: float = 0.5,
-                 random_state: int = 0) -> None:
+                 skip_idle_steps: bool = False, refit_features: bool = True, n_restarts: int = 4, max_iter: int = 50,
+                 auto_min_gap: float = 0.5, random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
         self.solver = solver
         self.alpha = alpha
+        self.skip_idle_steps = skip_idle_steps
         self.refit_features = refit_features
         self.n_restarts = n_restarts
         self.max_iter = max_iter
@@ -164,7 +179,7 @@ class RMaxEnt(_LogLinearPolicy):
         _check_alpha(self.alpha)
         if self.n_restarts < 0:
             raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts}")
-        stacked = stack_demos(demos, self.features.n_actions)
+        demos, stacked = self._prepare(demos)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
         build = self._builder(demos, stacked)

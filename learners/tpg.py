@@ -9,12 +9,13 @@ the demonstrations, generically — nothing here knows what the coordinates mean
   hesitation, has no effect). ``s'`` is the next state of the same demonstration, so a
   demonstration's last step says nothing about effects.
 * **Precedence.** ``b`` precedes ``a`` ("a happens after b") when ``b``'s effect is
-  already in the state whenever ``a`` is taken, in at least a fraction ``min_support``
-  of ``a``'s (weighted) occurrences:
-  ``support(b → a) = Σ_occ w · [s_effect(b) set] / Σ_occ w``.
+  already in the state when ``a`` is taken for the last time in a demonstration (the
+  occurrence whose effect stays: an extra stir halfway through does not count), in at
+  least a fraction ``min_support`` of the (weighted) demonstrations that take ``a``:
+  ``support(b → a) = Σ_d w_d [s_effect(b) set at a's last step in d] / Σ_{d ∋ a} w_d``.
 
-Each step carries its demonstration's weight, so a graph built with R-MaxEnt's weights
-is the graph of the trusted demonstrations only.
+Each demonstration counts with its weight, so a graph built with R-MaxEnt's weights is
+the graph of the trusted demonstrations only.
 """
 
 from __future__ import annotations
@@ -66,15 +67,24 @@ def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.nda
     return tuple(effects)
 
 
+def last_occurrences(stacked: StackedDemos, n_actions: int) -> np.ndarray:
+    """Indices of the steps at which each demonstration takes each of its actions for the last time."""
+    keys = (stacked.demo_index * n_actions + stacked.actions)[::-1]
+    _, first_from_end = np.unique(keys, return_index=True)
+    return np.sort(len(keys) - 1 - first_from_end)
+
+
 def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: np.ndarray,
                            min_support: float = 0.5, min_effect_rate: float = 0.5) -> PrecedenceGraph:
     """The precedence graph of the demonstrations weighted by ``demo_weights`` (D,)."""
     step_weights = demo_weights[stacked.demo_index]
     effects = discover_effects(stacked, n_actions, step_weights, min_effect_rate)
-    bits = stacked.states > 0.5
+    last = last_occurrences(stacked, n_actions)
+    bits = stacked.states[last] > 0.5
+    actions, weights = stacked.actions[last], step_weights[last]
     predecessors = []
     for a in range(n_actions):
-        taken = step_weights * (stacked.actions == a)
+        taken = weights * (actions == a)
         total = taken.sum()
         preds = []
         if total > 0:

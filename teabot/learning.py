@@ -1,0 +1,83 @@
+"""The tea task meets the generic learners: demonstrations in, a policy and a plan out.
+
+:mod:`learners` knows nothing of tea: it sees ``(states, actions)`` arrays with action
+indices. This module converts :class:`tasks.Demonstration` objects, builds a learner by
+name (``rmaxent``, ``maxent``, ``bc``) on task-precedence-graph features, and plans from
+the empty cup through the symbolic model :func:`tasks.transition`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+import learners
+from tasks import ACTIONS, EMPTY_CUP, Demonstration, State, is_correct, is_terminal, transition
+
+LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc")
+SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
+# An upper bound on a sensible plan: every action once, stirs in between, a few spare.
+MAX_PLAN_STEPS = 3 * len(ACTIONS)
+
+
+def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each demonstration as the learners' ``(states (T, 6), action indices (T,))``."""
+    return [demo.arrays() for demo in demos]
+
+
+# Feature families of the log-linear learners:
+# "precedence" — action-generic features of the trusted demonstrations' strict precedence
+#   graph, learned from the steps that change the state (hesitations are noise, not errors);
+# "tpg" — the paper's per-action TPG features, every step counted (the faithful set-up).
+FEATURES: tuple[str, ...] = ("precedence", "tpg")
+
+
+def make_features(kind: str) -> Any:
+    """A fresh feature map of the given family (see :data:`FEATURES`)."""
+    if kind == "precedence":
+        return learners.PrecedenceFeatures(len(ACTIONS))
+    if kind == "tpg":
+        return learners.TPGFeatures(len(ACTIONS))
+    raise ValueError(f"unknown feature family {kind!r}; known: {', '.join(FEATURES)}")
+
+
+def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast", seed: int = 0,
+                 features: str = "precedence", **options: Any) -> Any:
+    """A fresh, unfitted learner: ``rmaxent`` (trusting ``n_trusted``), ``maxent`` or ``bc``.
+
+    The log-linear learners use the ``features`` family (:data:`FEATURES`; ``precedence``
+    also skips the steps that leave the state unchanged); ``options`` go to the
+    estimator's constructor. Raises ``ValueError`` for an unknown name, solver or family.
+    """
+    if name not in LEARNERS:
+        raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
+    if solver not in SOLVERS:
+        raise ValueError(f"unknown solver {solver!r}; known: {', '.join(SOLVERS)}")
+    if name == "bc":
+        return learners.BehaviorCloning(len(ACTIONS), random_state=seed, **options)
+    feature_map = make_features(features)
+    options.setdefault("skip_idle_steps", features == "precedence")
+    if name == "maxent":
+        return learners.MaxEnt(feature_map, **options)
+    return learners.RMaxEnt(feature_map, n_trusted=n_trusted, solver=solver, random_state=seed, **options)
+
+
+def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:
+    """``learner.fit`` on the demonstrations' arrays (the labels are never looked at)."""
+    return learner.fit(demo_arrays(demos))
+
+
+def plan_tea(policy: Any, start: Sequence[int] = EMPTY_CUP) -> list[str]:
+    """The policy's plan from ``start`` through the symbolic model, as action names."""
+    indices = learners.plan(policy, tuple(start), lambda s, a: transition(s, ACTIONS[a]), is_terminal,
+                            MAX_PLAN_STEPS)
+    return [ACTIONS[a] for a in indices]
+
+
+def plan_makes_tea(plan: Sequence[str], start: Sequence[int] = EMPTY_CUP) -> bool:
+    """Whether executing ``plan`` symbolically from ``start`` makes correct tea (:func:`tasks.is_correct`)."""
+    states: list[State] = [tuple(start)]  # type: ignore[list-item]
+    for action in plan:
+        states.append(transition(states[-1], action))
+    return is_correct(states[:-1], plan, states[-1])
