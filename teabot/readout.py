@@ -34,9 +34,10 @@ class Contents(NamedTuple):
     teabag: int
 
 
-def bodies_named(model: mujoco.MjModel, prefix: str) -> np.ndarray:
-    """Ids of the bodies whose names start with ``prefix``, in id order."""
-    return np.array([b for b in range(model.nbody) if model.body(b).name.startswith(prefix)], dtype=int)
+def particle_bodies(model: mujoco.MjModel, prefix: str) -> np.ndarray:
+    """Ids of the bodies named ``prefix`` + digits (``water_012``; not ``milk_jug``), in id order."""
+    names = ((b, model.body(b).name) for b in range(model.nbody))
+    return np.array([b for b, name in names if name.startswith(prefix) and name[len(prefix) :].isdigit()], dtype=int)
 
 
 class CylinderVolume:
@@ -65,8 +66,8 @@ class CupReadout:
     def __init__(self, model: mujoco.MjModel, min_fraction: float = 0.25) -> None:
         self.cup = CylinderVolume(model, CUP_INNER)
         self.kettle = CylinderVolume(model, KETTLE_INNER)
-        self.water = bodies_named(model, WATER_PREFIX)
-        self.milk = bodies_named(model, MILK_PREFIX)
+        self.water = particle_bodies(model, WATER_PREFIX)
+        self.milk = particle_bodies(model, MILK_PREFIX)
         self.sugar = np.array([model.body(cube).id for cube in SUGAR_CUBES])
         self.teabag = np.array([model.body("teabag").id])
         self.spoon_tip = model.site(SPOON_TIP).id
