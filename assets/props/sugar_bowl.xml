@@ -32,17 +32,17 @@
       <site name="sugar_bowl_inner" type="cylinder" size="0.045 0.015" pos="0 0 0.021"/>
     </body>
     <body name="sugar_cube_0" pos="0 -0.022 0.0141" childclass="sugar_cube">
-      <freejoint/>
+      <freejoint name="sugar_cube_0"/>
       <geom name="sugar_cube_0"/>
       <site name="sugar_cube_0_grasp"/>
     </body>
     <body name="sugar_cube_1" pos="0 0 0.0141" childclass="sugar_cube">
-      <freejoint/>
+      <freejoint name="sugar_cube_1"/>
       <geom name="sugar_cube_1"/>
       <site name="sugar_cube_1_grasp"/>
     </body>
     <body name="sugar_cube_2" pos="0 0.022 0.0141" childclass="sugar_cube">
-      <freejoint/>
+      <freejoint name="sugar_cube_2"/>
       <geom name="sugar_cube_2"/>
       <site name="sugar_cube_2_grasp"/>
     </body>

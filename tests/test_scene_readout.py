@@ -1,0 +1,212 @@
+"""The six bits follow the physics: things put in the cup, a pour, the switch, a stir.
+
+Props are moved by driving their free joints (pose and matching velocity, step by step),
+never by the robot and never by touching a flag: the readout must see it happen.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import mujoco
+import numpy as np
+import pytest
+
+from teabot import TeaEnv
+from teabot import props
+
+Pose = tuple[np.ndarray, np.ndarray]  # position (3,), quaternion (w, x, y, z)
+
+
+@pytest.fixture(scope="module")
+def shared_env() -> TeaEnv:
+    return TeaEnv(seed=0)
+
+
+@pytest.fixture()
+def env(shared_env: TeaEnv) -> TeaEnv:
+    shared_env.reset(seed=0)
+    shared_env.step(round(0.3 / shared_env.model.opt.timestep))  # let the particles settle
+    return shared_env
+
+
+def seconds(env: TeaEnv, duration: float) -> int:
+    return round(duration / env.model.opt.timestep)
+
+
+def place(env: TeaEnv, body: str, position: np.ndarray, quat: np.ndarray = np.array([1.0, 0, 0, 0])) -> None:
+    """Set a free body's pose at rest (as a hand letting go of it would)."""
+    adr, dof = env.joint_qpos_address(body), env.joint_dof_address(body)
+    env.data.qpos[adr : adr + 7] = np.r_[position, quat]
+    env.data.qvel[dof : dof + 6] = 0
+
+
+def drive(env: TeaEnv, body: str, pose_at: Callable[[float], Pose], duration: float) -> None:
+    """Move a free body along ``pose_at(t)``: each step sets the pose and the velocity to the next."""
+    adr, dof = env.joint_qpos_address(body), env.joint_dof_address(body)
+    dt = env.model.opt.timestep
+    velocity = np.zeros(env.model.nv)
+    for i in range(seconds(env, duration)):
+        now, after = env.data.qpos.copy(), env.data.qpos.copy()
+        now[adr : adr + 7] = np.r_[pose_at(i * dt)]
+        after[adr : adr + 7] = np.r_[pose_at((i + 1) * dt)]
+        mujoco.mj_differentiatePos(env.model, velocity, dt, now, after)
+        env.data.qpos[adr : adr + 7] = now[adr : adr + 7]
+        env.data.qvel[dof : dof + 6] = velocity[dof : dof + 6]
+        env.step(1)
+
+
+def quat_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, axis, angle)
+    return quat
+
+
+def pour(env: TeaEnv, container: str, spout: str, tilt_deg: float = 100.0) -> None:
+    """Lift ``container`` until its spout is 3 cm above the cup's centre, then tip it about the spout."""
+    start, quat0 = env.body_pose(container)
+    tip0, _ = env.site_pose(spout)
+    rotation0 = np.empty(9)
+    mujoco.mju_quat2Mat(rotation0, quat0)
+    rotation0 = rotation0.reshape(3, 3)
+    cup, _ = env.body_pose("cup")
+    tip = np.array([cup[0], cup[1], cup[2] + props.CUP_RIM_HEIGHT + 0.03])
+    lifted = start + tip - tip0
+    arm = tip0 - start  # container origin -> spout tip
+    move, tilt = 1.0, 1.5
+
+    def pose_at(t: float) -> Pose:
+        if t < move:
+            s = 0.5 - 0.5 * math.cos(math.pi * t / move)
+            return start + s * (lifted - start), quat0
+        q_tilt = quat_about(rotation0[:, 1], math.radians(tilt_deg) * min(1.0, (t - move) / tilt))
+        q = np.empty(4)
+        mujoco.mju_mulQuat(q, q_tilt, quat0)
+        r_tilt = np.empty(9)
+        mujoco.mju_quat2Mat(r_tilt, q_tilt)
+        return tip - r_tilt.reshape(3, 3) @ arm, q
+
+    drive(env, container, pose_at, move + tilt + 1.0)
+
+
+def press_switch(env: TeaEnv, force: float, duration: float = 0.3) -> float:
+    """Push the kettle's button down with ``force`` N; return the deepest press (m)."""
+    button = env.model.body("kettle_button").id
+    adr = env.joint_qpos_address(props.KETTLE_BUTTON_JOINT)
+    deepest = 0.0
+    env.data.xfrc_applied[button, 2] = -force
+    for _ in range(seconds(env, duration)):
+        env.step(1)
+        deepest = max(deepest, -float(env.data.qpos[adr]))
+    env.data.xfrc_applied[button] = 0
+    return deepest
+
+
+def cup_point(env: TeaEnv, height: float, radius: float = 0.0, angle: float = 0.0) -> np.ndarray:
+    """A point ``height`` above the cup's inner bottom, ``radius`` off its axis."""
+    bottom, _ = env.site_pose(props.CUP_CENTER)
+    return bottom + (radius * math.cos(angle), radius * math.sin(angle), height)
+
+
+def test_teabag_in_the_cup_sets_only_cup_teabag(env: TeaEnv) -> None:
+    place(env, "teabag", cup_point(env, 0.02))
+    env.step(seconds(env, 1.0))
+    assert env.state() == (0, 0, 0, 0, 1, 0)
+
+
+def test_sugar_cube_in_the_cup_sets_only_cup_sugar(env: TeaEnv) -> None:
+    place(env, "sugar_cube_1", cup_point(env, 0.03))
+    env.step(seconds(env, 1.0))
+    assert env.contents().sugar == 1
+    assert env.state() == (0, 0, 0, 1, 0, 0)
+
+
+def test_things_next_to_the_cup_do_not_count(env: TeaEnv) -> None:
+    cup, _ = env.body_pose("cup")
+    place(env, "teabag", cup + (0.0, 0.08, 0.001))
+    place(env, "sugar_cube_0", cup_point(env, props.CUP_INNER_HEIGHT + 0.02))  # above the rim
+    env.step(1)
+    assert env.state() == (0, 0, 0, 0, 0, 0)
+
+
+@pytest.mark.parametrize(("container", "spout", "bit"), [("kettle", props.KETTLE_SPOUT, 1), ("milk_jug", props.MILK_JUG_SPOUT, 2)])
+def test_tilting_a_container_over_the_cup_pours(env: TeaEnv, container: str, spout: str, bit: int) -> None:
+    pour(env, container, spout, tilt_deg=30.0)  # below the spout's rise: nothing comes out
+    assert env.contents() == (0, 0, 0, 0)
+    env.reset(seed=0)
+    env.step(seconds(env, 0.3))
+    pour(env, container, spout)
+    expected = [0] * 6
+    expected[bit] = 1
+    assert env.state() == tuple(expected)
+    contents = env.contents()
+    poured = contents.water if container == "kettle" else contents.milk
+    assert poured >= 0.5 * (props.N_WATER if container == "kettle" else props.N_MILK)
+    if container == "kettle":
+        assert env.water_temperature() == pytest.approx(20.0, abs=0.5)  # cold: never switched on
+
+
+def test_a_weak_press_does_not_switch_the_kettle_on(env: TeaEnv) -> None:
+    deepest = press_switch(env, force=1.5)
+    assert 0.001 < deepest < props.KETTLE_BUTTON_LATCH_DEPTH
+    env.step(seconds(env, 1.0))
+    assert not env.kettle.on_ and env.kettle.temperature_ == pytest.approx(20.0, abs=0.1)
+
+
+def test_pressing_the_switch_boils_the_kettle_after_the_boil_time(env: TeaEnv) -> None:
+    assert press_switch(env, force=6.0) >= props.KETTLE_BUTTON_LATCH_DEPTH
+    pressed_at = env.sim_time
+    boil_time = env.kettle.boil_time
+    env.step(seconds(env, boil_time - 0.5 - 0.3))
+    assert env.kettle.on_ and env.state() == (0, 0, 0, 0, 0, 0)
+    assert env.kettle.temperature_ < 90
+    env.step(seconds(env, 1.0))
+    assert env.state() == (1, 0, 0, 0, 0, 0)
+    assert not env.kettle.on_, "the kettle switches itself off at the boil"
+    assert env.sim_time - pressed_at > boil_time - 0.3
+    assert env.kettle.temperature_ == pytest.approx(100.0, abs=0.1)
+    assert abs(env.data.qpos[env.joint_qpos_address(props.KETTLE_BUTTON_JOINT)]) < 0.001, "button sprang back"
+    assert np.allclose(env.water_temperatures.temperatures_[env.readout.water_in_kettle(env.data)], 100.0, atol=0.1)
+    # Poured after the boil, the water in the cup is hot.
+    pour(env, "kettle", props.KETTLE_SPOUT)
+    assert env.state() == (1, 1, 0, 0, 0, 0)
+    assert env.water_temperature() > 95.0
+
+
+def stir(env: TeaEnv, turns: float, period: float = 1.0) -> None:
+    """Sweep the upright spoon's tip around the cup axis, 1.5 cm off it and 1 cm above the bottom."""
+    centre = cup_point(env, 0.01)
+
+    def pose_at(t: float) -> Pose:
+        angle = 2 * math.pi * t / period
+        return centre + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), np.array([1.0, 0, 0, 0])
+
+    drive(env, "spoon", pose_at, turns * period)
+
+
+def test_stirring_sets_stirred_and_a_new_ingredient_clears_it(env: TeaEnv) -> None:
+    stir(env, turns=0.6)
+    assert env.state() == (0, 0, 0, 0, 0, 0)
+    stir(env, turns=1.2)
+    assert env.state() == (0, 0, 0, 0, 0, 1)
+    place(env, "spoon", env.body_pose("spoon_holder")[0] + (0, 0, 0.0102))  # back in its holder
+    env.step(seconds(env, 0.2))
+    assert env.state() == (0, 0, 0, 0, 0, 1), "stirred stays set until something goes in"
+    place(env, "sugar_cube_2", cup_point(env, 0.03))
+    env.step(seconds(env, 0.6))
+    assert env.state() == (0, 0, 0, 1, 0, 0)
+    stir(env, turns=1.2)
+    assert env.state() == (0, 0, 0, 1, 0, 1)
+
+
+def test_moving_the_spoon_outside_the_cup_is_not_stirring(env: TeaEnv) -> None:
+    cup, _ = env.body_pose("cup")
+    above = cup + (0, 0, props.CUP_RIM_HEIGHT + 0.05)
+
+    def pose_at(t: float) -> Pose:
+        angle = 2 * math.pi * t
+        return above + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), np.array([1.0, 0, 0, 0])
+
+    drive(env, "spoon", pose_at, 1.5)
+    assert env.state() == (0, 0, 0, 0, 0, 0)
