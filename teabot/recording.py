@@ -61,6 +61,8 @@ class RecordableEnv(Protocol):
 
     def add_observer(self, callback: Any) -> None: ...
 
+    def remove_observer(self, callback: Any) -> None: ...
+
     def state(self) -> tuple[int, ...]: ...
 
     def water_temperature(self) -> float | None: ...
@@ -358,8 +360,6 @@ class Recorder:
     # -- per tick ---------------------------------------------------------------------
     def observe(self, env: RecordableEnv) -> None:
         """The observer callback: sample what is due at the current simulated time."""
-        if self.closed:
-            return
         started = time.perf_counter()
         t = float(env.sim_time)
         if self.pose_rate.due(t):
@@ -475,6 +475,7 @@ class Recorder:
         if self.closed:
             return self.path
         started = time.perf_counter()
+        self.env.remove_observer(self.observe)
         t = float(self.env.sim_time)
         self._sample_kinematics(t)
         self._log_state(t)
