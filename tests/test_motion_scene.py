@@ -55,3 +55,13 @@ def test_moves_over_the_props_under_physics_leave_them_alone() -> None:
         assert motion.move_tcp(arm, start[arm]).ok
     assert env.state() == state
     assert np.linalg.norm(env.site_pose("cup_center")[0] - cup) < 1e-3  # nothing was knocked
+
+
+def test_from_home_to_the_work_pose_and_back_in_joint_space() -> None:
+    env = TeaEnv(seed=0)  # starts in "home", arms folded
+    motion = ArmMotion(env)
+    result = motion.move_to_pose("work")
+    assert result.ok, result
+    for arm, side in (("l", 1), ("r", -1)):
+        assert motion.tcp_pose(arm)[0] == pytest.approx([0.36, side * 0.20, 0.25], abs=0.01)
+    assert motion.move_to_pose("home").ok

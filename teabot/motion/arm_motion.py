@@ -26,13 +26,11 @@ import mujoco
 import numpy as np
 
 from teabot import robot
+from teabot.motion.collisions import CollisionMonitor
 from teabot.motion.ik import DualArmIK
 from teabot.motion.path import PEAK_TO_MEAN_RATE, CartesianPath, as_rotation, min_jerk
 
 REASONS: tuple[str, ...] = ("unreachable", "timeout", "collision")
-
-# Owner classes of geoms for the collision check.
-_WORLD, _LINK_L, _GRIPPER_L, _LINK_R, _GRIPPER_R, _BODY = range(6)
 
 
 class SteppableEnv(Protocol):
@@ -116,15 +114,14 @@ class ArmMotion:
         self._ctrl_ids = np.concatenate([self.arms[arm].actuators for arm in robot.ARMS])
         self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
         self._ik_q = np.empty(len(self._ik_ids))
-        self._geom_owner = self._classify_geoms(model)
-        self._forbidden = self._forbidden_contacts()
+        self.collisions = CollisionMonitor(model)
         self._adopt_measured_if_unset()
 
     # --- public API -------------------------------------------------------------------
 
     def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
         """Measured TCP pose: (position (3,), quaternion (w, x, y, z)) in the world frame."""
-        site = self.arms[arm].tcp_site
+        site = self._index(arm).tcp_site
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, self.env.data.site_xmat[site])
         return self.env.data.site_xpos[site].copy(), quat
@@ -176,7 +173,7 @@ class ArmMotion:
         }
         duration = max(path.duration for path in paths.values())
         for path in paths.values():
-            path.duration = duration  # arrive together
+            path.stretch_to(duration)  # arrive together
         return self._follow(paths, goals, tolerance, angle_tolerance, duration + 2.0 if timeout is None else timeout)
 
     def reachable(self, arm: str, position: np.ndarray, orientation: np.ndarray | None = None,
@@ -191,49 +188,27 @@ class ArmMotion:
     def move_joints(self, arm: str, q: np.ndarray, *, speed_scale: float | None = None,
                     tolerance: float = 0.01, timeout: float | None = None) -> MoveResult:
         """Move one arm in joint space to ``q`` (7 angles, chain order) on a minimum-jerk
-        profile limited by the fact-sheet joint speeds times ``speed_scale``. No IK and no
-        collision avoidance (the physics still reports collisions)."""
-        index = self.arms[arm]
-        q = np.asarray(q, dtype=float)
-        if q.shape != (robot.N_ARM_JOINTS,) or np.any(q < index.lower) or np.any(q > index.upper):
-            raise ValueError(f"joint target for arm {arm!r} must be 7 angles within the joint limits, got {q}")
-        self._sync_reference()
-        start = self.ik.joint_positions(arm)
-        scale = self.speed_scale if speed_scale is None else speed_scale
-        duration = max(
-            PEAK_TO_MEAN_RATE * float(np.max(np.abs(q - start) / (scale * robot.JOINT_SPEED))), 2 * self.control_dt
-        )
-        limit = duration + 2.0 if timeout is None else timeout
-        start_time = self.env.data.time
-        for tick in range(1, math.ceil(limit / self.control_dt) + 1):
-            s = min_jerk(tick * self.control_dt / duration)
-            self.ik.set_joint_positions({arm: start + s * (q - start)})
-            self._command_and_step()
-            if self._in_collision():
-                return MoveResult(False, "collision", self.env.data.time - start_time)
-            if s >= 1.0 and np.max(np.abs(self.env.data.qpos[index.qpos] - q)) <= tolerance:
-                return MoveResult(True, None, self.env.data.time - start_time)
-        return MoveResult(False, "timeout", self.env.data.time - start_time)
+        profile limited by the fact-sheet joint speeds times ``speed_scale``; the other arm
+        holds. No IK and no collision avoidance (the physics still reports collisions)."""
+        return self._move_joints({arm: q}, speed_scale, tolerance, timeout)
 
-    def move_to_pose(self, name: str, *, speed_scale: float | None = None) -> MoveResult:
-        """Both arms, in joint space, to a named pose of :mod:`teabot.robot` (e.g. "work")."""
-        start_time = self.env.data.time
-        for arm in robot.ARMS:
-            result = self.move_joints(arm, robot.pose(name, arm), speed_scale=speed_scale)
-            if not result.ok:
-                return MoveResult(False, result.reason, self.env.data.time - start_time)
-        return MoveResult(True, None, self.env.data.time - start_time)
+    def move_to_pose(self, name: str, *, speed_scale: float | None = None, tolerance: float = 0.01,
+                     timeout: float | None = None) -> MoveResult:
+        """Both arms at once, in joint space, to a named pose of :mod:`teabot.robot`
+        (``"work"`` is the primitives' start and return pose)."""
+        return self._move_joints({arm: robot.pose(name, arm) for arm in robot.ARMS}, speed_scale, tolerance, timeout)
 
     def set_gripper(self, arm: str, gap: float, *, force: float = robot.GRIPPER_MAX_FORCE,
                     timeout: float = 3.0) -> MoveResult:
         """Open or close a gripper to a finger gap (m, 0 = closed, 0.05 = open) at the real
         gripper's finger speed, squeezing with at most ``force`` (N per finger). Ends ok when
-        the gap is reached or the fingers stall on an object (check contacts for a grasp)."""
+        the gap is reached or the fingers stall on an object (check contacts for a grasp).
+        The force limit stays in the model until the next call."""
         if not 0.0 <= gap <= robot.GRIPPER_MAX_GAP:
             raise ValueError(f"gripper gap must be in [0, {robot.GRIPPER_MAX_GAP}] m, got {gap}")
         if not 0.0 < force <= robot.GRIPPER_MAX_FORCE:
             raise ValueError(f"gripper force must be in (0, {robot.GRIPPER_MAX_FORCE}] N, got {force}")
-        index = self.arms[arm]
+        index = self._index(arm)
         data = self.env.data
         self.env.model.actuator_forcerange[index.gripper_actuator] = (-force, force)
         step = 2 * robot.FINGER_SPEED * self.control_dt  # the gap changes at twice the finger speed
@@ -259,7 +234,7 @@ class ArmMotion:
 
     def gripper_gap(self, arm: str) -> float:
         """Measured finger gap (m)."""
-        return self.arms[arm].gripper_gap(self.env.data)
+        return self._index(arm).gripper_gap(self.env.data)
 
     def hold(self, seconds: float) -> MoveResult:
         """Keep every servo target and let the physics run for ``seconds``."""
@@ -268,7 +243,36 @@ class ArmMotion:
             self.env.step(self.substeps)
         return MoveResult(True, None, self.env.data.time - start_time)
 
-    # --- the control loop -------------------------------------------------------------
+    # --- the control loops ------------------------------------------------------------
+
+    def _move_joints(self, targets: Mapping[str, np.ndarray], speed_scale: float | None, tolerance: float,
+                     timeout: float | None) -> MoveResult:
+        goals = {}
+        for arm, q in targets.items():
+            index, q = self._index(arm), np.asarray(q, dtype=float)
+            if q.shape != (robot.N_ARM_JOINTS,) or np.any(q < index.lower) or np.any(q > index.upper):
+                raise ValueError(f"joint target for arm {arm!r} must be 7 angles within the joint limits, got {q}")
+            goals[arm] = q
+        self._sync_reference()
+        starts = {arm: self.ik.joint_positions(arm) for arm in goals}
+        scale = self.speed_scale if speed_scale is None else speed_scale
+        largest_step = max(float(np.max(np.abs(goals[arm] - starts[arm]) / robot.JOINT_SPEED)) for arm in goals)
+        duration = max(PEAK_TO_MEAN_RATE * largest_step / scale, 2 * self.control_dt)
+        limit = duration + 2.0 if timeout is None else timeout
+        data = self.env.data
+        start_time = data.time
+        for tick in range(1, math.ceil(limit / self.control_dt) + 1):
+            s = min_jerk(tick * self.control_dt / duration)
+            self.ik.set_joint_positions({arm: starts[arm] + s * (goals[arm] - starts[arm]) for arm in goals})
+            self._command_and_step()
+            if self.collisions.in_collision(data):
+                self._stop_here()
+                return MoveResult(False, "collision", data.time - start_time)
+            if s >= 1.0 and all(
+                np.max(np.abs(data.qpos[self.arms[arm].qpos] - goals[arm])) <= tolerance for arm in goals
+            ):
+                return MoveResult(True, None, data.time - start_time)
+        return MoveResult(False, "timeout", data.time - start_time)
 
     def _follow(self, paths: Mapping[str, CartesianPath], goals: Mapping[str, mink.SE3], tolerance: float,
                 angle_tolerance: float, timeout: float) -> MoveResult:
@@ -285,8 +289,8 @@ class ArmMotion:
             elif not all(self.ik.within(arm, 0.1 * tolerance, 0.1 * angle_tolerance) for arm in goals):
                 self.ik.step()  # the reference still closes in on the goal; once there it stays
             self._command_and_step()
-            if self._in_collision():
-                self._sync_reference_to_measured()
+            if self.collisions.in_collision(data):
+                self._stop_here()
                 return MoveResult(False, "collision", data.time - start_time)
             if tick >= path_ticks and all(
                 self._measured_within(arm, goal_positions[arm], goal_rotations[arm], tolerance, angle_tolerance)
@@ -294,7 +298,8 @@ class ArmMotion:
             ):
                 return MoveResult(True, None, data.time - start_time)
         ik_arrived = all(self.ik.within(arm, tolerance, angle_tolerance) for arm in goals)
-        return MoveResult(False, "timeout" if ik_arrived else "unreachable", data.time - start_time)
+        path_done = tick >= path_ticks
+        return MoveResult(False, "unreachable" if path_done and not ik_arrived else "timeout", data.time - start_time)
 
     def _command_and_step(self) -> None:
         self._write_reference()
@@ -311,8 +316,7 @@ class ArmMotion:
     # --- the reference configuration --------------------------------------------------
 
     def _goal_pose(self, arm: str, position: np.ndarray, orientation: np.ndarray | None) -> mink.SE3:
-        if arm not in self.arms:
-            raise ValueError(f"unknown arm {arm!r}; expected one of {robot.ARMS}")
+        self._index(arm)
         position = np.asarray(position, dtype=float)
         if position.shape != (3,) or not np.all(np.isfinite(position)):
             raise ValueError(f"TCP position must be 3 finite numbers, got {position}")
@@ -331,13 +335,18 @@ class ArmMotion:
             self.ik.set_target(arm, target)
         return ok
 
-    def _sync_reference(self) -> None:
-        """The servo targets are the reference: load them into the IK configuration."""
-        self.ik.configuration.update(self._reference_from(self.env.data.ctrl, "ctrl"))
+    def _sync_reference(self, measured: bool = False) -> None:
+        """Load the IK configuration from the servo targets (they are the reference) or, with
+        ``measured``, from the measured joints."""
+        data = self.env.data
+        q = self.ik.configuration.q
+        for arm, index in self.arms.items():
+            q[self.ik.qpos_index[arm]] = data.qpos[index.qpos] if measured else data.ctrl[index.actuators]
+        self.ik.configuration.update(q)
 
-    def _sync_reference_to_measured(self) -> None:
-        """Stop where the arms are: servo targets := measured joints."""
-        self.ik.configuration.update(self._reference_from(self.env.data.qpos, "qpos"))
+    def _stop_here(self) -> None:
+        """Servo targets := measured joints: the arms stop where they are."""
+        self._sync_reference(measured=True)
         self._write_reference()
 
     def _write_reference(self) -> None:
@@ -345,11 +354,10 @@ class ArmMotion:
         np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._ik_q)
         self.env.data.ctrl[self._ctrl_ids] = self._ik_q
 
-    def _reference_from(self, values: np.ndarray, source: str) -> np.ndarray:
-        q = self.ik.configuration.q
-        for arm, index in self.arms.items():
-            q[self.ik.qpos_index[arm]] = values[index.actuators if source == "ctrl" else index.qpos]
-        return q
+    def _index(self, arm: str) -> robot.ArmIndex:
+        if arm not in self.arms:
+            raise ValueError(f"unknown arm {arm!r}; expected one of {robot.ARMS}")
+        return self.arms[arm]
 
     def _adopt_measured_if_unset(self) -> None:
         """If the servo targets do not describe the arms (e.g. ctrl left at zero after a
@@ -358,56 +366,3 @@ class ArmMotion:
         for index in self.arms.values():
             if np.max(np.abs(data.ctrl[index.actuators] - data.qpos[index.qpos])) > 0.05:
                 data.ctrl[index.actuators] = data.qpos[index.qpos]
-
-    # --- collisions -------------------------------------------------------------------
-
-    @staticmethod
-    def _classify_geoms(model: mujoco.MjModel) -> np.ndarray:
-        owner = np.full(model.ngeom, _WORLD, dtype=np.int8)
-        base = model.body("yumi_body").id
-        grippers = {model.body(robot.gripper_body_name(arm)).id: arm for arm in robot.ARMS}
-        for geom in range(model.ngeom):
-            body = model.geom_bodyid[geom]
-            arm, in_gripper = None, False
-            while body not in (base, 0):
-                name = model.body(body).name
-                if body in grippers:
-                    in_gripper = True
-                if name.startswith("yumi_link_1_"):
-                    arm = name[-1]
-                body = model.body_parentid[body]
-            if body != base:
-                continue
-            if arm is None:
-                owner[geom] = _BODY
-            elif arm == "l":
-                owner[geom] = _GRIPPER_L if in_gripper else _LINK_L
-            else:
-                owner[geom] = _GRIPPER_R if in_gripper else _LINK_R
-        return owner
-
-    @staticmethod
-    def _forbidden_contacts() -> np.ndarray:
-        """forbidden[a, b]: a contact between owner classes a and b is a collision. Grippers
-        may touch the world (that is how they grasp, push and pour); nothing else of an arm may,
-        and the two arms may not touch each other."""
-        forbidden = np.zeros((6, 6), dtype=bool)
-        left, right = (_LINK_L, _GRIPPER_L), (_LINK_R, _GRIPPER_R)
-        for a in left:
-            for b in right:
-                forbidden[a, b] = forbidden[b, a] = True
-        for link in (_LINK_L, _LINK_R):
-            forbidden[link, :] = forbidden[:, link] = True
-        for gripper in (_GRIPPER_L, _GRIPPER_R):
-            forbidden[gripper, _BODY] = forbidden[_BODY, gripper] = True
-        forbidden[_BODY, _BODY] = forbidden[_WORLD, _WORLD] = False
-        forbidden[_BODY, _WORLD] = forbidden[_WORLD, _BODY] = False
-        return forbidden
-
-    def _in_collision(self) -> bool:
-        data = self.env.data
-        if data.ncon == 0:
-            return False
-        geoms = data.contact.geom[: data.ncon]
-        owners = self._geom_owner[geoms]
-        return bool(self._forbidden[owners[:, 0], owners[:, 1]].any())

@@ -20,7 +20,9 @@ redundancy (7 joints, 6-D task) toward the "work" pose.
 
 mink's collision bound is written as a velocity, ``gain * (d - d_min) / dt``, but enters the QP as
 a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step closes at most a
-fraction ``k`` of the remaining gap, independent of the control rate.
+fraction ``k`` of the remaining gap, independent of the control rate. Clearances: 2 cm between the
+arms (links 2..7 and grippers), 1 cm from links 3..7 and the gripper base to the body and the table
+top, 1 mm from the fingertips to the table top.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from teabot import robot
 
 SOLVER = "daqp"
 _TABLE_PLANE = "ik_table_top"
+_GAP_CLOSED_PER_STEP = 0.5  # fraction k of the gap beyond the clearance one IK step may close
 _BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
 
 
@@ -108,31 +111,25 @@ class DualArmIK:
             for arm in robot.ARMS
             for name, speed in zip(robot.arm_joint_names(arm), robot.JOINT_SPEED)
         }
-        between_arms = mink.CollisionAvoidanceLimit(
-            self.model,
-            [(_arm_geoms("l", 2, fingers=True), _arm_geoms("r", 2, fingers=True))],
-            gain=0.5 * control_dt,
-            minimum_distance_from_collisions=0.02,
-            collision_detection_distance=0.06,
-        )
-        surroundings = mink.CollisionAvoidanceLimit(
-            self.model,
-            [(_arm_geoms(arm, 3, fingers=False), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS],
-            gain=0.5 * control_dt,
-            minimum_distance_from_collisions=0.01,
-            collision_detection_distance=0.04,
-        )
-        # The fingertips may come down to the table top (to pinch a sugar cube), not through it.
-        fingertips = mink.CollisionAvoidanceLimit(
-            self.model,
-            [([f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"], [_TABLE_PLANE]) for arm in robot.ARMS],
-            gain=0.5 * control_dt,
-            minimum_distance_from_collisions=0.001,
-            collision_detection_distance=0.03,
-        )
-        self.position_limits: list[mink.Limit] = [
-            mink.ConfigurationLimit(self.model), between_arms, surroundings, fingertips
+        # (geom pairs, clearance, detection distance) in m.
+        fingers = {arm: [f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"] for arm in robot.ARMS}
+        avoidance = [
+            ([(_arm_geoms("l", 2, fingers=True), _arm_geoms("r", 2, fingers=True))], 0.02, 0.06),
+            ([(_arm_geoms(arm, 3, fingers=False), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS], 0.01, 0.04),
+            # The fingertips may come down to the table top (to pinch a sugar cube), not through it.
+            ([(fingers[arm], [_TABLE_PLANE]) for arm in robot.ARMS], 0.001, 0.03),
         ]
+        collision_limits = [
+            mink.CollisionAvoidanceLimit(
+                self.model,
+                pairs,
+                gain=_GAP_CLOSED_PER_STEP * control_dt,
+                minimum_distance_from_collisions=clearance,
+                collision_detection_distance=detection,
+            )
+            for pairs, clearance, detection in avoidance
+        ]
+        self.position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), *collision_limits]
         self.limits: list[mink.Limit] = [*self.position_limits, mink.VelocityLimit(self.model, speeds)]
 
     # --- joint vector <-> per-arm angles -------------------------------------------------

@@ -59,6 +59,10 @@ class CartesianPath:
             min_duration,
         )
 
+    def stretch_to(self, duration: float) -> None:
+        """Slow down to last at least ``duration`` (s), e.g. to arrive together with another path."""
+        self.duration = max(self.duration, duration)
+
     def pose_at(self, t: float) -> mink.SE3:
         """The TCP pose at time t (s); held at the end pose after the duration."""
         s = min_jerk(t / self.duration)
