@@ -40,7 +40,7 @@
     <geom name="table_leg_3" type="cylinder" size="0.025 0.355" pos="-0.39 -0.7 -0.395" contype="0" conaffinity="0"
           material="arena_wood"/>
     <camera name="front" pos="1.15 0 0.62" xyaxes="0 1 0 -0.5661 0 0.8243" fovy="45"/>
-    <camera name="overview" pos="1.0 -0.95 0.85" xyaxes="0.7849 0.6196 0 -0.3417 0.4328 0.8342" fovy="45"/>
+    <camera name="overview" pos="1.2 -1.0 1.0" xyaxes="0.6897 0.7241 0 -0.3565 0.3395 0.8705" fovy="42"/>
     <camera name="top" pos="0.40 0 1.0" xyaxes="0 -1 0 1 0 0" fovy="45"/>
     <camera name="left" pos="0.42 0.85 0.45" xyaxes="-0.9997 0.0235 0 -0.0100 -0.4256 0.9049" fovy="50"/>
   </worldbody>
