@@ -16,6 +16,7 @@ import numpy as np
 
 from learners.demos import Demo, check_states, stack_demos
 from learners.policy import PolicyMixin
+from learners.threads import single_blas_thread
 
 # sklearn's early stopping splits off a stratified validation set: it needs every class
 # at least twice and a validation set with at least one sample of each class.
@@ -71,7 +72,7 @@ class BehaviorCloning(PolicyMixin):
                 hidden_layer_sizes=self.hidden_layer_sizes, solver="adam", learning_rate_init=self.learning_rate_init,
                 max_iter=self.max_iter, early_stopping=self.early_stopped_, validation_fraction=0.3,
                 n_iter_no_change=self.n_iter_no_change, random_state=self.random_state)
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), single_blas_thread():
                 warnings.simplefilter("ignore", ConvergenceWarning)
                 self.network_.fit(stacked.states, stacked.actions)
             self.objective_ = float(self.network_.loss_)

@@ -29,6 +29,7 @@ import numpy as np
 from learners.demos import Demo, StackedDemos, check_states, drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
 from learners.policy import PolicyMixin
+from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
 
 SOLVERS = ("fast", "sqp")
@@ -72,6 +73,15 @@ class _LogLinearPolicy(PolicyMixin):
 
         return build
 
+    def fit(self, demos: Sequence[Demo]) -> Any:
+        """Fit on ``demos``, a sequence of ``(states (T, d), actions (T,))``; returns ``self``."""
+        with single_blas_thread():
+            self._fit(demos)
+        return self
+
+    def _fit(self, demos: Sequence[Demo]) -> None:  # pragma: no cover - interface
+        raise NotImplementedError
+
     def _store(self, solution: Solution, n_trusted: float, started: float) -> None:
         self.coef_ = solution.lam
         self.weights_ = solution.weights
@@ -109,7 +119,7 @@ class MaxEnt(_LogLinearPolicy):
         self.skip_idle_steps = skip_idle_steps
         self.tol = tol
 
-    def fit(self, demos: Sequence[Demo]) -> "MaxEnt":
+    def _fit(self, demos: Sequence[Demo]) -> None:
         started = time.perf_counter()
         _check_alpha(self.alpha)
         demos, stacked = self._prepare(demos)
@@ -119,7 +129,6 @@ class MaxEnt(_LogLinearPolicy):
         solution = Solution(lam, w, problem.objective(lam, w, stacked.n_demos, self.alpha), n_iter, problem,
                             feature_map)
         self._store(solution, float(stacked.n_demos), started)
-        return self
 
 
 class RMaxEnt(_LogLinearPolicy):
@@ -132,10 +141,12 @@ class RMaxEnt(_LogLinearPolicy):
     n_trusted:
         M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
         fractional weight), or ``"auto"``: first solve with M₀ = ⌈D/2⌉ (the paper's premise
-        is that correct demonstrations are the majority), score every demonstration by ℓ_d
-        under that model, sort, and cut at the largest drop between consecutive scores
-        below rank M₀ when the drop exceeds ``auto_min_gap`` nats per step; without such a
-        drop every demonstration is trusted (M = D). Then solve with that M.
+        is that correct demonstrations are the majority) to get a model of the most
+        consistent half, score every demonstration by ℓ_d under it, and trust those within
+        ``auto_tolerance`` nats per step of the median score of that half (at least M₀ of
+        them); then solve with that M. (The largest gap in the sorted scores is no good
+        cut here: scores fall in small steps — an extra stir, a rare order — and the step
+        from the last correct to the first wrong demonstration is rarely the largest.)
     solver:
         ``"fast"`` (alternating LP / logistic regression with restarts) or ``"sqp"``
         (SLSQP on λ and w jointly, as in the paper); see :mod:`learners.solvers`.
@@ -160,7 +171,7 @@ class RMaxEnt(_LogLinearPolicy):
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
                  skip_idle_steps: bool = False, refit_features: bool = True, n_restarts: int = 4, max_iter: int = 50,
-                 auto_min_gap: float = 0.5, random_state: int = 0) -> None:
+                 auto_tolerance: float = 0.6, random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
         self.solver = solver
@@ -169,14 +180,16 @@ class RMaxEnt(_LogLinearPolicy):
         self.refit_features = refit_features
         self.n_restarts = n_restarts
         self.max_iter = max_iter
-        self.auto_min_gap = auto_min_gap
+        self.auto_tolerance = auto_tolerance
         self.random_state = random_state
 
-    def fit(self, demos: Sequence[Demo]) -> "RMaxEnt":
+    def _fit(self, demos: Sequence[Demo]) -> None:
         started = time.perf_counter()
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
         _check_alpha(self.alpha)
+        if not (isinstance(self.auto_tolerance, Real) and self.auto_tolerance >= 0):
+            raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
         if self.n_restarts < 0:
             raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts}")
         demos, stacked = self._prepare(demos)
@@ -185,11 +198,11 @@ class RMaxEnt(_LogLinearPolicy):
         build = self._builder(demos, stacked)
         rng = np.random.default_rng(self.random_state)
         if n_trusted is None:
-            core = self._solve(build, n_demos, math.ceil(n_demos / 2), rng)
-            n_trusted = float(cut_at_largest_gap(core.problem.demo_loglik(core.lam), math.ceil(n_demos / 2),
-                                                 self.auto_min_gap))
+            core_size = math.ceil(n_demos / 2)
+            core = self._solve(build, n_demos, core_size, rng)
+            n_trusted = float(count_within_tolerance(core.problem.demo_loglik(core.lam), core_size,
+                                                     self.auto_tolerance))
         self._store(self._solve(build, n_demos, n_trusted, rng), n_trusted, started)
-        return self
 
     def _solve(self, build: Builder, n_demos: int, n_trusted: float, rng: np.random.Generator) -> Solution:
         if self.solver == "sqp":
@@ -213,14 +226,12 @@ def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:
     return float(n_trusted)
 
 
-def cut_at_largest_gap(scores: np.ndarray, min_kept: int, min_gap: float) -> int:
-    """How many of the highest ``scores`` to keep: the rank ≥ ``min_kept`` after which the
-    sorted scores drop the most, when that drop is at least ``min_gap``; else all of them."""
+def count_within_tolerance(scores: np.ndarray, core_size: int, tolerance: float) -> int:
+    """How many ``scores`` lie within ``tolerance`` of the median of the ``core_size`` highest
+    (never fewer than ``core_size``): the estimate of M for ``n_trusted="auto"``."""
     ordered = np.sort(scores)[::-1]
-    drops = ordered[min_kept - 1:-1] - ordered[min_kept:]  # drop after rank min_kept, min_kept + 1, ...
-    if drops.size == 0 or drops.max() < min_gap:
-        return len(scores)
-    return min_kept + int(np.argmax(drops))
+    typical = np.median(ordered[:core_size])
+    return max(core_size, int(np.count_nonzero(ordered >= typical - tolerance)))
 
 
 def _check_alpha(alpha: float) -> None:
