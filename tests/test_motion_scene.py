@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from teabot import TeaEnv
-from teabot.motion import ArmMotion
+from teabot.motion import ArmMotion, collisions
 from teabot.props import GRASPABLE, KETTLE_SWITCH, PROP_ARM, grasp_site
 
 ABOVE_CUP = np.array([0.0, 0.0, 0.15])  # a pouring/dropping point above the cup's inner bottom
@@ -65,3 +65,25 @@ def test_from_home_to_the_work_pose_and_back_in_joint_space() -> None:
     for arm, side in (("l", 1), ("r", -1)):
         assert motion.tcp_pose(arm)[0] == pytest.approx([0.36, side * 0.20, 0.25], abs=0.01)
     assert motion.move_to_pose("home").ok
+
+
+def test_both_arms_reach_over_the_cup_at_once_and_never_touch() -> None:
+    env = TeaEnv(seed=1, robot_pose="work")
+    motion = ArmMotion(env)
+    owners = collisions.geom_owners(env.model)
+    left, right = {collisions.LINK_L, collisions.GRIPPER_L}, {collisions.LINK_R, collisions.GRIPPER_R}
+    touches = []
+
+    def watch(env: TeaEnv) -> None:
+        for g1, g2 in env.data.contact.geom[: env.data.ncon]:
+            pair = {int(owners[g1]), int(owners[g2])}
+            touches.append(bool(pair & left and pair & right))
+
+    env.add_observer(watch)
+    cup, _ = env.site_pose("cup_center")
+    for lift in (0.15, 0.10):  # side by side over the cup, then both lower toward the rim
+        result = motion.move_tcps({"l": (cup + [0, 0.045, lift], DOWN["l"]), "r": (cup + [0, -0.045, lift], DOWN["r"])})
+        assert result.ok, result
+    crossing = motion.move_tcps({"l": (cup + [0, -0.06, 0.12], None), "r": (cup + [0, 0.06, 0.12], None)})
+    assert not crossing.ok
+    assert touches and not any(touches)

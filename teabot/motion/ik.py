@@ -37,6 +37,7 @@ from teabot import robot
 
 SOLVER = "daqp"
 _TABLE_PLANE = "ik_table_top"
+_SEARCH_STEP = 0.08  # rad: the largest joint step of one offline IK iteration
 _GAP_CLOSED_PER_STEP = 0.5  # fraction k of the gap beyond the clearance one IK step may close
 _BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
 
@@ -129,8 +130,13 @@ class DualArmIK:
             )
             for pairs, clearance, detection in avoidance
         ]
-        self.position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), *collision_limits]
-        self.limits: list[mink.Limit] = [*self.position_limits, mink.VelocityLimit(self.model, speeds)]
+        position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), *collision_limits]
+        self.limits: list[mink.Limit] = [*position_limits, mink.VelocityLimit(self.model, speeds)]
+        # Offline convergence takes larger steps, but at most _SEARCH_STEP rad per joint and
+        # iteration: a link then moves less than the collision detection distance per step,
+        # so it cannot tunnel through the other arm.
+        search_speeds = {name: _SEARCH_STEP / control_dt for name in speeds}
+        self.search_limits: list[mink.Limit] = [*position_limits, mink.VelocityLimit(self.model, search_speeds)]
 
     # --- joint vector <-> per-arm angles -------------------------------------------------
 
@@ -176,14 +182,14 @@ class DualArmIK:
         self.configuration.integrate_inplace(velocity, self.control_dt)
 
     def converge(self, arms: tuple[str, ...], tolerance: float, angle_tolerance: float, max_iterations: int) -> bool:
-        """Iterate the IK without speed limits until every listed TCP is within tolerance of its
-        target (True) or the iterations run out (False). Joint limits and collision avoidance
-        still apply. Changes the configuration."""
+        """Iterate the IK, in joint steps of up to ``_SEARCH_STEP`` rad, until every listed TCP is
+        within tolerance of its target (True) or the iterations run out (False). Joint limits
+        and collision avoidance apply. Changes the configuration."""
         for _ in range(max_iterations):
             if all(self.within(arm, tolerance, angle_tolerance) for arm in arms):
                 return True
             velocity = mink.solve_ik(
-                self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.position_limits
+                self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.search_limits
             )
             self.configuration.integrate_inplace(velocity, self.control_dt)
         return all(self.within(arm, tolerance, angle_tolerance) for arm in arms)
