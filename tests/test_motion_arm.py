@@ -32,7 +32,9 @@ class Bench:
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
         spec.option.impratio = 10
-        spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.45, 0.8, 0.02], pos=[0.35, 0, -0.02])
+        spec.worldbody.add_geom(
+            name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.45, 0.8, 0.02], pos=[0.35, 0, -0.02]
+        )
         box = spec.worldbody.add_body(name="payload", pos=[*box_xy, BOX_HALF[2]])
         box.add_freejoint()
         box.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(BOX_HALF), mass=0.4)
@@ -147,7 +149,8 @@ def test_driving_one_arm_into_the_other_reports_a_collision() -> None:
     ik = DualArmIK(np.array([0, 0, 0.1]), np.array([1.0, 0, 0, 0]))
     ik.set_joint_positions({"l": robot.pose("work", "l"), "r": robot.pose("home", "r")})
     ik.hold_targets()
-    ik.set_target("l", mink.SE3.from_rotation_and_translation(ik.tcp_pose("l").rotation(), np.array([0.36, -0.15, 0.25])))
+    near_right_hand = np.array([0.36, -0.15, 0.25])
+    ik.set_target("l", mink.SE3.from_rotation_and_translation(ik.tcp_pose("l").rotation(), near_right_hand))
     assert ik.converge(("l",), 1e-3, 1e-2, 300)
     bench = Bench()
     motion = ArmMotion(bench)

@@ -31,7 +31,9 @@ def as_rotation(orientation: np.ndarray) -> mink.SO3:
         return mink.SO3(wxyz=orientation / np.linalg.norm(orientation))
     if orientation.shape == (3, 3):
         return mink.SO3.from_matrix(orientation)
-    raise ValueError(f"orientation must be a quaternion (4,) or a rotation matrix (3, 3), got shape {orientation.shape}")
+    raise ValueError(
+        f"orientation must be a quaternion (4,) or a rotation matrix (3, 3), got shape {orientation.shape}"
+    )
 
 
 class CartesianPath:
