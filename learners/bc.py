@@ -28,7 +28,9 @@ class BehaviorCloning(PolicyMixin):
 
     Parameters: ``n_actions``; ``hidden_layer_sizes``, ``learning_rate_init``,
     ``max_iter``, ``n_iter_no_change`` (epochs without validation improvement before
-    stopping) of the MLP; ``random_state``.
+    stopping: with a few hundred steps the validation accuracy plateaus for many epochs
+    before it rises again; a patience of 10 stopped at 97 % per-step accuracy and 75 %
+    correct plans on clean studies, 50 reaches 99.8 % and 100 %) of the MLP; ``random_state``.
 
     On data too small for a stratified 70/30 split (an action seen once, or fewer
     validation steps than actions) it trains on every step without early stopping
@@ -41,7 +43,7 @@ class BehaviorCloning(PolicyMixin):
     """
 
     def __init__(self, n_actions: int, hidden_layer_sizes: tuple[int, ...] = (64,), learning_rate_init: float = 1e-2,
-                 max_iter: int = 500, n_iter_no_change: int = 10, random_state: int = 0) -> None:
+                 max_iter: int = 500, n_iter_no_change: int = 50, random_state: int = 0) -> None:
         if n_actions < 1:
             raise ValueError(f"n_actions must be >= 1, got {n_actions}")
         self.n_actions = n_actions

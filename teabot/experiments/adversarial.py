@@ -1,0 +1,300 @@
+"""``teabot experiment adversarial``: the paper's Fig. 8 — tea-making accuracy vs adversarial demonstrations.
+
+For k = 0 … D adversarial demonstrations among D = 36 (3 participants × 12 trials,
+:func:`tasks.generate_study`), both spreads (``random``: each wrong demonstration forgets
+its own ingredient; ``systematic``: whole participants repeat one mistake) and each
+hesitation rate, every learner is fitted and scored on:
+
+* ``precision`` / ``recall`` of detection — a demonstration is flagged when its weight is
+  below 0.5; the positives are the adversarial ones (empty when undefined);
+* ``plan_ok`` — the plan from the empty cup makes correct tea (:func:`tasks.is_correct`);
+* ``accuracy`` — per-step accuracy: at every state visited by the correct
+  demonstrations, is the learned action one a correct demonstrator could take there
+  (:func:`tasks.oracle.correct_actions`)? This is the paper's y-axis. The most likely
+  action breaks ties toward the lowest index, which favours some actions (the kettle is
+  action 0, stirring comes after the ingredients), so also
+* ``expected_accuracy`` — the probability the policy puts on correct actions there,
+  which no tie-break can flatter.
+
+Learners: ``rmaxent`` (precedence features, hesitations skipped, M = D − k known; M = 1 when
+every demonstration is adversarial), ``rmaxent-auto`` (the same, M estimated),
+``rmaxent-paper`` (the paper's per-action TPG features, every step counted, M = D − k),
+``maxent`` and ``maxent-paper`` (the same two feature sets, w ≡ 1), ``bc`` (the MLP).
+Writes ``results.csv`` and ``adversarial.png`` into ``--out`` (only once the whole sweep
+has finished) and prints, per condition, up to which k each learner stays accurate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator, Sequence
+
+from teabot.cli import EXIT_OK, UsageError
+
+PARTICIPANTS, TRIALS = 3, 12
+N_DEMOS = PARTICIPANTS * TRIALS
+SPREADS = ("random", "systematic")
+KINDS = ("missing", "cold")
+HESITATIONS = (0.0, 0.1, 0.2)
+LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "maxent", "maxent-paper", "bc")
+FLAG_BELOW = 0.5
+ACCURATE = 0.99  # "holds at full accuracy" in the printed summary
+COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner", "n_trusted", "precision", "recall",
+           "plan_ok", "accuracy", "expected_accuracy", "fit_seconds")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("adversarial", help="Fig. 8: tea-making accuracy of R-MaxEnt, MaxEnt and BC vs the "
+                                                "number of adversarial demonstrations",
+                            description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
+    parser.add_argument("--seeds", type=int, default=3, help="studies per condition, seeds 0 ... N-1 (default 3)")
+    parser.add_argument("--k-step", type=int, default=1, help="step in the number of adversarial demonstrations "
+                                                             f"0, S, 2S, ... {N_DEMOS} (default 1)")
+    parser.add_argument("--hesitation", default=",".join(str(h) for h in HESITATIONS),
+                        help="comma-separated per-action hesitation rates (default 0.0,0.1,0.2)")
+    parser.add_argument("--spread", default=",".join(SPREADS), help="comma-separated spreads (default random,systematic)")
+    parser.add_argument("--kind", choices=KINDS, default="missing",
+                        help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
+    parser.add_argument("--learners", default=",".join(LEARNERS), help=f"comma-separated subset of {', '.join(LEARNERS)}")
+    parser.set_defaults(func=run)
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """What to run: every (spread, hesitation, seed, k) study and every learner on it."""
+
+    seeds: int = 3
+    k_step: int = 1
+    hesitations: tuple[float, ...] = HESITATIONS
+    spreads: tuple[str, ...] = SPREADS
+    kind: str = "missing"
+    learners: tuple[str, ...] = LEARNERS
+
+    def __post_init__(self) -> None:
+        if self.seeds < 1:
+            raise ValueError(f"--seeds must be >= 1, got {self.seeds}")
+        if not 1 <= self.k_step <= N_DEMOS:
+            raise ValueError(f"--k-step must be in 1 ... {N_DEMOS}, got {self.k_step}")
+        for h in self.hesitations:
+            if not 0.0 <= h <= 1.0:
+                raise ValueError(f"a hesitation rate is a probability in [0, 1], got {h}")
+        for spread in self.spreads:
+            if spread not in SPREADS:
+                raise ValueError(f"unknown spread {spread!r}; known: {', '.join(SPREADS)}")
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown kind {self.kind!r}; known: {', '.join(KINDS)}")
+        for learner in self.learners:
+            if learner not in LEARNERS:
+                raise ValueError(f"unknown learner {learner!r}; known: {', '.join(LEARNERS)}")
+        if not (self.hesitations and self.spreads and self.learners):
+            raise ValueError("nothing to run: give at least one hesitation rate, spread and learner")
+
+    @property
+    def ks(self) -> list[int]:
+        return sorted(set(range(0, N_DEMOS + 1, self.k_step)) | {N_DEMOS})
+
+    @property
+    def n_fits(self) -> int:
+        return len(self.spreads) * len(self.hesitations) * self.seeds * len(self.ks) * len(self.learners)
+
+
+def learner_factory(name: str) -> Callable[[int, int], Any]:
+    """``make(k, seed)`` for a learner name of :data:`LEARNERS` (k: adversarial among :data:`N_DEMOS`)."""
+    from teabot.learning import make_learner
+
+    known = lambda k: max(N_DEMOS - k, 1)  # noqa: E731 - M = 0 is no problem to solve
+    factories: dict[str, Callable[[int, int], Any]] = {
+        "rmaxent": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed),
+        "rmaxent-auto": lambda k, seed: make_learner("rmaxent", n_trusted="auto", seed=seed),
+        "rmaxent-paper": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed, features="tpg"),
+        "maxent": lambda k, seed: make_learner("maxent"),
+        "maxent-paper": lambda k, seed: make_learner("maxent", features="tpg"),
+        "bc": lambda k, seed: make_learner("bc", seed=seed),
+    }
+    return factories[name]
+
+
+def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
+    """Detection, plan and per-step accuracy of a fitted learner on its study (see the module docstring)."""
+    import numpy as np
+
+    from tasks import ACTIONS
+    from tasks.oracle import correct_actions
+    from teabot.learning import plan_makes_tea, plan_tea
+
+    adversarial = np.array([demo.label == "adversarial" for demo in demos])
+    flagged = np.asarray(learner.weights_) < FLAG_BELOW
+    hits = int(np.sum(flagged & adversarial))
+    visited = [state for demo in demos if demo.label == "correct" for state in demo.states if correct_actions(state)]
+    accuracy = expected_accuracy = math.nan
+    if visited:
+        unique = sorted(set(visited))
+        proba = learner.predict_proba(np.array(unique))
+        right = np.array([[action in correct_actions(s) for action in ACTIONS] for s in unique])
+        state_index = {s: i for i, s in enumerate(unique)}
+        rows = [state_index[s] for s in visited]
+        predicted = np.argmax(proba, axis=1)  # ties: the lowest index, as learner.predict
+        accuracy = float(np.mean(right[rows, predicted[rows]]))
+        expected_accuracy = float(np.mean(np.sum(proba * right, axis=1)[rows]))
+    return {
+        "n_trusted": float(getattr(learner, "n_trusted_", len(demos))),
+        "precision": hits / flagged.sum() if flagged.any() else math.nan,
+        "recall": hits / adversarial.sum() if adversarial.any() else math.nan,
+        "plan_ok": int(plan_makes_tea(plan_tea(learner))),
+        "accuracy": accuracy,
+        "expected_accuracy": expected_accuracy,
+        "fit_seconds": float(learner.fit_seconds_),
+    }
+
+
+def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:
+    """One row per (spread, hesitation, seed, k, learner), in that order."""
+    from tasks import generate_study
+    from teabot.learning import fit_learner
+
+    factories = {name: learner_factory(name) for name in sweep.learners}
+    for spread in sweep.spreads:
+        for hesitation in sweep.hesitations:
+            for seed in range(sweep.seeds):
+                for k in sweep.ks:
+                    demos = generate_study(PARTICIPANTS, TRIALS, adversarial=k, kind=sweep.kind, spread=spread,
+                                           seed=seed, hesitation=hesitation)
+                    for name, make in factories.items():
+                        row = {"spread": spread, "kind": sweep.kind, "hesitation": hesitation, "seed": seed,
+                               "n_adversarial": k, "learner": name}
+                        row.update(score(fit_learner(make(k, seed), demos), demos))
+                        yield row
+
+
+def mean_curve(rows: Sequence[dict], column: str, **where: Any) -> tuple[list[int], list[float]]:
+    """k and the mean of ``column`` over seeds (NaNs ignored) for the rows matching ``where``."""
+    import numpy as np
+
+    chosen = [row for row in rows if all(row[key] == value for key, value in where.items())]
+    ks = sorted({row["n_adversarial"] for row in chosen})
+    means = []
+    for k in ks:
+        values = [row[column] for row in chosen if row["n_adversarial"] == k and not math.isnan(row[column])]
+        means.append(float(np.mean(values)) if values else math.nan)
+    return ks, means
+
+
+def plot(rows: Sequence[dict], path: Path) -> None:
+    """Per-step accuracy (%) vs the number of adversarial demonstrations: spreads × hesitation rates."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    spreads = list(dict.fromkeys(row["spread"] for row in rows))
+    hesitations = list(dict.fromkeys(row["hesitation"] for row in rows))
+    learners = list(dict.fromkeys(row["learner"] for row in rows))
+    panels = [(spread, metric) for spread in spreads for metric in ("accuracy", "expected_accuracy")]
+    fig, axes = plt.subplots(len(panels), len(hesitations), figsize=(4.2 * len(hesitations), 3.2 * len(panels)),
+                             sharex=True, sharey=True, squeeze=False)
+    for i, (spread, metric) in enumerate(panels):
+        for j, hesitation in enumerate(hesitations):
+            ax = axes[i][j]
+            for learner in learners:
+                ks, acc = mean_curve(rows, metric, spread=spread, hesitation=hesitation, learner=learner)
+                ax.plot(ks, [100 * a for a in acc], marker=".", label=learner)
+            ax.axvline(N_DEMOS / 2, color="grey", linestyle=":", linewidth=1)
+            ax.set_title(f"{spread} adversaries, hesitation {hesitation:.0%}", fontsize=10)
+            ax.grid(alpha=0.3)
+            if i == len(panels) - 1:
+                ax.set_xlabel(f"number of adversarial demonstrations (of {N_DEMOS})")
+            if j == 0:
+                ax.set_ylabel("accuracy (%)" if metric == "accuracy" else "P(correct action) (%)")
+    axes[0][0].legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110, format="png")
+    plt.close(fig)
+
+
+def write_csv(rows: Sequence[dict], path: Path) -> None:
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def summary(rows: Sequence[dict]) -> str:
+    """Per condition and learner: the largest k up to which mean accuracy stays ≥ 99 %, mean
+    accuracy, expected accuracy (P) and plan success for k < D/2 and for k ≥ D/2, and mean
+    recall for 0 < k < D/2."""
+    import numpy as np
+
+    lines = [f"{'condition':<26} {'learner':<14} {'holds to k':>10} {'acc<D/2':>8} {'acc>=D/2':>8} "
+             f"{'P<D/2':>7} {'P>=D/2':>7} {'plan<D/2':>8} {'plan>=D/2':>9} {'recall<D/2':>10}"]
+    conditions = dict.fromkeys((row["spread"], row["hesitation"]) for row in rows)
+    for spread, hesitation in conditions:
+        for learner in dict.fromkeys(row["learner"] for row in rows):
+            where = {"spread": spread, "hesitation": hesitation, "learner": learner}
+            ks, acc = mean_curve(rows, "accuracy", **where)
+            _, expected = mean_curve(rows, "expected_accuracy", **where)
+            _, plans = mean_curve(rows, "plan_ok", **where)
+            _, recall = mean_curve(rows, "recall", **where)
+            holds = -1
+            for k, a in zip(ks, acc):
+                if not a >= ACCURATE:
+                    break
+                holds = k
+            low = [i for i, k in enumerate(ks) if k < N_DEMOS / 2]
+            high = [i for i, k in enumerate(ks) if k >= N_DEMOS / 2]
+
+            def mean(values: list[float], idx: list[int]) -> float:
+                picked = [values[i] for i in idx if not math.isnan(values[i])]
+                return float(np.mean(picked)) if picked else math.nan
+
+            lines.append(f"{spread + f' h={hesitation:.0%}':<26} {learner:<14} {holds:>10} "
+                         f"{100 * mean(acc, low):>7.1f}% {100 * mean(acc, high):>7.1f}% "
+                         f"{100 * mean(expected, low):>6.1f}% {100 * mean(expected, high):>6.1f}% "
+                         f"{100 * mean(plans, low):>7.0f}% {100 * mean(plans, high):>8.0f}% "
+                         f"{100 * mean(recall, [i for i in low if ks[i] > 0]):>9.0f}%")
+    return "\n".join(lines)
+
+
+def _parse_list(text: str, convert: Callable[[str], Any], option: str) -> tuple[Any, ...]:
+    try:
+        return tuple(convert(part.strip()) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise UsageError(f"{option} must be a comma-separated list, got {text!r}") from None
+
+
+def _prepare_out_dir(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create --out {out}: {exc.strerror}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {out} is not writable")
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    sweep = Sweep(seeds=args.seeds, k_step=args.k_step,
+                  hesitations=_parse_list(args.hesitation, float, "--hesitation"),
+                  spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
+                  learners=_parse_list(args.learners, str, "--learners"))
+    _prepare_out_dir(args.out)
+    rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False))
+    # Stage under temporary names: a crash leaves no half-written results.
+    writers = {"results.csv": write_csv, "adversarial.png": plot}
+    staged = {name: args.out / f".{name}.partial" for name in writers}
+    for name, write in writers.items():
+        write(rows, staged[name])
+    for name, temporary in staged.items():
+        os.replace(temporary, args.out / name)
+    print(summary(rows))
+    print(f"wrote {', '.join(str(args.out / name) for name in writers)}")
+    return EXIT_OK
