@@ -142,14 +142,17 @@ def _move_body_far_away(env: Any, body: str) -> None:
 def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened() -> None:
     from teabot.env import TeaEnv
 
-    trial = dataclasses.replace(first_trial(), actions=("add_teabag", "do_nothing"), label="adversarial")
+    trial = dataclasses.replace(first_trial(), actions=("switch_kettle", "add_teabag"), label="adversarial")
     env = TeaEnv(seed=trial.seed)
     _move_body_far_away(env, "teabag")  # add_teabag cannot succeed now
     spy = Spy(env)
     demo = record_demonstration(spy, trial)
     assert list(demo.states[1:]) + [demo.final_state] == spy.after_each
+    assert demo.states[0] == (0, 0, 0, 0, 0, 0)
     assert demo.final_state[4] == 0  # the teabag bit stayed 0, as the physics says
-    assert demo.meta["outcomes"][0]["ok"] is False and demo.meta["outcomes"][0]["reason"]
+    teabag = demo.meta["outcomes"][1]
+    assert teabag["action"] == "add_teabag" and teabag["ok"] is False and teabag["reason"]
+    assert demo.label == "adversarial" and demo.source == "sim"
 
 
 @pytest.mark.slow
