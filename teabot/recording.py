@@ -216,6 +216,28 @@ class PoseBuffer:
         return arrays
 
 
+class ScalarBuffer:
+    """Samples of one plotted entity (``width`` series side by side), sent as one column batch."""
+
+    def __init__(self, entity: str, width: int) -> None:
+        self.entity = entity
+        self.width = width
+        self.times: list[float] = []
+        self.values: list[np.ndarray] = []
+
+    def append(self, t: float, values: np.ndarray | float) -> None:
+        self.times.append(t)
+        self.values.append(np.atleast_1d(values))
+
+    def send(self, stream: rr.RecordingStream) -> None:
+        """Send what is buffered (one row per sample, ``width`` scalars per row) and empty the buffer."""
+        if not self.times:
+            return
+        scalars = rr.Scalars.columns(scalars=np.concatenate(self.values)).partition([self.width] * len(self.times))
+        stream.send_columns(self.entity, indexes=[rr.TimeColumn(TIMELINE, duration=self.times)], columns=scalars)
+        self.times, self.values = [], []
+
+
 class Recorder:
     """Writes one episode of ``env`` to the Rerun file ``path`` (see the module docstring).
 
@@ -241,8 +263,8 @@ class Recorder:
         env: RecordableEnv,
         *,
         pose_hz: float = 25.0,
-        state_hz: float = 10.0,
-        camera_hz: float = 2.0,
+        state_hz: float = 5.0,
+        camera_hz: float = 1.0,
         camera_size: tuple[int, int] = (240, 320),
         camera: str | None = None,
         jpeg_quality: int = 80,
@@ -271,8 +293,7 @@ class Recorder:
         self.moving_bodies, self.body_paths = self._log_geometry()
         self.poses = PoseBuffer(self.moving_bodies)
         self.joint_groups = self._joint_groups()
-        self.joint_times: list[float] = []
-        self.joint_values: list[np.ndarray] = []
+        self.temperatures = ScalarBuffer("state/water_temperature", 1)
         self.last_bits: tuple[int, ...] | None = None
         self.renderer, self.camera = self._make_camera(camera, camera_size) if camera_hz > 0 else (None, None)
         self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
@@ -306,8 +327,8 @@ class Recorder:
         self.stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         return moving, paths
 
-    def _joint_groups(self) -> list[tuple[str, np.ndarray]]:
-        """``(entity, qpos addresses (series, k))`` per plotted group; a series is the sum over k.
+    def _joint_groups(self) -> list[tuple[ScalarBuffer, np.ndarray]]:
+        """``(buffer, qpos addresses (series, k))`` per plotted group; a series is the sum over k.
 
         The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
         Groups whose joints the model lacks are left out, so any model can be recorded.
@@ -322,12 +343,12 @@ class Recorder:
         for suffix, side in SIDES.items():
             arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
             if None not in arm:
-                groups.append((f"robot/joints/{side}", np.array(arm)[:, None]))
+                groups.append((ScalarBuffer(f"robot/joints/{side}", len(arm)), np.array(arm)[:, None]))
                 names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
                 self.stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
         fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
         if all(None not in pair for pair in fingers):
-            groups.append(("robot/gripper_opening", np.array(fingers)))
+            groups.append((ScalarBuffer("robot/gripper_opening", len(fingers)), np.array(fingers)))
             self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
         return groups
 
@@ -373,8 +394,8 @@ class Recorder:
     def _sample_kinematics(self, t: float) -> None:
         data = self.env.data
         self.poses.sample(t, data.xpos, data.xquat)
-        self.joint_times.append(t)
-        self.joint_values.append(np.concatenate([data.qpos[addresses].sum(axis=1) for _, addresses in self.joint_groups]))
+        for series, addresses in self.joint_groups:
+            series.append(t, data.qpos[addresses].sum(axis=1))
         if len(self.poses) >= self.flush_every:
             self._flush()
 
@@ -387,7 +408,7 @@ class Recorder:
         self.last_bits = bits
         temperature = self.env.water_temperature()
         if temperature is not None:
-            self.stream.log("state/water_temperature", rr.Scalars(temperature))
+            self.temperatures.append(t, temperature)
 
     def _log_camera(self, t: float) -> None:
         self.renderer.update_scene(self.env.data, camera=self.camera)
@@ -396,33 +417,26 @@ class Recorder:
         self.stream.log("camera", image)
 
     def _flush(self) -> None:
-        """Send the buffered poses and joint positions as column batches."""
-        if not len(self.poses):
-            return
+        """Send the buffered poses, joint positions and temperatures as column batches."""
+        if len(self.poses):
+            self._send_poses()
+        for series, _ in self.joint_groups:
+            series.send(self.stream)
+        self.temperatures.send(self.stream)
+
+    def _send_poses(self) -> None:
+        """One ``Transform3D`` column batch per body, holding only the samples at which it moved."""
         times, positions, quaternions, moved = self.poses.drain()
         for column, body in enumerate(self.moving_bodies):
             rows = moved[:, column]
-            if not rows.any():
-                continue
-            self.stream.send_columns(
-                self.body_paths[body],
-                indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
-                columns=rr.Transform3D.columns(
-                    translation=positions[rows, column], quaternion=_xyzw(quaternions[rows, column])
-                ),
-            )
-        values = np.asarray(self.joint_values)
-        joint_times = rr.TimeColumn(TIMELINE, duration=np.asarray(self.joint_times))
-        first = 0
-        for entity, addresses in self.joint_groups:
-            block = values[:, first : first + len(addresses)]
-            first += len(addresses)
-            self.stream.send_columns(
-                entity,
-                indexes=[joint_times],
-                columns=rr.Scalars.columns(scalars=block.ravel()).partition([len(addresses)] * len(block)),
-            )
-        self.joint_times, self.joint_values = [], []
+            if rows.any():
+                self.stream.send_columns(
+                    self.body_paths[body],
+                    indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
+                    columns=rr.Transform3D.columns(
+                        translation=positions[rows, column], quaternion=_xyzw(quaternions[rows, column])
+                    ),
+                )
 
     # -- what the executor and the learner tell it -------------------------------------
     def action_started(self, action: str, attempt: int = 1) -> None:
