@@ -59,7 +59,7 @@ def validate_state(state: Iterable[int]) -> State:
 
 def validate_action(action: str) -> str:
     """Return ``action`` if it is one of :data:`ACTIONS`, else raise ``ValueError``."""
-    if action not in ACTION_INDEX:
+    if not isinstance(action, str) or action not in ACTION_INDEX:
         raise ValueError(f"unknown action {action!r}; known: {', '.join(ACTIONS)}")
     return action
 

@@ -204,3 +204,29 @@ def test_the_reader_accepts_every_file_the_writer_wrote(tmp_path: Path, demos: l
     again = tmp_path / "again.jsonl"
     write_demos(again, read_demos(path))
     assert again.read_bytes() == path.read_bytes()
+
+
+@st.composite
+def corrupted_lines(draw: st.DrawFn) -> str:
+    """The contract's example with one value anywhere replaced by any JSON value, or cut short."""
+    record = json.loads(json.dumps(GOOD))
+    target = draw(st.sampled_from(["top", "step", "bit", "cut"]))
+    if target == "top":
+        record[draw(st.sampled_from(sorted(record)))] = draw(json_values)
+    elif target == "step":
+        record["steps"][draw(st.integers(0, 1))][draw(st.sampled_from(["state", "action"]))] = draw(json_values)
+    elif target == "bit":
+        record["final_state"][draw(st.integers(0, 5))] = draw(json_values)
+    text = json.dumps(record)
+    return text[: draw(st.integers(0, len(text)))] if target == "cut" else text
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(corrupted_lines())
+def test_the_reader_fails_only_with_demo_file_error(tmp_path: Path, line: str) -> None:
+    path = tmp_path / "fuzz.jsonl"
+    path.write_text(line + "\n")
+    try:
+        read_demos(path)
+    except DemoFileError as exc:
+        assert str(exc).startswith(f"{path}:1: ") and "\n" not in str(exc)
