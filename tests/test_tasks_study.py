@@ -65,6 +65,15 @@ def test_an_adversary_changes_only_its_mistake() -> None:
             )
 
 
+def test_a_cold_adversary_only_switches_the_kettle_on_after_pouring() -> None:
+    clean = {d.id: d for d in generate_study(seed=6)}
+    for d in generate_study(adversarial=36, kind="cold", seed=6):
+        twin = clean[d.id]
+        assert ingredient_order(d) == ingredient_order(twin)
+        core = [a for a in d.actions if a != "do_nothing"]
+        assert core.index("switch_kettle") == core.index("add_water") + 1
+
+
 def test_systematic_adversaries_agree_with_each_other_and_fill_participants_in_turn() -> None:
     demos = generate_study(adversarial=18, spread="systematic", seed=3)
     wrong = [d for d in demos if d.label == "adversarial"]
