@@ -46,6 +46,7 @@ SIDES: dict[str, str] = {"l": "left", "r": "right"}
 VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
+PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
 RENDER_SLICES, RENDER_STACKS = 12, 8  # tessellation of spheres, capsules and cylinders in the camera image
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
 
@@ -171,6 +172,21 @@ def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
     return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
 
 
+def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
+    """The camera ``name``; by default the ``overview`` camera, the first one, or a free camera."""
+    if name is not None:
+        camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        if camera < 0:
+            raise ValueError(f"the model has no camera named {name!r}")
+        return camera
+    preferred = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, PREFERRED_CAMERA)
+    if preferred >= 0 or model.ncam > 0:
+        return max(preferred, 0)
+    free = mujoco.MjvCamera()
+    mujoco.mjv_defaultFreeCamera(model, free)
+    return free
+
+
 class PoseBuffer:
     """Body world poses sampled over time, each body kept only when it moved.
 
@@ -251,8 +267,8 @@ class Recorder:
     camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
         of recording on a CPU renderer, hence the low default.
     camera_size: (height, width) of the camera image in pixels.
-    camera: name of a camera of the model; ``None`` takes the model's first camera, or a
-        free camera framing the whole scene if the model has none.
+    camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
+        (the whole robot and table), else the model's first camera, else a free camera.
     jpeg_quality: quality of the JPEG-compressed camera frames.
     flush_every: number of buffered pose samples after which they are sent.
     """
@@ -365,18 +381,12 @@ class Recorder:
         model.vis.quality.numslices, model.vis.quality.numstacks = RENDER_SLICES, RENDER_STACKS
         model.vis.quality.offsamples = 0
         model.vis.global_.offwidth, model.vis.global_.offheight = width, height
-        if name is not None and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name) < 0:
-            raise ValueError(f"the model has no camera named {name!r}")
+        camera = _pick_camera(model, name)
         renderer = mujoco.Renderer(model, height, width)
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        if name is not None:
-            return renderer, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-        if model.ncam > 0:
-            return renderer, 0
-        free = mujoco.MjvCamera()
-        mujoco.mjv_defaultFreeCamera(model, free)
-        return renderer, free
+        return renderer, camera
+
 
     # -- per tick ---------------------------------------------------------------------
     def observe(self, env: RecordableEnv) -> None:
