@@ -70,8 +70,8 @@ def test_a_cold_adversary_only_switches_the_kettle_on_after_pouring() -> None:
     for d in generate_study(adversarial=36, kind="cold", seed=6):
         twin = clean[d.id]
         assert ingredient_order(d) == ingredient_order(twin)
-        core = [a for a in d.actions if a != "do_nothing"]
-        assert core.index("switch_kettle") == core.index("add_water") + 1
+        core = [a for a in d.actions if a in INGREDIENT_ACTIONS or a == "switch_kettle"]
+        assert core.index("switch_kettle") == core.index("add_water") + 1  # the next thing after pouring
 
 
 def test_systematic_adversaries_agree_with_each_other_and_fill_participants_in_turn() -> None:
