@@ -36,13 +36,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "demos",
         help="generate scripted human demonstrations (some adversarial) or check a demonstration file",
-        description=__doc__.splitlines()[0],
+        description="Generate a study of scripted human demonstrations (some adversarial), or check a file.",
     )
     mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--out", type=Path, help="write the generated study to this .jsonl file")
+    mode.add_argument("--out", type=Path, metavar="FILE.jsonl", help="write the generated study to this .jsonl file")
     mode.add_argument("--check", type=Path, metavar="FILE", help="validate FILE and print a per-participant summary")
-    parser.add_argument("--participants", type=int, default=3, help="number of participants (default 3, the paper's)")
-    parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12, the paper's)")
+    parser.add_argument("--participants", type=int, default=3, metavar="P", help="number of participants (default 3, the paper's)")
+    parser.add_argument("--trials", type=int, default=12, metavar="T", help="trials per participant (default 12, the paper's)")
     parser.add_argument(
         "--adversarial", default="0", metavar="K",
         help="adversarial demonstrations: a count 0..P*T, or a fraction with a decimal point, e.g. 0.25 (default 0)",
@@ -51,13 +51,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="missing: ingredients left out (the paper's); cold: water poured before the kettle boiled")
     parser.add_argument("--spread", choices=SPREADS, default="random",
                         help="random: any demonstrations; systematic: whole participants repeat the same mistake")
-    parser.add_argument("--missing", type=int, default=1, help="ingredients a 'missing' adversary leaves out (default 1)")
+    parser.add_argument("--missing", type=int, default=1, metavar="N", help="ingredients a 'missing' adversary leaves out (default 1)")
     parser.add_argument("--hesitation", type=float, default=None, metavar="P",
                         help="per-action hesitation probability for every participant (default: each one's own)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the study (default 0)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the study (default 0)")
     parser.add_argument("--source", choices=("symbolic", "sim"), default="symbolic",
                         help="symbolic: states from the task model (instant); sim: executed by the simulated YuMi")
-    parser.add_argument("--noise", type=float, default=1.0,
+    parser.add_argument("--noise", type=float, default=1.0, metavar="X",
                         help="multiplies every participant's motion noise in simulation (0: clean motions; default 1)")
     parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                         help="with --source sim: write one Rerun recording <id>.rrd per demonstration into DIR")
