@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -153,6 +155,19 @@ def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened(
     teabag = demo.meta["outcomes"][1]
     assert teabag["action"] == "add_teabag" and teabag["ok"] is False and teabag["reason"]
     assert demo.label == "adversarial" and demo.source == "sim"
+
+
+@needs_simulator
+def test_a_recorded_demonstration_leaves_one_complete_rrd_per_demonstration(tmp_path: Path) -> None:
+    plan = [dataclasses.replace(t, actions=("do_nothing",)) for t in plan_study(participants=1, trials=2, seed=1)]
+    demos = simulate_study(plan, record_dir=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p1-t01.rrd", "p1-t02.rrd"]  # no .partial left
+    rerun = Path(sys.executable).with_name("rerun")
+    if rerun.exists():
+        verified = subprocess.run([str(rerun), "rrd", "verify", *map(str, sorted(tmp_path.iterdir()))],
+                                  capture_output=True, text=True, timeout=120)
+        assert verified.returncode == 0, verified.stderr
+    assert [d.final_state for d in demos] == [(0, 0, 0, 0, 0, 0)] * 2
 
 
 @pytest.mark.slow
