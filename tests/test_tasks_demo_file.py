@@ -195,7 +195,7 @@ def demonstrations(draw: st.DrawFn) -> Demonstration:
     )
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(st.lists(demonstrations(), min_size=1, max_size=5, unique_by=lambda d: d.id))
 def test_the_reader_accepts_every_file_the_writer_wrote(tmp_path: Path, demos: list[Demonstration]) -> None:
     path = tmp_path / "any.jsonl"
@@ -221,7 +221,7 @@ def corrupted_lines(draw: st.DrawFn) -> str:
     return text[: draw(st.integers(0, len(text)))] if target == "cut" else text
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(corrupted_lines())
 def test_the_reader_fails_only_with_demo_file_error(tmp_path: Path, line: str) -> None:
     path = tmp_path / "fuzz.jsonl"
