@@ -5,7 +5,7 @@ millimetres off, moves a little faster or slower, tilts the kettle a bit more or
 :class:`MotionNoise` draws such deviations from truncated normal distributions,
 
     waypoint  p' = p + scale * clip(N(0, sigma_p^2 I), ±2 sigma_p)      (per axis, metres)
-    duration  T' = T * exp(scale * clip(N(0, sigma_v^2), ±2 sigma_v))   (speed)
+    speed     v' = v * exp(scale * clip(N(0, sigma_v^2), ±2 sigma_v))   (likewise durations of waits)
     angle     a' = a + scale * clip(N(0, sigma_a^2), ±2 sigma_a)         (pour tilt, rad)
 
 so that ``scale = 0`` is the clean script and every deviation stays bounded (the
@@ -59,12 +59,17 @@ class MotionNoise:
         draw = np.clip(self.rng.normal(0.0, sigma, size), -CLIP_SIGMAS * sigma, CLIP_SIGMAS * sigma)
         return self.scale * draw
 
-    def waypoint(self, position: np.ndarray) -> np.ndarray:
-        """A perturbed copy of a 3-D target position (m)."""
-        return np.asarray(position, dtype=float) + self._deviation(self.waypoint_sigma, 3)
+    def waypoint(self, position: np.ndarray, fraction: float = 1.0) -> np.ndarray:
+        """A perturbed copy of a 3-D target position (m); ``fraction`` scales the deviation
+        (people aim more carefully at what they are about to touch)."""
+        return np.asarray(position, dtype=float) + fraction * self._deviation(self.waypoint_sigma, 3)
+
+    def speed(self, speed: float) -> float:
+        """A perturbed speed: the same motion done a little faster or slower."""
+        return float(speed * math.exp(self._deviation(self.speed_sigma)))
 
     def duration(self, seconds: float) -> float:
-        """A perturbed duration: the same motion done a little faster or slower."""
+        """A perturbed duration of a wait (a pour held a little longer or shorter)."""
         return float(seconds * math.exp(self._deviation(self.speed_sigma)))
 
     def angle(self, radians: float) -> float:

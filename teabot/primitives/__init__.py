@@ -1,0 +1,121 @@
+"""The seven atomic actions of the tea task, performed by the simulated YuMi.
+
+Each action is a primitive: a function of a :class:`~teabot.primitives.segments.Hand`
+(the arm on the action's side, the motion layer, the noise) that chains the reusable
+segments of :mod:`teabot.primitives.segments`. It reads every object pose off the
+physics when it starts. :func:`execute` runs one and returns an
+:class:`~teabot.primitives.outcome.Outcome` whose ``ok`` the physics decides: the
+action's bit went to 1 in ``env.state()`` and the primitive's own checks passed.
+Physical failures never raise; the arm lets go of what it holds and returns to the
+"work" pose.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Any, Callable
+
+import numpy as np
+
+from tasks.task import ACTION_BIT, validate_action
+from teabot import robot
+from teabot.motion.arm_motion import ArmMotion
+from teabot.noise import MotionNoise
+from teabot.primitives.drop import add_sugar, add_teabag
+from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, TIMEOUT, Outcome
+from teabot.primitives.pour import pour
+from teabot.primitives.segments import ActionFailed, Hand, recover
+from teabot.primitives.stir import stir
+from teabot.primitives.switch import switch_kettle
+
+__all__ = ["PRIMITIVES", "Outcome", "execute"]
+
+IDLE_SECONDS = 1.0  # how long do_nothing holds still
+MAX_ANGULAR_SPEED = 3.0  # rad/s of the TCP: a pour turns the container by up to 160 deg about z
+WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is brought there first
+
+
+def do_nothing(hand: Hand) -> None:
+    """Hold still for a moment (a hesitation)."""
+    hand.wait(IDLE_SECONDS)
+
+
+# action -> (the arm that performs it, the primitive)
+PRIMITIVES: dict[str, tuple[str, Callable[[Hand], None]]] = {
+    "switch_kettle": ("r", switch_kettle),
+    "add_water": ("r", lambda hand: pour(hand, "kettle")),
+    "add_milk": ("l", lambda hand: pour(hand, "milk_jug")),
+    "add_sugar": ("l", add_sugar),
+    "add_teabag": ("r", add_teabag),
+    "stir": ("l", stir),
+    "do_nothing": ("r", do_nothing),
+}
+
+# Why an action failed when every segment went through but its bit stayed 0.
+BIT_NOT_SET: dict[str, str] = {
+    "switch_kettle": TIMEOUT,
+    "add_water": NOT_POURED,
+    "add_milk": NOT_POURED,
+    "add_sugar": NOT_IN_CUP,
+    "add_teabag": NOT_IN_CUP,
+    "stir": NOT_STIRRED,
+}
+
+_MOTIONS: "weakref.WeakKeyDictionary[Any, ArmMotion]" = weakref.WeakKeyDictionary()
+
+
+def motion_for(env: Any) -> ArmMotion:
+    """The motion layer of ``env`` (built once per environment and model: its IK model compiles)."""
+    motion = _MOTIONS.get(env)
+    if motion is None or motion.env.model is not env.model:
+        motion = _MOTIONS[env] = ArmMotion(env, max_angular_speed=MAX_ANGULAR_SPEED)
+    return motion
+
+
+def as_noise(noise: float | MotionNoise | None, rng: np.random.Generator) -> MotionNoise:
+    """``None`` is the clean script; a number is the scale of a :class:`MotionNoise` on ``rng``."""
+    if isinstance(noise, MotionNoise):
+        return noise
+    return MotionNoise(rng, scale=0.0 if noise is None else float(noise))
+
+
+def _to_work_pose(motion: ArmMotion) -> None:
+    """Bring both arms to the "work" pose unless they are there (after a reset they are not)."""
+    data = motion.env.data
+    far = any(
+        np.max(np.abs(data.ctrl[index.actuators] - robot.pose("work", arm))) > WORK_POSE_TOLERANCE
+        for arm, index in motion.arms.items()
+    )
+    if far:
+        result = motion.move_to_pose("work")
+        if not result.ok:
+            raise ActionFailed(result.reason)
+
+
+def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> Outcome:
+    """Perform ``action`` in ``env`` with the robot and report what the physics did.
+
+    ``noise``: ``None`` or 0 runs the clean script; a scale (>= 0) perturbs waypoints, speeds
+    and pour angles (:class:`teabot.noise.MotionNoise`, drawing from ``env.rng``).
+    Raises ``ValueError`` for an unknown action or a negative noise scale, never for a
+    physical failure.
+    """
+    validate_action(action)
+    motion_noise = as_noise(noise, env.rng)
+    motion = motion_for(env)
+    arm, primitive = PRIMITIVES[action]
+    hand = Hand(env, motion, arm, motion_noise)
+    state_before = env.state()
+    start = env.sim_time
+    reason: str | None = None
+    try:
+        _to_work_pose(motion)
+        hand.home = hand.tcp()
+        primitive(hand)
+    except ActionFailed as failure:
+        reason = failure.reason
+        recover(hand)
+    state_after = env.state()
+    if reason is None and action in ACTION_BIT and not state_after[ACTION_BIT[action]]:
+        reason = BIT_NOT_SET[action]
+    return Outcome(reason is None, reason, state_before, state_after, env.sim_time - start)

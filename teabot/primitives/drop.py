@@ -1,0 +1,72 @@
+"""``add_sugar`` and ``add_teabag``: pick a small object, carry it over the cup, let go.
+
+The hand takes the object from above at its grasp site, lifts it to transit height,
+carries it until the object's centre is ``DROP_HEIGHT`` above the cup's rim on the cup's
+axis, opens, and withdraws. Gravity does the rest; the state readout (a sugar cube or the
+teabag inside the cup's inner volume) says whether it landed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teabot.primitives.outcome import GRASP_FAILED
+from teabot.primitives.segments import (
+    TRANSIT_Z,
+    ActionFailed,
+    Hand,
+    body_pose,
+    go_home,
+    pick,
+    release,
+    site_pose,
+    transport,
+    with_translation,
+)
+
+DROP_HEIGHT = 0.03  # m of the object's centre above the cup's rim when it is let go
+SETTLE = 0.4  # s for the object to fall and come to rest before the hand withdraws
+GRIP_GAP = {"teabag": 0.026, "sugar": 0.032}  # m: opening before the grasp (tag 6 mm, cube 16 mm)
+RELEASE_GAP = 0.04
+
+
+def cup_rim(env: object) -> np.ndarray:
+    """The centre of the cup's rim (world), from the ``cup_inner`` site."""
+    inner = site_pose(env, "cup_inner")
+    half_height = env.model.site("cup_inner").size[1]  # type: ignore[attr-defined]
+    return inner.translation() + inner.rotation().apply(np.array([0.0, 0.0, half_height]))
+
+
+def sugar_cube_to_take(env: object) -> str:
+    """The cube still in the bowl closest to the bowl's centre (the easiest to pinch)."""
+    bowl = site_pose(env, "sugar_bowl_inner").translation()
+    radius = env.model.site("sugar_bowl_inner").size[0]  # type: ignore[attr-defined]
+    cubes = [f"sugar_cube_{i}" for i in range(3)]
+    distance = {cube: float(np.linalg.norm(body_pose(env, cube).translation()[:2] - bowl[:2])) for cube in cubes}
+    in_bowl = [cube for cube in cubes if distance[cube] < radius]
+    if not in_bowl:  # nothing left to take
+        raise ActionFailed(GRASP_FAILED)
+    return min(in_bowl, key=distance.__getitem__)
+
+
+def drop_into_cup(hand: Hand, prop: str, gap: float) -> None:
+    """Pick ``prop`` and drop it into the cup."""
+    env = hand.env
+    pick(hand, prop, f"{prop}_grasp", gap)
+    held = body_pose(env, prop)
+    transport(hand, with_translation(held, held.translation() + [0.0, 0.0, TRANSIT_Z - hand.tcp().translation()[2]]))
+    over_cup = cup_rim(env) + np.array([0.0, 0.0, DROP_HEIGHT])
+    high = with_translation(held, [*over_cup[:2], max(over_cup[2], held.translation()[2])])
+    transport(hand, high)
+    transport(hand, with_translation(held, over_cup), precise=True)
+    release(hand, RELEASE_GAP)
+    hand.wait(SETTLE)
+    go_home(hand)
+
+
+def add_teabag(hand: Hand) -> None:
+    drop_into_cup(hand, "teabag", GRIP_GAP["teabag"])
+
+
+def add_sugar(hand: Hand) -> None:
+    drop_into_cup(hand, sugar_cube_to_take(hand.env), GRIP_GAP["sugar"])

@@ -1,0 +1,93 @@
+"""``add_water`` and ``add_milk``: take a spouted container, pour into the cup, put it back.
+
+The hand grasps the container's bail bar from above, lifts it clear of the cup's rim and
+carries it so that the spout tip comes to the pour point ``P`` above the cup, the
+container already tilted ``PRE_TILT`` forward (below the ~35° at which the liquid reaches
+the spout). It then tilts on about the line through ``P`` along the container's own y
+axis (the bar), so the spout tip stays over the cup while the container turns,
+
+    T(theta) = Rot(y, theta) (T_upright - P) + P,
+
+holds at ``POUR_TILT`` (perturbed by the noise) while the particles run out, turns back
+the same way and sets the container down where it was taken, upright. The physics decides
+the rest: how many particles reach the cup (``cup_water`` / ``cup_milk``), whether the
+container stands upright at home again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mink
+import numpy as np
+
+from teabot.primitives.outcome import NOT_PUT_BACK
+from teabot.primitives.segments import (
+    ActionFailed,
+    Hand,
+    body_pose,
+    go_home,
+    lift,
+    pick,
+    put_back,
+    raised,
+    release,
+    site_pose,
+    tilt_about,
+    transport,
+    upright_tilt,
+    with_translation,
+)
+
+LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
+POUR_HEIGHT = 0.025  # m of the pour point above the cup's rim
+POUR_SETBACK = 0.02  # m of the pour point from the cup's axis back towards the container (the stream leaves the spout moving forward)
+HOVER = 0.06  # m above the pour pose where the container turns to its pour heading
+# The spout's heading (world yaw) while pouring, per arm: back towards the robot and out
+# to the arm's own side, the container beyond the cup. There the wrist has the range to
+# tilt past 110 deg (IK sweep over headings); pointing forward or sideways, j5 runs out
+# at 50-80 deg, and the particles only reach the spout's window beyond about 85 deg.
+POUR_HEADING = {"r": math.radians(-120.0), "l": math.radians(120.0)}
+PRE_TILT = math.radians(30.0)
+POUR_TILT = math.radians(100.0)
+TILT_STEP = math.radians(20.0)  # the tilt arc is followed in steps of at most this
+POUR_HOLD = 1.0  # s at full tilt
+GRASP_GAP = 0.036  # m: the fingers straddle the 16 mm bar with 10 mm to spare each side
+RELEASE_GAP = 0.036
+PUT_BACK_TOLERANCE = 0.02  # m from where it was taken
+UPRIGHT_TOLERANCE = math.radians(8.0)
+
+
+def pour(hand: Hand, container: str) -> None:
+    """Pour from ``container`` (``"kettle"`` or ``"milk_jug"``) into the cup and put it back."""
+    env = hand.env
+    original = pick(hand, container, f"{container}_grasp", GRASP_GAP)
+    spout = original.inverse() @ site_pose(env, f"{container}_spout")  # spout in the container's frame
+    lift(hand, LIFT)
+
+    cup_axis = site_pose(env, "cup_center").translation()
+    rim_z = site_pose(env, "cup_inner").translation()[2] + env.model.site("cup_inner").size[1]
+    heading = POUR_HEADING[hand.arm]
+    towards_container = -np.array([math.cos(heading), math.sin(heading), 0.0])
+    pivot = cup_axis + POUR_SETBACK * towards_container
+    pivot[2] = rim_z + POUR_HEIGHT
+    upright = mink.SE3.from_rotation(mink.SO3.from_z_radians(heading))
+    spout_at_pivot = with_translation(upright, pivot - upright.rotation().apply(spout.translation()))
+    tilt_axis = upright.rotation().apply(np.array([0.0, 1.0, 0.0]))
+    full = hand.noise.angle(POUR_TILT)
+    steps = int(math.ceil((full - PRE_TILT) / TILT_STEP))
+    forward = list(np.linspace(PRE_TILT, full, steps + 1))
+    transport(hand, raised(spout_at_pivot, HOVER))
+    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, forward)
+    hand.wait(hand.noise.duration(POUR_HOLD))
+    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, forward[-2::-1])
+    transport(hand, raised(spout_at_pivot, HOVER))
+
+    put_back(hand, original, hover=LIFT)
+    release(hand, RELEASE_GAP)
+    hand.move(raised(hand.tcp(), 0.05), 0.2)
+    go_home(hand)
+    now = body_pose(env, container)
+    moved = np.linalg.norm(now.translation()[:2] - original.translation()[:2])
+    if moved > PUT_BACK_TOLERANCE or upright_tilt(now) > UPRIGHT_TOLERANCE:
+        raise ActionFailed(NOT_PUT_BACK)

@@ -1,0 +1,70 @@
+"""``stir``: take the spoon from its holder, stir the cup, put the spoon back.
+
+The hand takes the spoon's handle from above, draws it straight up out of the holder,
+carries it over the cup with its tip ``TIP_CLEARANCE`` above the rim, dips the tip to
+``TIP_DEPTH`` above the inner bottom and moves it round the cup's axis on a circle of
+radius ``STIR_RADIUS`` for ``TURNS`` turns (the readout counts one), then lifts it out,
+carries it back over the holder and lowers it in where it was taken. The circle is
+followed through ``POINTS_PER_TURN`` waypoints (a polygon inscribed in it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from teabot.primitives.outcome import NOT_PUT_BACK
+from teabot.primitives.segments import (
+    CAREFUL,
+    ActionFailed,
+    Hand,
+    body_pose,
+    go_home,
+    pick,
+    put_back,
+    release,
+    site_pose,
+    transport,
+    with_translation,
+)
+from teabot.primitives.drop import cup_rim
+
+GRASP_GAP = 0.024  # m around the 8 mm handle
+DRAW_OUT = 0.11  # m the spoon rises to leave its holder (tube top 0.08 m, tip at 0.01 m)
+TIP_CLEARANCE = 0.025  # m of the tip above the rim while carried over the cup
+TIP_DEPTH = 0.02  # m of the tip above the cup's inner bottom while stirring
+STIR_RADIUS = 0.016  # m: inside the 36 mm inner radius with the bowl's 7.5 mm half width to spare
+TURNS = 1.5
+POINTS_PER_TURN = 8
+STIR_SPEED = 0.12  # m/s
+PUT_BACK_TOLERANCE = 0.015  # m of the spoon tip from where it was taken
+
+
+def stir(hand: Hand) -> None:
+    env = hand.env
+    original = pick(hand, "spoon", "spoon_grasp", GRASP_GAP)
+    tip = original.inverse() @ site_pose(env, "spoon_tip")  # the tip in the spoon's frame
+
+    def spoon_with_tip_at(point: np.ndarray) -> object:
+        return with_translation(original, point - original.rotation().apply(tip.translation()))
+
+    tip_start = site_pose(env, "spoon_tip").translation()
+    transport(hand, spoon_with_tip_at(tip_start + [0.0, 0.0, DRAW_OUT]))
+    rim = cup_rim(env)
+    above_cup = rim + np.array([0.0, 0.0, TIP_CLEARANCE])
+    transport(hand, spoon_with_tip_at(above_cup))
+    bottom_z = site_pose(env, "cup_center").translation()[2] + TIP_DEPTH
+    phase = hand.noise.angle(0.0)
+    n_points = int(math.ceil(TURNS * POINTS_PER_TURN))
+    for k in range(n_points + 1):
+        angle = phase + 2.0 * math.pi * k / POINTS_PER_TURN
+        point = np.array([rim[0] + STIR_RADIUS * math.cos(angle), rim[1] + STIR_RADIUS * math.sin(angle), bottom_z])
+        hand.move_held(spoon_with_tip_at(point), STIR_SPEED)
+    transport(hand, spoon_with_tip_at(above_cup))
+    put_back(hand, original, hover=DRAW_OUT)
+    release(hand, GRASP_GAP)
+    go_home(hand)
+    tip_now = site_pose(env, "spoon_tip").translation()
+    if np.linalg.norm(tip_now - tip_start) > PUT_BACK_TOLERANCE:
+        raise ActionFailed(NOT_PUT_BACK)
