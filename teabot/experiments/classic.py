@@ -29,6 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="onehot: state ⊗ one-hot action, as in the paper (default); rbf: Gaussian bumps added")
     parser.add_argument("--adversarial", default=None,
                         help="comma-separated numbers of adversarial demonstrations (default: 0,1,...,6)")
+    parser.add_argument("--alpha", type=float, default=None,
+                        help="L2 weight on lambda for rmaxent and maxent (default 1e-4: near the paper's unregularised problem)")
     parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes per policy (default 20)")
     parser.set_defaults(func=run)
 
@@ -68,8 +70,9 @@ def run(args: argparse.Namespace) -> int:
     from teabot.classic.plots import plot_fit_times, plot_returns
     from teabot.classic.study import ClassicStudy, iter_rows, summary
 
+    options = {} if args.alpha is None else {"alpha": args.alpha}
     study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
-                         n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes)
+                         n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
     _prepare_out_dir(args.out)
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False))
