@@ -34,8 +34,15 @@ SPOUTED = ("kettle", "milk_jug")  # entries turned to point their spout (+x) at 
 
 # Physics: 2 ms steps, implicit-in-velocity integration (the robot's servo damping), Newton
 # solver with few iterations (it converges in 2-4 on this scene), and sleeping, so that
-# props and liquid at rest drop out of the pipeline until something touches them.
+# props and liquid at rest drop out of the pipeline until something touches them. The
+# sleep tolerance is 3 mm/s instead of MuJoCo's 1 mm/s: a pile of frictionless particles
+# creeps at 1-2 mm/s for many seconds (its container rocks by hundredths of a degree),
+# which kept the whole jug awake. Friction cones stay MuJoCo's default (pyramidal,
+# impratio 1): elliptic cones with impratio 10 stop a friction grasp from creeping, but in
+# this scene they are unstable (pressing the kettle's button with 6 N launched the kettle
+# off the table at impratio >= 5); held props are kept by the grasp weld instead.
 TIMESTEP = 0.002
+SLEEP_TOLERANCE = 0.003
 SOLVER_ITERATIONS = 20
 LINESEARCH_ITERATIONS = 10
 
@@ -92,10 +99,11 @@ def _set_physics(spec: mujoco.MjSpec, sleep: bool) -> None:
     option.solver = mujoco.mjtSolver.mjSOL_NEWTON
     option.iterations = SOLVER_ITERATIONS
     option.ls_iterations = LINESEARCH_ITERATIONS
+    option.sleep_tolerance = SLEEP_TOLERANCE
     if sleep:
         option.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
     else:
-        option.enableflags &= ~mujoco.mjtEnableBit.mjENBL_SLEEP
+        option.enableflags &= ~int(mujoco.mjtEnableBit.mjENBL_SLEEP)
 
 
 def _add_grasp_welds(spec: mujoco.MjSpec) -> None:

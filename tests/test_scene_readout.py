@@ -64,14 +64,15 @@ def quat_about(axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 def pour(env: TeaEnv, container: str, spout: str, tilt_deg: float = 100.0) -> None:
-    """Lift ``container`` until its spout is 3 cm above the cup's centre, then tip it about the spout."""
+    """Lift ``container`` until its spout is over the cup's centre and its base 1 cm above the
+    rim, then tip it forward about the spout."""
     start, quat0 = env.body_pose(container)
     tip0, _ = env.site_pose(spout)
     rotation0 = np.empty(9)
     mujoco.mju_quat2Mat(rotation0, quat0)
     rotation0 = rotation0.reshape(3, 3)
     cup, _ = env.body_pose("cup")
-    tip = np.array([cup[0], cup[1], cup[2] + props.CUP_RIM_HEIGHT + 0.03])
+    tip = np.array([cup[0], cup[1], cup[2] + props.CUP_RIM_HEIGHT + 0.01 + tip0[2] - start[2]])
     lifted = start + tip - tip0
     arm = tip0 - start  # container origin -> spout tip
     move, tilt = 1.0, 1.5
@@ -155,8 +156,10 @@ def test_a_weak_press_does_not_switch_the_kettle_on(env: TeaEnv) -> None:
 
 
 def test_pressing_the_switch_boils_the_kettle_after_the_boil_time(env: TeaEnv) -> None:
+    kettle_before, _ = env.body_pose("kettle")
     assert press_switch(env, force=6.0) >= props.KETTLE_BUTTON_LATCH_DEPTH
     pressed_at = env.sim_time
+    assert np.linalg.norm(env.body_pose("kettle")[0] - kettle_before) < 0.002, "a press does not move the kettle"
     boil_time = env.kettle.boil_time
     env.step(seconds(env, boil_time - 0.5 - 0.3))
     assert env.kettle.on_ and env.state() == (0, 0, 0, 0, 0, 0)

@@ -8,7 +8,9 @@
   inner bottom.
 
   Walls: a 16-gon of boxes whose inner faces are tangent to the inner circle; neighbouring
-  boxes overlap at the outer corners so that nothing slips between them. Mass 0.28 kg (a
+  boxes overlap at the outer corners so that nothing slips between them. They stand on the
+  base disc 1 mm clear of the table, so that only the disc touches it (16 walls touching
+  the table were 64 contacts, the most expensive thing in the scene). Mass 0.28 kg (a
   small ceramic mug), low centre of mass: it does not tip when a hand or a pour bumps it.
 -->
 <mujoco model="cup">
@@ -24,7 +26,7 @@
       <freejoint name="cup"/>
       <geom name="cup_bottom" type="cylinder" size="0.040 0.003" pos="0 0 0.003" mass="0.12"/>
       <replicate count="16" euler="0 0 0.39269908">
-        <geom name="cup_wall" size="0.002 0.0082 0.0405" pos="0.038 0 0.0405" mass="0.01"/>
+        <geom name="cup_wall" size="0.002 0.0082 0.040" pos="0.038 0 0.041" mass="0.01"/>
       </replicate>
       <site name="cup_inner" type="cylinder" size="0.036 0.0375" pos="0 0 0.0435"/>
       <site name="cup_center" type="sphere" size="0.004" pos="0 0 0.006"/>

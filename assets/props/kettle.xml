@@ -16,14 +16,15 @@
   bar (the fingers close along x). Tilting about the bar pours.
 
   Switch: `kettle_button`, a push button on a ledge at the back (-x), a slide joint along z
-  with a spring (600 N/m, 8 mm of travel: 3 N latches it at 5 mm). `kettle_switch` is the
+  with a spring (600 N/m, 8 mm of travel to a stiff end stop: 3 N latches it at 5 mm); a foot
+  under the ledge keeps a press inside the kettle's base, so it cannot tip the kettle. `kettle_switch` is the
   centre of its top face, z pointing down (the direction a finger presses). The latch and
   the heating are software (teabot/kettle.py) driven by this joint's position.
 
   Water: 32 spheres (r 0.005 m, 2 g each) in a 4 x 4 x 2 grid resting on the kettle's
   bottom, free bodies of their own (siblings of the kettle, not children). Frictionless
   contacts (condim 1, priority over the walls) let them flow like a coarse liquid.
-  Mass: kettle 0.31 kg + water 0.064 kg = 0.37 kg, within the YuMi's 0.5 kg payload.
+  Mass: kettle 0.33 kg + water 0.064 kg = 0.39 kg, within the YuMi's 0.5 kg payload.
 -->
 <mujoco model="kettle">
   <compiler angle="radian" autolimits="true"/>
@@ -69,8 +70,10 @@
       <site name="kettle_inner" type="cylinder" size="0.040 0.040" pos="0 0 0.045"/>
       <!-- The switch: a ledge at the back carrying the spring-loaded button. -->
       <geom name="kettle_ledge" size="0.013 0.015 0.004" pos="-0.056 0 0.062"/>
+      <!-- A foot under the ledge, so that a press on the button stays inside the base. -->
+      <geom name="kettle_foot" size="0.016 0.015 0.0025" pos="-0.054 0 0.0025"/>
       <body name="kettle_button" pos="-0.058 0 0.066">
-        <joint name="kettle_button" type="slide" axis="0 0 1" range="-0.008 0" stiffness="600"
+        <joint name="kettle_button" type="slide" axis="0 0 1" range="-0.008 0" solreflimit="0.004 1" stiffness="600"
                damping="1" armature="0.01"/>
         <geom name="kettle_button" size="0.010 0.011 0.005" pos="0 0 0.014" mass="0.02"
               rgba="0.85 0.15 0.1 1"/>

@@ -12,7 +12,7 @@
   centre, z pointing down, x across the bar.
 
   Milk: 24 spheres (r 0.005 m, 2 g) in a 4 x 3 x 2 grid on the bottom, free bodies of their
-  own, frictionless like the water. Mass: jug 0.16 kg + milk 0.048 kg.
+  own, frictionless like the water. Mass: jug 0.19 kg + milk 0.048 kg.
 -->
 <mujoco model="milk_jug">
   <compiler angle="radian" autolimits="true"/>

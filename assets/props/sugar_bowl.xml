@@ -27,7 +27,7 @@
       <freejoint name="sugar_bowl"/>
       <geom name="sugar_bowl_bottom" type="cylinder" size="0.049 0.003" pos="0 0 0.003" mass="0.2"/>
       <replicate count="16" euler="0 0 0.39269908">
-        <geom name="sugar_bowl_wall" size="0.002 0.0099 0.018" pos="0.047 0 0.018"/>
+        <geom name="sugar_bowl_wall" size="0.002 0.0099 0.0175" pos="0.047 0 0.0185"/>
       </replicate>
       <site name="sugar_bowl_inner" type="cylinder" size="0.045 0.015" pos="0 0 0.021"/>
     </body>
