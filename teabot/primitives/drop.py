@@ -17,6 +17,7 @@ from teabot.primitives.segments import (
     Hand,
     body_pose,
     go_home,
+    lower_onto,
     pick,
     release,
     site_pose,
@@ -24,7 +25,12 @@ from teabot.primitives.segments import (
     with_translation,
 )
 
-DROP_HEIGHT = 0.03  # m of the object's centre above the cup's rim when it is let go
+# Height (m) of the object's origin relative to the cup's rim when it is let go. The sugar
+# cube (origin at its centre) drops from above the rim: the gripper's base is wider than
+# the cup. The teabag (origin at the bag's bottom) is flat and light, and the contacts are
+# soft: dropped from the rim it would punch through the cup's 6 mm bottom, so it is lowered
+# into the cup, the pads inside, the gripper's base just above the rim.
+DROP_HEIGHT = {"teabag": -0.045, "sugar": 0.03}
 SETTLE = 0.4  # s for the object to fall and come to rest before the hand withdraws
 GRIP_GAP = {"teabag": 0.026, "sugar": 0.032}  # m: opening before the grasp (tag 6 mm, cube 16 mm)
 RELEASE_GAP = 0.04
@@ -49,24 +55,25 @@ def sugar_cube_to_take(env: object) -> str:
     return min(in_bowl, key=distance.__getitem__)
 
 
-def drop_into_cup(hand: Hand, prop: str, gap: float) -> None:
-    """Pick ``prop`` and drop it into the cup."""
+def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
+    """Pick ``prop`` and let go of it with its origin ``height`` above the cup's rim."""
     env = hand.env
     pick(hand, prop, f"{prop}_grasp", gap)
     held = body_pose(env, prop)
-    transport(hand, with_translation(held, held.translation() + [0.0, 0.0, TRANSIT_Z - hand.tcp().translation()[2]]))
-    over_cup = cup_rim(env) + np.array([0.0, 0.0, DROP_HEIGHT])
-    high = with_translation(held, [*over_cup[:2], max(over_cup[2], held.translation()[2])])
-    transport(hand, high)
-    transport(hand, with_translation(held, over_cup), precise=True)
+    rise = TRANSIT_Z - hand.tcp().translation()[2]
+    carried_z = held.translation()[2] + rise
+    transport(hand, with_translation(held, [*held.translation()[:2], carried_z]))
+    over_cup = cup_rim(env) + np.array([0.0, 0.0, height])
+    transport(hand, with_translation(held, [*over_cup[:2], carried_z]))
+    lower_onto(hand, with_translation(held, over_cup))
     release(hand, RELEASE_GAP)
     hand.wait(SETTLE)
     go_home(hand)
 
 
 def add_teabag(hand: Hand) -> None:
-    drop_into_cup(hand, "teabag", GRIP_GAP["teabag"])
+    drop_into_cup(hand, "teabag", GRIP_GAP["teabag"], DROP_HEIGHT["teabag"])
 
 
 def add_sugar(hand: Hand) -> None:
-    drop_into_cup(hand, sugar_cube_to_take(hand.env), GRIP_GAP["sugar"])
+    drop_into_cup(hand, sugar_cube_to_take(hand.env), GRIP_GAP["sugar"], DROP_HEIGHT["sugar"])

@@ -26,7 +26,7 @@ import numpy as np
 from teabot import grasp, robot
 from teabot.motion.arm_motion import ArmMotion
 from teabot.noise import MotionNoise
-from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST
+from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
 
 # TCP height (world z, m) for moving between props with an empty hand: the pads' tips clear
 # the tallest prop (the spoon in its holder, 0.19 m).
@@ -229,6 +229,17 @@ def tilt_about(hand: Hand, pivot: np.ndarray, axis: np.ndarray, start: mink.SE3,
         transport(hand, mink.SE3.from_rotation_and_translation(rotation, position))
 
 
+def lower_onto(hand: Hand, object_target: mink.SE3) -> None:
+    """Lower the held object towards ``object_target`` until it gets there or something
+    stops it (the table, the cup's bottom or wall): a contact move, where the motion
+    layer's ``timeout`` (the IK arrived, the arm did not) means "touched down"."""
+    try:
+        transport(hand, object_target)
+    except ActionFailed as failure:
+        if failure.reason != TIMEOUT:
+            raise
+
+
 def release(hand: Hand, gap: float) -> None:
     """Let go of the held object and open the fingers to ``gap``."""
     hand.let_go()
@@ -239,10 +250,9 @@ def put_back(hand: Hand, original: mink.SE3, hover: float) -> None:
     """Carry the held object over ``original`` and lower it until it (nearly) stands there.
 
     The last few millimetres are a contact move: the object may touch down before the TCP
-    reaches its target (its orientation is only within the IK's angle tolerance), so the
-    move only has to come within the via tolerance."""
+    reaches its target (its orientation is only within the IK's angle tolerance)."""
     transport(hand, raised(original, hover))
-    transport(hand, raised(original, 0.003))
+    lower_onto(hand, raised(original, 0.003))
 
 
 def go_home(hand: Hand) -> None:

@@ -33,7 +33,7 @@ from teabot.primitives.drop import cup_rim
 GRASP_GAP = 0.024  # m around the 8 mm handle
 DRAW_OUT = 0.11  # m the spoon rises to leave its holder (tube top 0.08 m, tip at 0.01 m)
 TIP_CLEARANCE = 0.025  # m of the tip above the rim while carried over the cup
-TIP_DEPTH = 0.02  # m of the tip above the cup's inner bottom while stirring
+TIP_DEPTH = 0.035  # m of the tip above the cup's inner bottom while stirring: in the cup, above the particles (the readout counts a splashed particle landing back as more liquid, which clears the stir)
 STIR_RADIUS = 0.016  # m: inside the 36 mm inner radius with the bowl's 7.5 mm half width to spare
 TURNS = 1.5
 POINTS_PER_TURN = 8
