@@ -7,16 +7,13 @@ never by the robot and never by touching a flag: the readout must see it happen.
 from __future__ import annotations
 
 import math
-from typing import Callable
 
-import mujoco
 import numpy as np
 import pytest
 
 from teabot import TeaEnv
 from teabot import props
-
-Pose = tuple[np.ndarray, np.ndarray]  # position (3,), quaternion (w, x, y, z)
+from teabot.kinematic import UPRIGHT, Pose, drive, place, pour
 
 
 @pytest.fixture(scope="module")
@@ -27,68 +24,12 @@ def shared_env() -> TeaEnv:
 @pytest.fixture()
 def env(shared_env: TeaEnv) -> TeaEnv:
     shared_env.reset(seed=0)
-    shared_env.step(round(0.3 / shared_env.model.opt.timestep))  # let the particles settle
+    shared_env.step(seconds(shared_env, 0.3))  # let the particles settle
     return shared_env
 
 
 def seconds(env: TeaEnv, duration: float) -> int:
     return round(duration / env.model.opt.timestep)
-
-
-def place(env: TeaEnv, body: str, position: np.ndarray, quat: np.ndarray = np.array([1.0, 0, 0, 0])) -> None:
-    """Set a free body's pose at rest (as a hand letting go of it would)."""
-    adr, dof = env.joint_qpos_address(body), env.joint_dof_address(body)
-    env.data.qpos[adr : adr + 7] = np.r_[position, quat]
-    env.data.qvel[dof : dof + 6] = 0
-
-
-def drive(env: TeaEnv, body: str, pose_at: Callable[[float], Pose], duration: float) -> None:
-    """Move a free body along ``pose_at(t)``: each step sets the pose and the velocity to the next."""
-    adr, dof = env.joint_qpos_address(body), env.joint_dof_address(body)
-    dt = env.model.opt.timestep
-    velocity = np.zeros(env.model.nv)
-    for i in range(seconds(env, duration)):
-        now, after = env.data.qpos.copy(), env.data.qpos.copy()
-        now[adr : adr + 7] = np.r_[pose_at(i * dt)]
-        after[adr : adr + 7] = np.r_[pose_at((i + 1) * dt)]
-        mujoco.mj_differentiatePos(env.model, velocity, dt, now, after)
-        env.data.qpos[adr : adr + 7] = now[adr : adr + 7]
-        env.data.qvel[dof : dof + 6] = velocity[dof : dof + 6]
-        env.step(1)
-
-
-def quat_about(axis: np.ndarray, angle: float) -> np.ndarray:
-    quat = np.empty(4)
-    mujoco.mju_axisAngle2Quat(quat, axis, angle)
-    return quat
-
-
-def pour(env: TeaEnv, container: str, spout: str, tilt_deg: float = 100.0) -> None:
-    """Lift ``container`` until its spout is over the cup's centre and its base 1 cm above the
-    rim, then tip it forward about the spout."""
-    start, quat0 = env.body_pose(container)
-    tip0, _ = env.site_pose(spout)
-    rotation0 = np.empty(9)
-    mujoco.mju_quat2Mat(rotation0, quat0)
-    rotation0 = rotation0.reshape(3, 3)
-    cup, _ = env.body_pose("cup")
-    tip = np.array([cup[0], cup[1], cup[2] + props.CUP_RIM_HEIGHT + 0.01 + tip0[2] - start[2]])
-    lifted = start + tip - tip0
-    arm = tip0 - start  # container origin -> spout tip
-    move, tilt = 1.0, 1.5
-
-    def pose_at(t: float) -> Pose:
-        if t < move:
-            s = 0.5 - 0.5 * math.cos(math.pi * t / move)
-            return start + s * (lifted - start), quat0
-        q_tilt = quat_about(rotation0[:, 1], math.radians(tilt_deg) * min(1.0, (t - move) / tilt))
-        q = np.empty(4)
-        mujoco.mju_mulQuat(q, q_tilt, quat0)
-        r_tilt = np.empty(9)
-        mujoco.mju_quat2Mat(r_tilt, q_tilt)
-        return tip - r_tilt.reshape(3, 3) @ arm, q
-
-    drive(env, container, pose_at, move + tilt + 1.0)
 
 
 def press_switch(env: TeaEnv, force: float, duration: float = 0.3) -> float:
@@ -183,7 +124,7 @@ def stir(env: TeaEnv, turns: float, period: float = 1.0) -> None:
 
     def pose_at(t: float) -> Pose:
         angle = 2 * math.pi * t / period
-        return centre + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), np.array([1.0, 0, 0, 0])
+        return centre + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), UPRIGHT
 
     drive(env, "spoon", pose_at, turns * period)
 
@@ -209,7 +150,7 @@ def test_moving_the_spoon_outside_the_cup_is_not_stirring(env: TeaEnv) -> None:
 
     def pose_at(t: float) -> Pose:
         angle = 2 * math.pi * t
-        return above + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), np.array([1.0, 0, 0, 0])
+        return above + (0.015 * math.cos(angle), 0.015 * math.sin(angle), 0.0), UPRIGHT
 
     drive(env, "spoon", pose_at, 1.5)
     assert env.state() == (0, 0, 0, 0, 0, 0)
