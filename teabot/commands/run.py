@@ -308,9 +308,9 @@ def open_recorder(config: RunConfig, env: Any) -> Any:
 def print_summary(episode: Any, seconds: dict[str, float], config: RunConfig, recorder: Any) -> None:
     simulated = sum(step.outcome.sim_time for step in episode.steps)
     temperature = "no water" if episode.water_temperature is None else f"water {episode.water_temperature:.1f} °C"
-    headline = "TEA MADE" if episode.success else "NO TEA"
+    headline = "TEA MADE" if episode.success else f"NO TEA ({episode.stop_reason})"
     print(
-        f"{headline}: {episode.stop_reason}; final state {list(episode.final_state)}, {temperature}; "
+        f"{headline}: final state {list(episode.final_state)}, {temperature}; "
         f"{len(episode.steps)} actions ({episode.retries} retries), {simulated:.1f} s simulated"
     )
     print("    wall time: " + ", ".join(f"{name} {value:.2f} s" for name, value in seconds.items()))

@@ -1,0 +1,82 @@
+"""Benchmark of ``teabot run``: wall time by stage, with and without the Rerun recording.
+
+Runs the whole main job in-process (generate, fit, plan, execute closed-loop, report)
+``--repeats`` times with recording and as many without, interleaved so that a busy
+machine slows both alike, and prints
+
+- the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
+  ``record``) and of the whole run, with and without recording;
+- the ratio of the medians of the whole run (target: recording costs <= 25 % extra);
+- the median size of ``episode.rrd`` per simulated minute.
+
+Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from teabot.cli import main as teabot  # noqa: E402  (MUJOCO_GL must be set before MuJoCo loads)
+
+STAGES = ("generate", "fit", "plan", "execute", "record")
+
+
+def one_run(seed: int, record: bool, out: Path) -> dict[str, float]:
+    """One ``teabot run`` in this process; its stage timings, total wall time and recording size."""
+    argv = ["run", "--seed", str(seed), "--out", str(out)] + ([] if record else ["--no-record"])
+    started = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = teabot(argv)
+    total = time.perf_counter() - started
+    report = json.loads((out / "report.json").read_text())
+    if code != 0:
+        sys.exit(f"teabot run --seed {seed} did not make tea (exit {code}): {report['stop_reason']}")
+    simulated = sum(step["sim_time"] for step in report["executed"])
+    result = {stage: report["timings"].get(stage, 0.0) for stage in STAGES}
+    result.update(total=total, simulated=simulated)
+    if record:
+        result["mb_per_sim_minute"] = (out / "episode.rrd").stat().st_size / 1e6 / (simulated / 60.0)
+    return result
+
+
+def median(runs: list[dict[str, float]], key: str) -> float:
+    return statistics.median(run[key] for run in runs)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3, help="runs with and without recording each (default 3)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every run (default 0)")
+    args = parser.parse_args()
+
+    runs: dict[bool, list[dict[str, float]]] = {True: [], False: []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for repeat in range(args.repeats):
+            for record in (False, True):
+                runs[record].append(one_run(args.seed, record, Path(tmp) / f"r{repeat}-{record}"))
+
+    print(f"teabot run --seed {args.seed}: median of {args.repeats} runs each, wall seconds")
+    print(f"{'':>16}" + "".join(f"{stage:>10}" for stage in (*STAGES, "total")))
+    for record, label in ((False, "no recording"), (True, "recording")):
+        cells = "".join(f"{median(runs[record], key):10.3f}" for key in (*STAGES, "total"))
+        print(f"{label:>16}{cells}")
+    ratio = median(runs[True], "total") / median(runs[False], "total")
+    simulated = median(runs[True], "simulated")
+    print(f"recording / no recording (total wall time): {ratio:.3f} ({(ratio - 1) * 100:+.1f} %)")
+    print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
+    print(f"episode.rrd: {median(runs[True], 'mb_per_sim_minute'):.2f} MB per simulated minute")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""A recording of the real scene: written without a viewer, accepted by ``rerun rrd verify``,
+and holding what the viewer needs (read back with the SDK)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tasks.task import BITS
+from teabot.recording import Recorder, recording_summary
+
+RERUN = shutil.which("rerun") or str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+
+
+def state_changes(path: Path, entity: str) -> list[str]:
+    """The values logged to a ``StateChange`` entity, in file order."""
+    from rerun.chunk import RrdReader
+
+    values: list[str] = []
+    for chunk in RrdReader(path).store().stream():
+        if chunk.entity_path == entity:
+            batch = chunk.to_record_batch()
+            values += [v[0] for v in batch.column("StateChange:state").to_pylist() if v]
+    return values
+
+
+def verify(path: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Recorder, object]:
+    """Two seconds of settling, then the kettle switched on and boiled, recorded."""
+    from teabot.env import TeaEnv
+
+    path = tmp_path_factory.mktemp("recording") / "kettle.rrd"
+    env = TeaEnv(seed=0)
+    with Recorder(path, env, camera_hz=5.0) as recorder:
+        recorder.log_weights(["p1-t01", "p1-t02"], [1.0, 0.0], flagged=["p1-t02"], labels=["correct", "adversarial"])
+        env.step(100)
+        recorder.action_started("switch_kettle")
+        outcome = env.execute("switch_kettle")
+        recorder.action_finished("switch_kettle", outcome)
+    assert outcome.ok, outcome
+    return path, recorder, env
+
+
+def test_the_file_is_complete_and_rerun_accepts_it(recorded: tuple[Path, Recorder, object]) -> None:
+    path, recorder, _ = recorded
+    assert path.is_file() and not recorder.partial_path.exists()
+    result = verify(path)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_geometry_is_static_and_poses_are_per_body(recorded: tuple[Path, Recorder, object]) -> None:
+    path, _, env = recorded
+    summary = recording_summary(path)
+    for body in ("cup", "kettle", "milk_jug", "sugar_bowl", "teabag", "spoon"):
+        geometry = [e for e in summary if e.startswith(f"/world/{body}/")]
+        assert geometry, f"no geometry for {body}"
+        assert f"/world/{body}" in summary and "Transform3D:translation" in summary[f"/world/{body}"]
+    # The hand that pressed the switch moved all along: a pose per sample (25 Hz).
+    hand = summary["/world/gripper_r_base"]["Transform3D:translation"]
+    assert hand >= 0.8 * 25 * env.sim_time
+
+
+def test_joints_bits_action_weights_and_camera_are_there(recorded: tuple[Path, Recorder, object]) -> None:
+    path, _, env = recorded
+    summary = recording_summary(path)
+    for entity in ("/robot/joints/left", "/robot/joints/right", "/robot/gripper_opening"):
+        assert summary[entity]["Scalars:scalars"] > 25 * env.sim_time * 0.8
+    assert {f"/state/bits/{bit}" for bit in BITS} <= set(summary)
+    assert summary["/action/log"]["TextLog:text"] == 2
+    assert "BarChart:values" in summary["/learner/weights"]
+    assert "TextDocument:text" in summary["/learner/summary"]
+    assert summary["/camera"]["EncodedImage:blob"] >= int(5 * env.sim_time * 0.9)
+
+
+def test_the_bits_follow_the_physics(recorded: tuple[Path, Recorder, object]) -> None:
+    path, _, _ = recorded
+    assert state_changes(path, "/state/bits/water_hot") == ["0", "1"]
+    assert state_changes(path, "/state/bits/cup_water") == ["0"]
+    assert state_changes(path, "/action/current") == ["switch_kettle", "idle"]
+
+
+def test_a_recording_into_a_missing_folder_is_refused(tmp_path: Path, recorded: tuple[Path, Recorder, object]) -> None:
+    with pytest.raises(ValueError, match="does not exist"):
+        Recorder(tmp_path / "nowhere" / "x.rrd", recorded[2])
