@@ -52,12 +52,16 @@ class CylinderVolume:
     def local(self, data: mujoco.MjData, points: np.ndarray) -> np.ndarray:
         """``points`` (N, 3) in world coordinates, expressed in the site's frame."""
         rotation = data.site_xmat[self.site_id].reshape(3, 3)
-        return (np.atleast_2d(points) - data.site_xpos[self.site_id]) @ rotation
+        return (points.reshape(-1, 3) - data.site_xpos[self.site_id]) @ rotation
+
+    def holds(self, local: np.ndarray) -> np.ndarray:
+        """Boolean mask: which of the points ``local`` (N, 3), in the site's frame, are inside."""
+        radial = local[:, 0] * local[:, 0] + local[:, 1] * local[:, 1]
+        return (radial <= self.radius**2) & (np.abs(local[:, 2]) <= self.half_height)
 
     def contains(self, data: mujoco.MjData, points: np.ndarray) -> np.ndarray:
-        """Boolean mask: which of ``points`` (N, 3) are inside."""
-        q = self.local(data, points)
-        return (q[:, 0] ** 2 + q[:, 1] ** 2 <= self.radius**2) & (np.abs(q[:, 2]) <= self.half_height)
+        """Boolean mask: which of ``points`` (N, 3), in world coordinates, are inside."""
+        return self.holds(self.local(data, points))
 
 
 class CupReadout:
@@ -73,18 +77,16 @@ class CupReadout:
         self.spoon_tip = model.site(SPOON_TIP).id
         self.min_water = math.ceil(min_fraction * len(self.water))
         self.min_milk = math.ceil(min_fraction * len(self.milk))
-
-    def _count(self, data: mujoco.MjData, bodies: np.ndarray) -> int:
-        return int(self.cup.contains(data, data.xipos[bodies]).sum())
+        # Every body whose presence is counted, kind after kind (Contents order), so that one
+        # vectorised test per call covers them all; _starts[k] is where kind k begins.
+        kinds = (self.water, self.milk, self.sugar, self.teabag)
+        self._counted = np.concatenate(kinds)
+        self._starts = np.cumsum([0, *(len(kind) for kind in kinds[:-1])])
 
     def contents(self, data: mujoco.MjData) -> Contents:
         """What is in the cup now."""
-        return Contents(
-            water=self._count(data, self.water),
-            milk=self._count(data, self.milk),
-            sugar=self._count(data, self.sugar),
-            teabag=self._count(data, self.teabag),
-        )
+        inside = self.cup.contains(data, data.xipos[self._counted])
+        return Contents(*(int(n) for n in np.add.reduceat(inside.astype(int), self._starts)))
 
     def water_in_cup(self, data: mujoco.MjData) -> np.ndarray:
         """Boolean mask over the water particles: in the cup."""
@@ -96,10 +98,8 @@ class CupReadout:
 
     def spoon_tip_in_cup(self, data: mujoco.MjData) -> np.ndarray | None:
         """The spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` if outside."""
-        tip = data.site_xpos[self.spoon_tip]
-        if not self.cup.contains(data, tip)[0]:
-            return None
-        return self.cup.local(data, tip)[0]
+        tip = self.cup.local(data, data.site_xpos[self.spoon_tip])
+        return tip[0] if self.cup.holds(tip)[0] else None
 
     def bits(self, contents: Contents, water_hot: bool, stirred: bool) -> tuple[int, int, int, int, int, int]:
         """The six task bits from the cup's contents, the kettle and the stirring tracker."""
