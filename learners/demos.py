@@ -2,7 +2,9 @@
 
 A demonstration is a pair ``(states, actions)``: ``states`` an array ``(T, d)``,
 ``actions`` an integer array ``(T,)`` of indices in ``range(n_actions)``; ``states[t]``
-is observed before ``actions[t]``. Every learner and feature map validates its input
+is observed before ``actions[t]``. ``states`` may also be ``(T + 1, d)``: the last row is
+then the final state, observed after the last action (it tells what the last action
+did; it is not a step to imitate). Every learner and feature map validates its input
 through :func:`stack_demos`, so bad input fails the same way everywhere: a
 ``ValueError`` that names the demonstration and the problem.
 """
@@ -22,13 +24,16 @@ class StackedDemos:
     """All steps of D demonstrations, one row per step.
 
     ``demo_index[i]`` is the demonstration step ``i`` belongs to; ``lengths[d]`` is
-    ``T_d``, the number of steps of demonstration ``d``.
+    ``T_d``, the number of steps of demonstration ``d``. ``next_states[i]`` is the state
+    after step ``i``, known where ``has_next[i]`` (not after a last step without a final state).
     """
 
     states: np.ndarray  # (N, d) float
     actions: np.ndarray  # (N,) int
     demo_index: np.ndarray  # (N,) int
     lengths: np.ndarray  # (D,) int
+    next_states: np.ndarray  # (N, d) float
+    has_next: np.ndarray  # (N,) bool
 
     @property
     def n_demos(self) -> int:
@@ -79,7 +84,7 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
     """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one."""
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
-    states, actions, lengths = [], [], []
+    states, actions, lengths, next_states, has_next = [], [], [], [], []
     for d, demo in enumerate(demos):
         try:
             demo_states, demo_actions = demo
@@ -89,10 +94,14 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
             raise ValueError(f"demonstration {d} has no steps")
         s = check_states(demo_states, n_state_dims, what=f"states of demonstration {d}")
         a = check_actions(demo_actions, n_actions, what=f"actions of demonstration {d}")
-        if len(s) != len(a):
-            raise ValueError(f"demonstration {d} has {len(s)} states but {len(a)} actions")
+        if len(s) not in (len(a), len(a) + 1):
+            raise ValueError(f"demonstration {d} has {len(s)} states for {len(a)} actions "
+                             f"(expected {len(a)}, or {len(a) + 1} with the final state)")
         n_state_dims = s.shape[1]
-        states.append(s)
+        final_known = len(s) == len(a) + 1
+        states.append(s[:len(a)])
+        next_states.append(s[1:] if final_known else np.vstack([s[1:], s[-1:]]))
+        has_next.append(np.r_[np.ones(len(a) - 1, dtype=bool), final_known])
         actions.append(a)
         lengths.append(len(a))
     lengths_array = np.asarray(lengths)
@@ -101,6 +110,8 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         actions=np.concatenate(actions),
         demo_index=np.repeat(np.arange(len(lengths_array)), lengths_array),
         lengths=lengths_array,
+        next_states=np.concatenate(next_states),
+        has_next=np.concatenate(has_next),
     )
 
 
@@ -121,15 +132,20 @@ def drop_idle_steps(demos: Sequence[Demo]) -> list[Demo]:
 
     Such a step (a hesitation, a repeated or a failed action) tells nothing about how the
     task is done, but under a per-step likelihood it costs a correct demonstration as
-    much as a real mistake. A demonstration's last step is kept (what follows it is
-    unknown), and so is every step of a demonstration that would otherwise be empty.
+    much as a real mistake. A last step without a final state is kept (what it did is
+    unknown), a final state stays the final state, and a demonstration in which no step
+    changed anything keeps its steps. Call it on checked demonstrations (:func:`stack_demos`).
     """
     kept = []
     for states, actions in demos:
         s, a = np.asarray(states), np.asarray(actions)
-        if len(a) == 0:
-            kept.append((s, a))
-            continue
-        changed = np.r_[np.any(s[1:] != s[:-1], axis=tuple(range(1, s.ndim))), True]
-        kept.append((s[changed], a[changed]))
+        final_known = len(s) == len(a) + 1
+        after = s[1:] if final_known else s[1:len(a)]
+        changed = np.any(after != s[:len(after)], axis=1)
+        if not final_known:
+            changed = np.r_[changed, True]
+        if not changed.any():
+            changed[:] = True
+        steps = s[:len(a)][changed]
+        kept.append((np.vstack([steps, s[-1:]]) if final_known else steps, a[changed]))
     return kept

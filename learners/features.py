@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from learners.demos import Demo, check_demo_weights, check_states, stack_demos
+from learners.demos import Demo, StackedDemos, check_demo_weights, check_states, stack_demos
 from learners.tpg import PrecedenceGraph, build_precedence_graph
 
 
@@ -75,7 +75,10 @@ class TPGFeatures:
         self.min_effect_rate = min_effect_rate
 
     def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "TPGFeatures":
-        stacked = stack_demos(demos, self.n_actions)
+        return self.fit_stacked(stack_demos(demos, self.n_actions), weights)
+
+    def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "TPGFeatures":
+        """``fit`` on demonstrations already checked and stacked (:func:`learners.demos.stack_demos`)."""
         w = check_demo_weights(weights, stacked.n_demos)
         self.n_state_dims_ = stacked.n_state_dims
         self.graph_: PrecedenceGraph = build_precedence_graph(
@@ -147,7 +150,10 @@ class PrecedenceFeatures:
     feature_names_ = ("progress", "enabled", "progress·enabled", "violation", "idle")
 
     def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "PrecedenceFeatures":
-        stacked = stack_demos(demos, self.n_actions)
+        return self.fit_stacked(stack_demos(demos, self.n_actions), weights)
+
+    def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "PrecedenceFeatures":
+        """``fit`` on demonstrations already checked and stacked (:func:`learners.demos.stack_demos`)."""
         w = check_demo_weights(weights, stacked.n_demos)
         if not np.any(w > 0):
             raise ValueError("at least one demonstration needs a positive weight")

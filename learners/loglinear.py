@@ -85,8 +85,18 @@ class LogLinearProblem:
         log_pi = self.log_policy(lam)
         value = -np.sum(row_weights * log_pi) / n_trusted + 0.5 * alpha * lam @ lam
         residual = row_weights - row_weights.sum(axis=1, keepdims=True) * np.exp(log_pi)
-        grad = -(residual.ravel() @ self._flat) / n_trusted + alpha * lam
+        grad = -(residual.reshape(-1) @ self._flat) / n_trusted + alpha * lam
         return float(value), grad
+
+    def lambda_hessian(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> np.ndarray:
+        """∇²_λ Λ(·, w) = (1/M) Σ_u v_u Cov_{π_λ(·|s_u)}[f(s_u, ·)] + αI (positive semi-definite)."""
+        row_weights = (self._counts_t @ w).reshape(self.n_states, self.n_actions).sum(axis=1)
+        pi = np.exp(self.log_policy(lam))
+        mass = (row_weights[:, None] * pi).reshape(-1, 1)  # v_u π(a|s_u) per row (u, a)
+        mean = (pi[:, :, None] * self.features).sum(axis=1)  # E_π[f(s_u, ·)], (U, K)
+        second = (self._flat * mass).T @ self._flat
+        hessian = (second - (mean * row_weights[:, None]).T @ mean) / n_trusted
+        return hessian + alpha * np.eye(self.n_features)
 
     def joint_objective(self, x: np.ndarray, n_trusted: float, alpha: float) -> tuple[float, np.ndarray]:
         """Λ and its gradient in ``x = [λ, w]`` (for SLSQP); ∂Λ/∂w_d = -ℓ_d(λ)/M."""

@@ -56,20 +56,23 @@ class _LogLinearPolicy(PolicyMixin):
         ``refit_features`` is off) and aggregate; an unchanged feature tensor gives back
         the same problem object, which the solvers take as "the map did not change"."""
         unique_states, state_index = LogLinearProblem.aggregate(stacked)
-        cache: dict[bytes, tuple[LogLinearProblem, Any]] = {}
-        fixed: list[tuple[LogLinearProblem, Any]] = []
+        by_tensor: dict[bytes, tuple[LogLinearProblem, Any]] = {}
+        by_weights: dict[bytes, tuple[LogLinearProblem, Any]] = {}
 
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
-            if fixed:
-                return fixed[0]
-            feature_map = copy.deepcopy(self.features).fit(demos, w)
-            tensor = feature_map.transform(unique_states)
-            key = tensor.shape.__repr__().encode() + tensor.tobytes()
-            if key not in cache:
-                cache[key] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
-            if not self.refit_features:
-                fixed.append(cache[key])
-            return cache[key]
+            key = w.tobytes() if self.refit_features else b""
+            if key not in by_weights:
+                feature_map = copy.deepcopy(self.features)
+                if hasattr(feature_map, "fit_stacked"):  # skips checking the demonstrations again
+                    feature_map.fit_stacked(stacked, w)
+                else:
+                    feature_map.fit(demos, w)
+                tensor = feature_map.transform(unique_states)
+                fingerprint = repr(tensor.shape).encode() + tensor.tobytes()
+                if fingerprint not in by_tensor:
+                    by_tensor[fingerprint] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
+                by_weights[key] = by_tensor[fingerprint]
+            return by_weights[key]
 
         return build
 
@@ -161,6 +164,9 @@ class RMaxEnt(_LogLinearPolicy):
         demonstrations and the solvers solve exactly Fig. 2.
     n_restarts:
         Random starts of the fast solver besides w ≡ M/D.
+    n_swap_candidates:
+        The fast solver's final 1-swap search tries this many worst-explained trusted
+        against as many best-explained untrusted demonstrations (0: no search).
     random_state:
         Seed of those starts.
 
@@ -170,7 +176,7 @@ class RMaxEnt(_LogLinearPolicy):
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
-                 skip_idle_steps: bool = False, refit_features: bool = True, n_restarts: int = 4, max_iter: int = 50,
+                 skip_idle_steps: bool = False, refit_features: bool = True, n_restarts: int = 4, n_swap_candidates: int = 5, max_iter: int = 50,
                  auto_tolerance: float = 0.6, random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
@@ -179,6 +185,7 @@ class RMaxEnt(_LogLinearPolicy):
         self.skip_idle_steps = skip_idle_steps
         self.refit_features = refit_features
         self.n_restarts = n_restarts
+        self.n_swap_candidates = n_swap_candidates
         self.max_iter = max_iter
         self.auto_tolerance = auto_tolerance
         self.random_state = random_state
@@ -190,8 +197,9 @@ class RMaxEnt(_LogLinearPolicy):
         _check_alpha(self.alpha)
         if not (isinstance(self.auto_tolerance, Real) and self.auto_tolerance >= 0):
             raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
-        if self.n_restarts < 0:
-            raise ValueError(f"n_restarts must be >= 0, got {self.n_restarts}")
+        if self.n_restarts < 0 or self.n_swap_candidates < 0:
+            raise ValueError(f"n_restarts and n_swap_candidates must be >= 0, got {self.n_restarts}, "
+                             f"{self.n_swap_candidates}")
         demos, stacked = self._prepare(demos)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
@@ -208,7 +216,8 @@ class RMaxEnt(_LogLinearPolicy):
         if self.solver == "sqp":
             return solve_sqp(build, n_demos, n_trusted, self.alpha)
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
-        return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter)
+        return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
+                                 n_swap_candidates=self.n_swap_candidates)
 
 
 def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:

@@ -15,7 +15,10 @@ one that does not returns the same problem every time.
   and at the global optimum w is such a vertex too (a linear function over a polytope
   attains its minimum at a vertex), so min over λ of [−(1/M)·(sum of the M largest
   ℓ_d(λ)) + (α/2)‖λ‖²] is the whole problem. It restarts from w ≡ M/D (the MaxEnt
-  fit) and from random subsets, and keeps the lowest Λ.
+  fit) and from random subsets, keeps the lowest Λ, and then tries exchanging one of
+  the worst-explained trusted demonstrations for one of the best-explained untrusted
+  ones (a 1-swap local search, alternating again after each accepted swap): block
+  coordinate descent alone can stop one swap short of the optimum.
 """
 
 from __future__ import annotations
@@ -55,13 +58,49 @@ def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
     return w
 
 
+# Up to this many features the λ-step uses Newton's method (a K × K Hessian is cheap and it
+# converges in a handful of steps); beyond it, L-BFGS.
+NEWTON_MAX_FEATURES = 64
+
+
 def fit_lambda(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
                lam0: np.ndarray | None = None, tol: float = 1e-8, max_iter: int = 2000) -> tuple[np.ndarray, int]:
-    """argmin_λ Λ(λ, w) by L-BFGS (convex; strictly when α > 0)."""
+    """argmin_λ Λ(λ, w) (convex; strictly when α > 0): Newton for small K, else L-BFGS."""
     x0 = np.zeros(problem.n_features) if lam0 is None else lam0
+    if problem.n_features <= NEWTON_MAX_FEATURES:
+        return _newton(problem, w, n_trusted, alpha, x0, tol, max_iter)
     result = minimize(problem.lambda_objective, x0, args=(w, n_trusted, alpha), jac=True, method="L-BFGS-B",
                       options={"maxiter": max_iter, "gtol": tol, "ftol": tol * 1e-4})
     return result.x, int(result.nit)
+
+
+def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float, lam: np.ndarray,
+            tol: float, max_iter: int) -> tuple[np.ndarray, int]:
+    """Newton's method with backtracking (Armijo) line search until ‖∇Λ‖∞ < tol.
+
+    The Hessian is singular along directions the policy ignores (a constant added to every
+    action's logit) when α = 0; the least-squares step leaves those directions alone.
+    """
+    value, grad = problem.lambda_objective(lam, w, n_trusted, alpha)
+    for iteration in range(max_iter):
+        if np.max(np.abs(grad)) < tol:
+            return lam, iteration
+        hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
+        step = np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
+        slope = grad @ step
+        if slope <= 0:  # numerically flat: no descent left
+            return lam, iteration
+        t = 1.0
+        while True:
+            candidate = lam - t * step
+            new_value, new_grad = problem.lambda_objective(candidate, w, n_trusted, alpha)
+            if new_value <= value - 1e-4 * t * slope or t < 1e-10:
+                break
+            t *= 0.5
+        if t < 1e-10:
+            return lam, iteration
+        lam, value, grad = candidate, new_value, new_grad
+    return lam, max_iter
 
 
 def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.Generator) -> list[np.ndarray]:
@@ -72,33 +111,75 @@ def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.
 
 
 def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-               tol: float) -> Solution:
+               tol: float, lam0: np.ndarray | None = None) -> Solution:
+    """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
+
+    With a fixed feature map Λ falls at every step and the loop ends at the first repeat.
+    A map rebuilt from w can make the path cycle (the graph changes w, w changes the
+    graph back); the first w seen twice ends it, and the best point visited is returned.
+    ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features).
+    """
     problem, feature_map = build(w)
-    lam, _ = fit_lambda(problem, w, n_trusted, alpha, tol=tol)
+    lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
+    best = Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), 0, problem, feature_map)
+    seen = {w.tobytes()}
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        w_next = top_weights(problem.demo_loglik(lam), n_trusted)
-        if np.array_equal(w_next, w):
+        w = top_weights(problem.demo_loglik(lam), n_trusted)
+        if w.tobytes() in seen:
             break
-        w = w_next
+        seen.add(w.tobytes())
         next_problem, feature_map = build(w)
         warm = lam if next_problem is problem else None  # a rebuilt map has other features
         problem = next_problem
         lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
-    return Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), n_iter, problem, feature_map)
+        objective = problem.objective(lam, w, n_trusted, alpha)
+        if objective < best.objective:
+            best = Solution(lam, w, objective, n_iter, problem, feature_map)
+    return Solution(best.lam, best.weights, best.objective, n_iter, best.problem, best.feature_map)
 
 
 def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: float, alpha: float,
-                      max_iter: int = 50, tol: float = 1e-8) -> Solution:
-    """Alternate the LP in w and the logistic regression in λ from each start; keep the best."""
+                      max_iter: int = 50, tol: float = 1e-8, n_swap_candidates: int = 5) -> Solution:
+    """Alternate the LP in w and the logistic regression in λ from each start, keep the best,
+    then polish it by 1-swaps among ``n_swap_candidates`` demonstrations on each side, with
+    the best start's feature map held fixed (the polish solves Fig. 2 for that map)."""
     best: Solution | None = None
     for w0 in starts:
         solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol)
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
-    return best
+    frozen: Builder = lambda w: (best.problem, best.feature_map)  # noqa: E731 - swaps keep the best map
+    return _swap_search(frozen, best, n_trusted, alpha, max_iter, tol, n_swap_candidates)
+
+
+def _swap_search(build: Builder, solution: Solution, n_trusted: float, alpha: float, max_iter: int, tol: float,
+                 n_candidates: int) -> Solution:
+    """First-improvement 1-swap search: trust one more of the best-explained untrusted
+    demonstrations instead of one of the worst-explained trusted ones, while Λ falls."""
+    total_iter = solution.n_iter
+    improved = True
+    while improved and n_candidates > 0:
+        improved = False
+        scores, w = solution.problem.demo_loglik(solution.lam), solution.weights
+        trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
+        worst_in = trusted[np.argsort(scores[trusted], kind="stable")][:n_candidates]
+        best_out = untrusted[np.argsort(-scores[untrusted], kind="stable")][:n_candidates]
+        for i in worst_in:
+            for j in best_out:
+                swapped = w.copy()
+                swapped[i], swapped[j] = 0.0, 1.0
+                candidate = _alternate(build, swapped, n_trusted, alpha, max_iter, tol, solution.lam)
+                total_iter += candidate.n_iter
+                if candidate.objective < solution.objective - 1e-12:
+                    solution, improved = candidate, True
+                    break
+            if improved:
+                break
+    return Solution(solution.lam, solution.weights, solution.objective, total_iter, solution.problem,
+                    solution.feature_map)
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,

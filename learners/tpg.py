@@ -6,8 +6,8 @@ the demonstrations, generically — nothing here knows what the coordinates mean
 * **Effects.** The effect of action ``a`` is the state coordinate that flips 0 → 1 when
   ``a`` is taken: ``effect(a) = argmax_j P_w(s'_j = 1, s_j = 0 | a)``, kept when that
   rate is at least ``min_effect_rate`` (an action that changes nothing, such as a
-  hesitation, has no effect). ``s'`` is the next state of the same demonstration, so a
-  demonstration's last step says nothing about effects.
+  hesitation, has no effect). ``s'`` is the next state of the same demonstration (the
+  final state after its last step, when the demonstration carries one).
 * **Precedence.** ``b`` precedes ``a`` ("a happens after b") when ``b``'s effect is
   already in the state when ``a`` is taken for the last time in a demonstration (the
   occurrence whose effect stays: an extra stir halfway through does not count), in at
@@ -49,11 +49,10 @@ class PrecedenceGraph:
 def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.ndarray,
                      min_effect_rate: float) -> tuple[int, ...]:
     """The state coordinate each action sets (-1: none); see the module docstring."""
-    bits = stacked.states > 0.5
-    has_next = np.r_[stacked.demo_index[1:] == stacked.demo_index[:-1], False]
-    now, after = bits[has_next], bits[np.flatnonzero(has_next) + 1]
+    known = stacked.has_next
+    now, after = stacked.states[known] > 0.5, stacked.next_states[known] > 0.5
     rises = (~now & after).astype(float)  # (n, d)
-    actions, weights = stacked.actions[has_next], step_weights[has_next]
+    actions, weights = stacked.actions[known], step_weights[known]
     effects = []
     for a in range(n_actions):
         taken = weights * (actions == a)

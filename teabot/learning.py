@@ -22,8 +22,13 @@ MAX_PLAN_STEPS = 3 * len(ACTIONS)
 
 
 def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Each demonstration as the learners' ``(states (T, 6), action indices (T,))``."""
-    return [demo.arrays() for demo in demos]
+    """Each demonstration as the learners' ``(states (T + 1, 6), action indices (T,))``:
+    the states before each action and the final state (which shows what the last action did)."""
+    arrays = []
+    for demo in demos:
+        states, actions = demo.arrays()
+        arrays.append((np.vstack([states, np.asarray(demo.final_state, dtype=states.dtype)]), actions))
+    return arrays
 
 
 # Feature families of the log-linear learners:
