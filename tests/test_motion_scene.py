@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mink
 import numpy as np
 import pytest
 
@@ -87,3 +88,18 @@ def test_both_arms_reach_over_the_cup_at_once_and_never_touch() -> None:
     crossing = motion.move_tcps({"l": (cup + [0, -0.06, 0.12], None), "r": (cup + [0, 0.06, 0.12], None)})
     assert not crossing.ok
     assert touches and not any(touches)
+
+
+def test_the_tcp_tracks_the_ik_reference_closely_while_moving() -> None:
+    """Servos with velocity feed-forward: at 0.25 m/s the measured TCP stays within 5 mm of the
+    IK reference at every control tick (a plain position servo trails it by ~15 mm)."""
+    env = TeaEnv(seed=0, robot_pose="work")
+    motion = ArmMotion(env)
+    lag: list[float] = []
+    env.add_observer(
+        lambda env: lag.append(float(np.linalg.norm(motion.tcp_pose("r")[0] - motion.ik.tcp_pose("r").translation())))
+    )
+    assert motion.move_tcp("r", np.array([0.45, -0.05, 0.15]), max_speed=0.25).ok
+    tilted = DOWN["r"] @ mink.SO3.from_y_radians(1.0).as_matrix()  # a pour-like turn at 1.5 rad/s
+    assert motion.move_tcp("r", np.array([0.40, -0.10, 0.20]), tilted).ok
+    assert len(lag) > 50 and max(lag) < 0.005

@@ -5,8 +5,14 @@ configuration one speed-limited step toward the TCP targets on the path and writ
 joint-position servos, ``tau = kp (q_ref - q) - kv qdot`` (clipped to the joint's torque
 limit; gravity of the links is compensated by ``gravcomp``). Then the environment steps the
 physics for ``control_dt / timestep`` steps. The IK never reads the measured joints during a
-move: the servo targets in ``data.ctrl`` *are* the reference, so a payload that makes the arm
-sag a little does not accumulate into the next move.
+move: between commands the servo targets in ``data.ctrl`` *are* the reference, so a payload
+that makes the arm sag a little does not accumulate into the next move.
+
+Velocity feed-forward. A position servo ``kp (u - q) - kv qdot`` that is handed ``u = q_ref``
+trails a moving reference by ``(kv / kp) qdot`` (60 ms on the big joints: 15 mm of TCP at
+0.25 m/s). While the reference moves with velocity ``qdot_ref`` we hand it
+``u = q_ref + (kv / kp) qdot_ref``, which makes the servo ``kp (q_ref - q) + kv (qdot_ref - qdot)``:
+a PD on both position and velocity error. A command ends with ``qdot_ref = 0``, ``u = q_ref``.
 
 A move ends ``ok`` when the measured TCP is within tolerance of its goal. It fails, without
 raising, with reason ``"unreachable"`` (the IK cannot bring its reference within tolerance:
@@ -28,7 +34,7 @@ import numpy as np
 from teabot import robot
 from teabot.motion.collisions import CollisionMonitor
 from teabot.motion.ik import DualArmIK
-from teabot.motion.path import PEAK_TO_MEAN_RATE, CartesianPath, as_rotation, min_jerk
+from teabot.motion.path import PEAK_TO_MEAN_RATE, CartesianPath, as_rotation, min_jerk, min_jerk_rate
 
 REASONS: tuple[str, ...] = ("unreachable", "timeout", "collision")
 
@@ -113,7 +119,13 @@ class ArmMotion:
         )
         self._ctrl_ids = np.concatenate([self.arms[arm].actuators for arm in robot.ARMS])
         self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
+        self._ik_dofs = np.concatenate([self.ik.dof_index[arm] for arm in robot.ARMS])
         self._ik_q = np.empty(len(self._ik_ids))
+        self._reference_velocity = np.zeros(len(self._ik_ids))  # qdot_ref of the servo targets
+        n = robot.N_ARM_JOINTS
+        self._arm_slots = {arm: slice(i * n, (i + 1) * n) for i, arm in enumerate(robot.ARMS)}  # in the 14-vectors
+        # kv / kp of each arm servo (position actuator: gain kp, bias (0, -kp, -kv)).
+        self._lead = -model.actuator_biasprm[self._ctrl_ids, 2] / model.actuator_gainprm[self._ctrl_ids, 0]
         self.collisions = CollisionMonitor(model)
         self._adopt_measured_if_unset()
 
@@ -261,9 +273,14 @@ class ArmMotion:
         limit = duration + 2.0 if timeout is None else timeout
         data = self.env.data
         start_time = data.time
+        velocity = self._reference_velocity
         for tick in range(1, math.ceil(limit / self.control_dt) + 1):
-            s = min_jerk(tick * self.control_dt / duration)
+            tau = tick * self.control_dt / duration
+            s, rate = min_jerk(tau), min_jerk_rate(tau) / duration
             self.ik.set_joint_positions({arm: starts[arm] + s * (goals[arm] - starts[arm]) for arm in goals})
+            velocity[:] = 0.0
+            for arm in goals:
+                velocity[self._arm_slots[arm]] = rate * (goals[arm] - starts[arm])
             self._command_and_step()
             if self.collisions.in_collision(data):
                 self._stop_here()
@@ -271,8 +288,8 @@ class ArmMotion:
             if s >= 1.0 and all(
                 np.max(np.abs(data.qpos[self.arms[arm].qpos] - goals[arm])) <= tolerance for arm in goals
             ):
-                return MoveResult(True, None, data.time - start_time)
-        return MoveResult(False, "timeout", data.time - start_time)
+                return self._end(True, None, start_time)
+        return self._end(False, "timeout", start_time)
 
     def _follow(self, paths: Mapping[str, CartesianPath], goals: Mapping[str, mink.SE3], tolerance: float,
                 angle_tolerance: float, timeout: float) -> MoveResult:
@@ -285,9 +302,12 @@ class ArmMotion:
             if tick <= path_ticks:
                 for arm, path in paths.items():
                     self.ik.set_target(arm, path.pose_at(tick * self.control_dt))
-                self.ik.step()
+                np.take(self.ik.step(), self._ik_dofs, out=self._reference_velocity)
             elif not all(self.ik.within(arm, 0.1 * tolerance, 0.1 * angle_tolerance) for arm in goals):
-                self.ik.step()  # the reference still closes in on the goal; once there it stays
+                # The reference still closes in on the goal; once there it stays.
+                np.take(self.ik.step(), self._ik_dofs, out=self._reference_velocity)
+            else:
+                self._reference_velocity[:] = 0.0
             self._command_and_step()
             if self.collisions.in_collision(data):
                 self._stop_here()
@@ -296,10 +316,16 @@ class ArmMotion:
                 self._measured_within(arm, goal_positions[arm], goal_rotations[arm], tolerance, angle_tolerance)
                 for arm in goals
             ):
-                return MoveResult(True, None, data.time - start_time)
+                return self._end(True, None, start_time)
         ik_arrived = all(self.ik.within(arm, tolerance, angle_tolerance) for arm in goals)
         path_done = tick >= path_ticks
-        return MoveResult(False, "unreachable" if path_done and not ik_arrived else "timeout", data.time - start_time)
+        return self._end(False, "unreachable" if path_done and not ik_arrived else "timeout", start_time)
+
+    def _end(self, ok: bool, reason: str | None, start_time: float) -> MoveResult:
+        """Finish a command: the reference comes to rest, the servo targets are the reference."""
+        self._reference_velocity[:] = 0.0
+        self._write_reference()
+        return MoveResult(ok, reason, self.env.data.time - start_time)
 
     def _command_and_step(self) -> None:
         self._write_reference()
@@ -345,13 +371,15 @@ class ArmMotion:
         self.ik.configuration.update(q)
 
     def _stop_here(self) -> None:
-        """Servo targets := measured joints: the arms stop where they are."""
+        """Servo targets := measured joints, at rest: the arms stop where they are."""
         self._sync_reference(measured=True)
+        self._reference_velocity[:] = 0.0
         self._write_reference()
 
     def _write_reference(self) -> None:
-        """Servo targets := the IK reference (both arms)."""
+        """Servo targets := the IK reference plus the velocity lead (both arms)."""
         np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._ik_q)
+        self._ik_q += self._lead * self._reference_velocity
         self.env.data.ctrl[self._ctrl_ids] = self._ik_q
 
     def _index(self, arm: str) -> robot.ArmIndex:

@@ -8,10 +8,11 @@ rows to every QP. Joints are mapped between the two models by name, so the confi
 here is exactly the 14 arm joints. The fingers are rigid in this copy (their joints, tendon,
 equality and actuators are removed): the IK moves arms, the gripper actuator moves fingers.
 
-Each control tick solves one QP (daqp) over the joint displacement ``dq``::
+Each control tick solves one QP over the joint displacement ``dq`` (daqp, given the problem in
+the compact form of :mod:`teabot.motion.qp`)::
 
     min  sum_i || W_i (J_i dq - e_i) ||^2 + damping ||dq||^2
-    s.t. q_min <= q + dq <= q_max                 (ConfigurationLimit)
+    s.t. q_min <= q + dq <= q_max                 (ConfigurationLimit, gain 0.95)
          |dq_j| <= v_max_j * dt                   (VelocityLimit, fact-sheet speeds scaled)
          n . (J_b - J_a) dq <= k (d - d_min)       (CollisionAvoidanceLimit per geom pair)
 
@@ -21,8 +22,7 @@ redundancy (7 joints, 6-D task) toward the "work" pose.
 mink's collision bound is written as a velocity, ``gain * (d - d_min) / dt``, but enters the QP as
 a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step closes at most a
 fraction ``k`` of the remaining gap, independent of the control rate. Clearances: 2 cm between the
-arms (links 2..7 and grippers), 1 cm from links 3..7 and the gripper base to the body and the table
-top, 1 mm from the fingertips to the table top.
+arms (links 2..7 and grippers), 5 mm from links 3..7 and the gripper to the body and the table top.
 """
 
 from __future__ import annotations
@@ -34,19 +34,19 @@ import mujoco
 import numpy as np
 
 from teabot import robot
+from teabot.motion.qp import CompactIK
 
-SOLVER = "daqp"
+_DAMPING = 1e-4  # Levenberg-Marquardt damping of the QP (rad^-2 weight on dq)
 _TABLE_PLANE = "ik_table_top"
 _SEARCH_STEP = 0.08  # rad: the largest joint step of one offline IK iteration
 _GAP_CLOSED_PER_STEP = 0.5  # fraction k of the gap beyond the clearance one IK step may close
 _BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
 
 
-def _arm_geoms(arm: str, first_link: int, *, fingers: bool) -> list[str]:
-    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the gripper (with or
-    without the fingers, which get their own, closer, table clearance)."""
-    geoms = [f"yumi_link_{i}_{arm}" for i in range(first_link, 8)] + [robot.gripper_body_name(arm)]
-    return geoms + [f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"] if fingers else geoms
+def _arm_geoms(arm: str, first_link: int) -> list[str]:
+    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the fingers."""
+    links = [f"yumi_link_{i}_{arm}" for i in range(first_link, 8)]
+    return [*links, robot.gripper_body_name(arm), f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"]
 
 
 def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0) -> mujoco.MjModel:
@@ -97,6 +97,9 @@ class DualArmIK:
         self.qpos_index = {
             arm: np.array([self.model.joint(j).qposadr[0] for j in robot.arm_joint_names(arm)]) for arm in robot.ARMS
         }
+        self.dof_index = {
+            arm: np.array([self.model.joint(j).dofadr[0] for j in robot.arm_joint_names(arm)]) for arm in robot.ARMS
+        }
         self.frame_tasks = {
             arm: mink.FrameTask(
                 robot.tcp_site_name(arm), "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-3
@@ -112,13 +115,11 @@ class DualArmIK:
             for arm in robot.ARMS
             for name, speed in zip(robot.arm_joint_names(arm), robot.JOINT_SPEED)
         }
-        # (geom pairs, clearance, detection distance) in m.
-        fingers = {arm: [f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"] for arm in robot.ARMS}
+        # (geom pairs, clearance, detection distance) in m. The fingertips must come down to 5 mm
+        # above the table top (a sugar cube's grasp puts them 10 mm above it), not through it.
         avoidance = [
-            ([(_arm_geoms("l", 2, fingers=True), _arm_geoms("r", 2, fingers=True))], 0.02, 0.06),
-            ([(_arm_geoms(arm, 3, fingers=False), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS], 0.01, 0.04),
-            # The fingertips may come down to the table top (to pinch a sugar cube), not through it.
-            ([(fingers[arm], [_TABLE_PLANE]) for arm in robot.ARMS], 0.001, 0.03),
+            ([(_arm_geoms("l", 2), _arm_geoms("r", 2))], 0.02, 0.06),
+            ([(_arm_geoms(arm, 3), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS], 0.005, 0.04),
         ]
         collision_limits = [
             mink.CollisionAvoidanceLimit(
@@ -130,13 +131,20 @@ class DualArmIK:
             )
             for pairs, clearance, detection in avoidance
         ]
-        position_limits: list[mink.Limit] = [mink.ConfigurationLimit(self.model), *collision_limits]
-        self.limits: list[mink.Limit] = [*position_limits, mink.VelocityLimit(self.model, speeds)]
+        joint_limits = mink.ConfigurationLimit(self.model)
+        self.qp = CompactIK(
+            self.configuration, [joint_limits, mink.VelocityLimit(self.model, speeds)], collision_limits, _DAMPING
+        )
         # Offline convergence takes larger steps, but at most _SEARCH_STEP rad per joint and
         # iteration: a link then moves less than the collision detection distance per step,
         # so it cannot tunnel through the other arm.
         search_speeds = {name: _SEARCH_STEP / control_dt for name in speeds}
-        self.search_limits: list[mink.Limit] = [*position_limits, mink.VelocityLimit(self.model, search_speeds)]
+        self.search_qp = CompactIK(
+            self.configuration,
+            [joint_limits, mink.VelocityLimit(self.model, search_speeds)],
+            collision_limits,
+            _DAMPING,
+        )
 
     # --- joint vector <-> per-arm angles -------------------------------------------------
 
@@ -174,12 +182,12 @@ class DualArmIK:
 
     # --- solving ----------------------------------------------------------------------
 
-    def step(self) -> None:
-        """One speed-limited IK step of ``control_dt``: solve the QP and integrate."""
-        velocity = mink.solve_ik(
-            self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.limits
-        )
+    def step(self) -> np.ndarray:
+        """One speed-limited IK step of ``control_dt``: solve the QP, integrate, and return the
+        joint velocity (nv,) of the step."""
+        velocity = self.qp.solve(self.configuration, self.tasks, self.control_dt)
         self.configuration.integrate_inplace(velocity, self.control_dt)
+        return velocity
 
     def converge(self, arms: tuple[str, ...], tolerance: float, angle_tolerance: float, max_iterations: int) -> bool:
         """Iterate the IK, in joint steps of up to ``_SEARCH_STEP`` rad, until every listed TCP is
@@ -188,9 +196,7 @@ class DualArmIK:
         for _ in range(max_iterations):
             if all(self.within(arm, tolerance, angle_tolerance) for arm in arms):
                 return True
-            velocity = mink.solve_ik(
-                self.configuration, self.tasks, self.control_dt, SOLVER, damping=1e-4, limits=self.search_limits
-            )
+            velocity = self.search_qp.solve(self.configuration, self.tasks, self.control_dt)
             self.configuration.integrate_inplace(velocity, self.control_dt)
         return all(self.within(arm, tolerance, angle_tolerance) for arm in arms)
 

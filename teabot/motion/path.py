@@ -24,6 +24,13 @@ def min_jerk(tau: float) -> float:
     return tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
 
 
+def min_jerk_rate(tau: float) -> float:
+    """ds/dtau of :func:`min_jerk`: 30 tau^2 (1 - tau)^2 (zero outside [0, 1])."""
+    if not 0.0 < tau < 1.0:
+        return 0.0
+    return 30.0 * tau**2 * (1.0 - tau) ** 2
+
+
 def as_rotation(orientation: np.ndarray) -> mink.SO3:
     """An SO3 from a unit quaternion (w, x, y, z) or a 3x3 rotation matrix."""
     orientation = np.asarray(orientation, dtype=float)
