@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError
@@ -53,13 +52,11 @@ def run(args: argparse.Namespace) -> int:
         renderer.update_scene(env.data, camera=args.camera)
         pixels = renderer.render()
     # Write next to the target and rename, so that a failure never leaves half a file.
-    handle, temporary = tempfile.mkstemp(suffix=".png", dir=args.out.parent)
-    os.close(handle)
+    temporary = args.out.with_name(f".{args.out.name}.{os.getpid()}.tmp")
     try:
-        Image.fromarray(pixels).save(temporary)
+        Image.fromarray(pixels).save(temporary, format="PNG")
         os.replace(temporary, args.out)
     finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
+        temporary.unlink(missing_ok=True)
     print(f"wrote {args.out} ({args.width} x {args.height}, camera {args.camera}, seed {args.seed})")
     return EXIT_OK
