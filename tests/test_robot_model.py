@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import mujoco
 import numpy as np
 import pytest
@@ -151,3 +153,26 @@ def test_unknown_arm_or_pose_is_rejected() -> None:
         robot.arm_joint_names("x")
     with pytest.raises(ValueError, match="pose"):
         robot.pose("dance", "l")
+
+
+def test_arm_index_and_set_pose_skip_free_joints_of_props() -> None:
+    """In a scene whose props' free joints come first, the arm coordinates are found through
+    jnt_qposadr / jnt_dofadr, and setting a pose leaves the props alone."""
+    spec = mujoco.MjSpec()
+    prop = spec.worldbody.add_body(name="prop", pos=[0.4, 0, 0.05])
+    prop.add_freejoint()
+    prop.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02])
+    spec.worldbody.add_frame().attach_body(mujoco.MjSpec.from_file(str(robot.YUMI_XML)).body("yumi_body"), "", "")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # MuJoCo's note on attaching with an empty prefix
+        model = spec.compile()
+    data = mujoco.MjData(model)
+    prop_qpos = data.qpos[:7].copy()
+    robot.set_pose(model, data, "work")
+    assert data.qpos[:7] == pytest.approx(prop_qpos)
+    for arm in robot.ARMS:
+        index = robot.ArmIndex.from_model(model, arm)
+        assert index.qpos[0] == 7 + (0 if arm == "l" else 9) and index.dof[0] == 6 + (0 if arm == "l" else 9)
+        assert data.qpos[index.qpos] == pytest.approx(robot.pose("work", arm))
+        assert data.ctrl[index.actuators] == pytest.approx(robot.pose("work", arm))
+        assert data.site_xpos[index.tcp_site][2] == pytest.approx(0.25, abs=1e-3)
