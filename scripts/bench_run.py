@@ -6,7 +6,10 @@ machine slows both alike, and prints
 
 - the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
   ``record``) and of the whole run, with and without recording;
-- the ratio of the medians of the whole run (target: recording costs <= 25 % extra);
+- the ratio of the medians of the whole run (target: recording costs <= 25 % extra), and
+  the recorder's own time (its callbacks, its start and its close, timed inside the
+  recording runs) over the rest of those runs — the same figure without the noise of
+  comparing two sets of runs on a shared machine;
 - the median size of ``episode.rrd`` per simulated minute.
 
 Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
@@ -74,6 +77,8 @@ def main() -> None:
     ratio = median(runs[True], "total") / median(runs[False], "total")
     simulated = median(runs[True], "simulated")
     print(f"recording / no recording (total wall time): {ratio:.3f} ({(ratio - 1) * 100:+.1f} %)")
+    own = median(runs[True], "record") / (median(runs[True], "total") - median(runs[True], "record"))
+    print(f"recorder's own time / the rest of the same runs: {own:.3f} (target <= 0.25)")
     print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
     print(f"episode.rrd: {median(runs[True], 'mb_per_sim_minute'):.2f} MB per simulated minute")
 
