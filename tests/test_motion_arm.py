@@ -168,3 +168,11 @@ def test_bad_commands_are_rejected() -> None:
         motion.set_gripper("l", 0.08)
     with pytest.raises(ValueError, match="joint target"):
         motion.move_joints("l", np.full(7, 9.0))
+    with pytest.raises(ValueError, match="max_speed"):
+        motion.move_tcp("l", np.array([0.4, 0.2, 0.2]), max_speed=0.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        motion.move_tcp("l", np.array([0.4, 0.2, 0.2]), tolerance=-1.0)
+    with pytest.raises(ValueError, match="at least one"):
+        motion.move_tcps({})
+    with pytest.raises(ValueError, match="duration"):
+        motion.hold(-1.0)

@@ -66,6 +66,13 @@ class MoveResult:
 Target = tuple[np.ndarray, np.ndarray | None]  # (position (3,), orientation quaternion / matrix or None)
 
 
+def _check_positive(**values: float | None) -> None:
+    """Raise ValueError naming the first given (not None) value that is not a positive number."""
+    for name, value in values.items():
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive number, got {value}")
+
+
 def _rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
     """Angle (rad) of the rotation between two 3x3 rotation matrices."""
     cos = (np.trace(a.T @ b) - 1.0) / 2.0
@@ -173,6 +180,9 @@ class ArmMotion:
     ) -> MoveResult:
         """Move several TCPs at once (``{arm: (position, orientation or None)}``), each on its
         straight path, all timed to arrive together. Arms not listed hold their pose."""
+        if not targets:
+            raise ValueError("move_tcps needs at least one arm's target")
+        _check_positive(max_speed=max_speed, tolerance=tolerance, angle_tolerance=angle_tolerance, timeout=timeout)
         self._sync_reference()
         self.ik.hold_targets()
         goals = {arm: self._goal_pose(arm, position, orientation) for arm, (position, orientation) in targets.items()}
@@ -192,6 +202,7 @@ class ArmMotion:
                   *, tolerance: float = 0.005, angle_tolerance: float = 0.05) -> bool:
         """Whether the IK can bring the arm's TCP to the pose from the current configuration
         (joint limits and collision avoidance included), without stepping the physics."""
+        _check_positive(tolerance=tolerance, angle_tolerance=angle_tolerance)
         self._sync_reference()
         self.ik.hold_targets()
         goal = self._goal_pose(arm, position, orientation)
@@ -220,6 +231,7 @@ class ArmMotion:
             raise ValueError(f"gripper gap must be in [0, {robot.GRIPPER_MAX_GAP}] m, got {gap}")
         if not 0.0 < force <= robot.GRIPPER_MAX_FORCE:
             raise ValueError(f"gripper force must be in (0, {robot.GRIPPER_MAX_FORCE}] N, got {force}")
+        _check_positive(timeout=timeout)
         index = self._index(arm)
         data = self.env.data
         self.env.model.actuator_forcerange[index.gripper_actuator] = (-force, force)
@@ -250,6 +262,8 @@ class ArmMotion:
 
     def hold(self, seconds: float) -> MoveResult:
         """Keep every servo target and let the physics run for ``seconds``."""
+        if not (math.isfinite(seconds) and seconds >= 0):
+            raise ValueError(f"hold needs a duration >= 0 s, got {seconds}")
         start_time = self.env.data.time
         for _ in range(math.ceil(seconds / self.control_dt - 1e-9)):
             self.env.step(self.substeps)
@@ -259,6 +273,7 @@ class ArmMotion:
 
     def _move_joints(self, targets: Mapping[str, np.ndarray], speed_scale: float | None, tolerance: float,
                      timeout: float | None) -> MoveResult:
+        _check_positive(speed_scale=speed_scale, tolerance=tolerance, timeout=timeout)
         goals = {}
         for arm, q in targets.items():
             index, q = self._index(arm), np.asarray(q, dtype=float)
