@@ -10,6 +10,12 @@ from teabot import robot
 from teabot.motion import DualArmIK
 
 
+def _assert_matches_mink(ik: DualArmIK) -> None:
+    limits = [*ik.qp.box_limits, *ik.qp.row_limits]
+    expected = mink.solve_ik(ik.configuration, ik.tasks, ik.control_dt, "daqp", damping=ik.qp.damping, limits=limits)
+    assert ik.qp.solve(ik.configuration, ik.tasks, ik.control_dt) == pytest.approx(expected, abs=1e-6)
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_compact_qp_matches_mink_solve_ik(seed: int) -> None:
     rng = np.random.default_rng(seed)
@@ -21,9 +27,7 @@ def test_compact_qp_matches_mink_solve_ik(seed: int) -> None:
         pose = ik.tcp_pose(arm)
         shift = rng.uniform(-0.15, 0.15, 3)
         ik.set_target(arm, mink.SE3.from_rotation_and_translation(pose.rotation(), pose.translation() + shift))
-    limits = [*ik.qp.box_limits, *ik.qp.row_limits]
-    expected = mink.solve_ik(ik.configuration, ik.tasks, ik.control_dt, "daqp", damping=ik.qp.damping, limits=limits)
-    assert ik.qp.solve(ik.configuration, ik.tasks, ik.control_dt) == pytest.approx(expected, abs=1e-6)
+    _assert_matches_mink(ik)
 
 
 def test_compact_qp_matches_mink_with_collision_rows_active() -> None:
@@ -39,9 +43,7 @@ def test_compact_qp_matches_mink_with_collision_rows_active() -> None:
         for limit in ik.qp.row_limits
     )
     assert active > 0
-    limits = [*ik.qp.box_limits, *ik.qp.row_limits]
-    expected = mink.solve_ik(ik.configuration, ik.tasks, ik.control_dt, "daqp", damping=ik.qp.damping, limits=limits)
-    assert ik.qp.solve(ik.configuration, ik.tasks, ik.control_dt) == pytest.approx(expected, abs=1e-6)
+    _assert_matches_mink(ik)
 
 
 def test_a_limit_that_is_not_a_box_is_refused() -> None:
