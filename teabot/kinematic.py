@@ -54,14 +54,23 @@ def _matrix(quat: np.ndarray) -> np.ndarray:
     return matrix.reshape(3, 3)
 
 
-def pour(env: TeaEnv, container: str, spout: str, tilt_deg: float = 100.0, move: float = 1.0, tilt: float = 1.5,
-         hold: float = 1.0) -> None:
+def pour(
+    env: TeaEnv,
+    container: str,
+    spout: str,
+    tilt_deg: float = 100.0,
+    move: float = 1.0,
+    tilt: float = 1.5,
+    hold: float = 1.0,
+    put_back: bool = False,
+) -> None:
     """Pour from ``container`` into the cup, by driving the container alone.
 
     In ``move`` s the container rises (cosine profile) until its spout site is over the
     cup's centre and its base 1 cm above the rim; in ``tilt`` s it tips forward about the
     spout site's horizontal axis across the spout (the container's y axis) by ``tilt_deg``,
-    the spout tip staying put; then it holds for ``hold`` s.
+    the spout tip staying put; then it holds for ``hold`` s. With ``put_back`` it then goes
+    the same way back (without the hold) and is set down where it stood.
     """
     start, quat0 = env.body_pose(container)
     tip0, _ = env.site_pose(spout)
@@ -82,3 +91,6 @@ def pour(env: TeaEnv, container: str, spout: str, tilt_deg: float = 100.0, move:
         return tip - _matrix(tilt_quat) @ arm, quat
 
     drive(env, container, pose_at, move + tilt + hold)
+    if put_back:
+        drive(env, container, lambda t: pose_at(move + tilt - t), move + tilt)
+        place(env, container, start, quat0)

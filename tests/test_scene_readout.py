@@ -154,3 +154,24 @@ def test_moving_the_spoon_outside_the_cup_is_not_stirring(env: TeaEnv) -> None:
 
     drive(env, "spoon", pose_at, 1.5)
     assert env.state() == (0, 0, 0, 0, 0, 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
+def test_tea_made_without_the_robot_reads_all_ones(shared_env: TeaEnv, seed: int) -> None:
+    env = shared_env
+    env.reset(seed=seed)
+    env.step(seconds(env, 3.0))
+    assert env.state() == (0, 0, 0, 0, 0, 0)
+    press_switch(env, force=6.0)
+    env.step(seconds(env, env.kettle.boil_time + 0.2))
+    assert env.state() == (1, 0, 0, 0, 0, 0)
+    pour(env, "kettle", props.KETTLE_SPOUT, put_back=True)
+    pour(env, "milk_jug", props.MILK_JUG_SPOUT, put_back=True)
+    place(env, "teabag", cup_point(env, 0.05))
+    place(env, "sugar_cube_0", cup_point(env, 0.06, radius=0.015))
+    env.step(seconds(env, 1.0))
+    assert env.state() == (1, 1, 1, 1, 1, 0)
+    stir(env, turns=1.3)
+    assert env.state() == (1, 1, 1, 1, 1, 1)
+    assert env.water_temperature() > 95.0
