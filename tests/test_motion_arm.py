@@ -176,3 +176,26 @@ def test_bad_commands_are_rejected() -> None:
         motion.move_tcps({})
     with pytest.raises(ValueError, match="duration"):
         motion.hold(-1.0)
+
+
+@pytest.mark.slow
+def test_every_reachable_random_goal_is_reached_under_physics() -> None:
+    """reachable() and move_tcp() agree: 60 random goals over the table (both arms, tilted and
+    turned grippers); each one the IK calls reachable is reached within tolerance."""
+    bench = Bench(box_xy=(0.6, -0.45))
+    motion = ArmMotion(bench)
+    rng = np.random.default_rng(0)
+    down = {"l": DOWN_RIGHT @ mink.SO3.from_z_radians(np.pi).as_matrix(), "r": DOWN_RIGHT}
+    reached = 0
+    for i in range(60):
+        arm = robot.ARMS[i % 2]
+        side = 1.0 if arm == "l" else -1.0
+        goal = np.array([rng.uniform(0.28, 0.55), side * rng.uniform(-0.05, 0.32), rng.uniform(0.06, 0.32)])
+        turn = mink.SO3.from_z_radians(rng.uniform(-0.6, 0.6)) @ mink.SO3.from_x_radians(rng.uniform(-0.4, 0.4))
+        rotation = down[arm] @ turn.as_matrix()
+        if motion.reachable(arm, goal, rotation):
+            result = motion.move_tcp(arm, goal, rotation)
+            assert result.ok, (arm, goal, result)
+            reached += 1
+    assert reached >= 45
+    assert bench.arm_contacts == 0
