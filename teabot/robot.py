@@ -35,6 +35,8 @@ FINGER_SPEED: float = 0.025  # m/s per finger, the real gripper's top speed
 # q_left = MIRROR_SIGNS * q_right puts the left TCP at the y-mirror image of the right one
 # (and its frame at the mirrored orientation); checked in tests/test_robot_model.py.
 MIRROR_SIGNS: np.ndarray = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+JOINT_SPEED.setflags(write=False)
+MIRROR_SIGNS.setflags(write=False)
 
 # Keyframes stored in yumi.xml: "home" (ABB calibration, arms folded), "ready" (public
 # driver pose, hands in front) and "work" (IK-computed start/return pose of the primitives,
