@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Iterator
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -64,7 +64,7 @@ class ClassicStudy:
     def __post_init__(self) -> None:
         get_task(self.env)  # raises on an unknown environment
         if self.seeds < 1:
-            raise ValueError(f"--seeds must be >= 1, got {self.seeds}")
+            raise ValueError(f"seeds must be >= 1, got {self.seeds}")
         if self.features not in FEATURE_NAMES:
             raise ValueError(f"unknown features {self.features!r} (known: {', '.join(FEATURE_NAMES)})")
         if self.n_demos < 1 or self.n_heldout < 1 or self.n_eval_episodes < 1:
@@ -87,8 +87,8 @@ def n_trusted(n_adversarial: int, n_demos: int) -> int:
     return max(n_demos - n_adversarial, 1)
 
 
-def make_features(name: str, n_actions: int, seed: int = 0):
-    """``onehot``: state ⊗ one-hot action (the paper's); ``rbf``: Gaussian bumps + state ⊗ one-hot action."""
+def make_features(name: str, n_actions: int, seed: int = 0) -> Any:
+    """``onehot``: state ⊗ one-hot action (the paper's); ``rbf``: 32 Gaussian bumps + state, ⊗ one-hot action."""
     from learners import StateActionFeatures
     from learners.basis import RBFFeatures
 
@@ -100,7 +100,7 @@ def make_features(name: str, n_actions: int, seed: int = 0):
 
 
 def make_learner(name: str, features: str, n_actions: int, n_trusted_demos: int, seed: int,
-                 alpha: float = DEFAULT_ALPHA):
+                 alpha: float = DEFAULT_ALPHA) -> Any:
     """An unfitted learner called ``name`` (see the module docstring)."""
     from learners import BehaviorCloning, MaxEnt, RMaxEnt
 
@@ -149,7 +149,7 @@ def _setup(task: ClassicTask, study: ClassicStudy, seed: int) -> _SeedSetup:
     )
 
 
-def _greedy_policy(task: ClassicTask, learner) -> Policy:
+def _greedy_policy(task: ClassicTask, learner: Any) -> Policy:
     """The learner's most likely action, on the normalised states it was fitted on."""
     return lambda states: learner.predict(task.normalise(states))
 
@@ -173,7 +173,7 @@ def iter_rows(study: ClassicStudy) -> Iterator[dict]:
                        **_fit_and_evaluate(task, setup, demos, learner)}
 
 
-def _fit_and_evaluate(task: ClassicTask, setup: _SeedSetup, demos: DemoSet, learner) -> dict:
+def _fit_and_evaluate(task: ClassicTask, setup: _SeedSetup, demos: DemoSet, learner: Any) -> dict:
     """Fit ``learner`` on ``demos``; what it trusted, its accuracy, return and fit time."""
     started = time.perf_counter()
     learner.fit([(task.normalise(states), actions) for states, actions in demos.pairs()])

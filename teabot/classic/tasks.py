@@ -17,11 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from teabot.classic.experts import acrobot_expert, mountain_car_expert
+
+if TYPE_CHECKING:
+    import gymnasium
 
 Policy = Callable[[np.ndarray], np.ndarray]
 """A batched deterministic policy: states ``(N, d)`` -> action indices ``(N,)``."""
@@ -40,8 +43,8 @@ class ClassicTask:
     def n_actions(self) -> int:
         return len(self.opposite)
 
-    def make_env(self):  # -> gymnasium.Env (gymnasium is imported lazily)
-        """A fresh environment with gymnasium's own time limit."""
+    def make_env(self) -> "gymnasium.Env":
+        """A fresh environment with gymnasium's own time limit (gymnasium is imported here, lazily)."""
         import gymnasium
 
         return gymnasium.make(self.gym_id)
