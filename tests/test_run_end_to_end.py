@@ -1,7 +1,9 @@
 """``teabot run`` end to end on the simulated YuMi: the tea made, a retry, a hopeless action.
 
-These run the whole main job in-process (``teabot.cli.main``): the symbolic study, the
-learner, the plan, the closed loop on the physics, the report and the recording. The
+The main job runs in-process (``teabot.cli.main``): the symbolic study, the learner, the
+plan, the closed loop on the physics, the report and the recording — once in full for
+seed 0 (fast suite), once with the milk gone (it stops early), and once with a retry
+(slow; the fast suite retries a single primitive with the executor alone). The
 perturbations are physical (a prop moved where no arm reaches, the milk tipped out of the
 jug) and are applied between primitives, never inside one.
 """
@@ -96,14 +98,11 @@ def test_seed_0_recording_is_valid_and_holds_the_episode(seed0_run: tuple[int, s
     assert summary["/camera"]["EncodedImage:blob"] >= 10
 
 
-def test_a_teabag_out_of_reach_once_is_retried_and_the_tea_still_made(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    import teabot.env
+def teabag_moved_once(base: type) -> type:
+    """``base`` (a TeaEnv class) in which someone takes the teabag away just before the first
+    ``add_teabag`` and puts it back where it was once that attempt has failed."""
 
-    class TeabagMovedOnce(teabot.env.TeaEnv):
-        """Someone takes the teabag away just before the first grasp, and puts it back after."""
-
+    class TeabagMovedOnce(base):  # type: ignore[misc, valid-type]
         moved = False
 
         def execute(self, action: str, noise: Any = None) -> Any:
@@ -117,7 +116,28 @@ def test_a_teabag_out_of_reach_once_is_retried_and_the_tea_still_made(
             place(self, "teabag", where)
             return outcome
 
-    monkeypatch.setattr(teabot.env, "TeaEnv", TeabagMovedOnce)
+    return TeabagMovedOnce
+
+
+def test_the_closed_loop_retries_a_grasp_whose_object_was_taken_away() -> None:
+    from teabot.closed_loop import ClosedLoopExecutor
+    from teabot.env import TeaEnv
+
+    env = teabag_moved_once(TeaEnv)(seed=0)
+    episode = ClosedLoopExecutor(lambda state: "add_teabag", max_steps=2).run(env)
+    first, second = episode.steps
+    assert (first.attempt, first.outcome.ok, first.outcome.state_after) == (1, False, (0, 0, 0, 0, 0, 0))
+    assert second.attempt == 2 and second.outcome.state_before == (0, 0, 0, 0, 0, 0)
+    assert episode.final_state == env.state() == (0, 0, 0, 0, 1, 0)
+
+
+@pytest.mark.slow
+def test_a_teabag_out_of_reach_once_is_retried_and_the_tea_still_made(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import teabot.env
+
+    monkeypatch.setattr(teabot.env, "TeaEnv", teabag_moved_once(teabot.env.TeaEnv))
     code, printed, report = teabot_run(["--seed", "0", "--no-record", "--out", str(tmp_path / "retry")], capsys)
     teabag = [step for step in report["executed"] if step["action"] == "add_teabag"]
     assert teabag[0]["attempt"] == 1 and not teabag[0]["ok"], printed
