@@ -83,10 +83,6 @@ class RunConfig:
     out: Path
     record: bool
 
-    @property
-    def n_demos(self) -> int:
-        return self.participants * self.trials
-
 
 def validate(args: argparse.Namespace) -> RunConfig:
     """Check every argument before any work is done; raise ``UsageError`` naming the bad one."""
@@ -205,53 +201,64 @@ def print_weights(demos: list[Any], weights: list[float]) -> None:
         mark = "*" if demo.label == "adversarial" else " "
         by_participant.setdefault(demo.participant, []).append(f"{weight:4.2f}{mark}")
     for participant, cells in by_participant.items():
-        print(f"    {participant:<4} {' '.join(cells)}")
+        print(f"    {participant:<4} {' '.join(cells)}".rstrip())
     print("    (* labelled adversarial; the learner never sees labels)")
 
 
-def make_tea(config: RunConfig) -> int:
-    """Generate, fit, plan, execute closed-loop, report; the exit code says whether tea was made."""
-    import numpy as np
+@dataclass(frozen=True)
+class Learned:
+    """What the fitted learner says: its weights, whom it distrusts, its plan and policy."""
 
-    from tasks import ACTIONS, EMPTY_CUP
-    from teabot.closed_loop import ClosedLoopExecutor, ExecutedStep
+    learner: Any
+    weights: dict[str, float]
+    flagged: list[str]
+    plan: list[str]
+    plan_makes_tea: bool
+
+    def policy(self, state: tuple[int, ...]) -> str:
+        """The most likely action in ``state`` (ties: the lowest index, as the planner breaks them)."""
+        import numpy as np
+
+        from tasks import ACTIONS
+
+        return ACTIONS[int(self.learner.predict(np.asarray([state], dtype=float))[0])]
+
+
+def learn(config: RunConfig, demos: list[Any], clock: Stopwatch) -> Learned:
+    """Fit the learner (stage ``fit``), show the weights, and plan from the empty cup (``plan``)."""
+    from tasks import EMPTY_CUP
     from teabot.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
-
-    clock = Stopwatch()
-    learner_text = config.learner + (f" (M = {config.trusted})" if config.learner == "rmaxent" else "")
-    print(
-        f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
-        f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
-    )
-    with clock.stage("generate"):
-        demos = generate_demonstrations(config)
-    print(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
 
     with clock.stage("fit"):
         learner = fit_learner(make_learner(config.learner, n_trusted=config.trusted, seed=config.seed), demos)
-    weights = [float(w) for w in learner.weights_]
-    ids = [d.id for d in demos]
-    flagged = [i for i, w in zip(ids, weights) if w < FLAG_BELOW]
-    adversarial_ids = [d.id for d in demos if d.label == "adversarial"]
+    weights = {demo.id: float(w) for demo, w in zip(demos, learner.weights_)}
+    flagged = [demo_id for demo_id, w in weights.items() if w < FLAG_BELOW]
     print(f"[2/4] fitted {config.learner} in {clock.seconds['fit']:.2f} s; weight of each demonstration:")
-    print_weights(demos, weights)
-    print(f"    {detection_summary(set(flagged), set(adversarial_ids))}")
-
+    print_weights(demos, list(weights.values()))
+    print(f"    {detection_summary(set(flagged), {d.id for d in demos if d.label == 'adversarial'})}")
     with clock.stage("plan"):
         plan = plan_tea(learner)
-    plan_correct = plan_makes_tea(plan)
-    verdict = "makes tea in the symbolic model" if plan_correct else "does NOT make tea in the symbolic model"
+    makes_tea = plan_makes_tea(plan)
+    verdict = "makes tea in the symbolic model" if makes_tea else "does NOT make tea in the symbolic model"
     print(f"[3/4] plan from {list(EMPTY_CUP)}: {' -> '.join(plan) or '(nothing)'} ({verdict})")
+    return Learned(learner, weights, flagged, plan, makes_tea)
 
-    def policy(state: tuple[int, ...]) -> str:
-        return ACTIONS[int(learner.predict(np.asarray([state], dtype=float))[0])]
 
-    def show(step: ExecutedStep) -> None:
-        o = step.outcome
-        verdict = "ok" if o.ok else f"FAILED ({o.reason})"
-        retry = f" (attempt {step.attempt})" if step.attempt > 1 else ""
-        print(f"    {step.action + retry:<24} {verdict:<24} {list(o.state_after)}  {o.sim_time:6.2f} s simulated", flush=True)
+def show_step(step: Any) -> None:
+    """A line of progress per executed primitive."""
+    outcome = step.outcome
+    verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
+    name = step.action + (f" (attempt {step.attempt})" if step.attempt > 1 else "")
+    print(f"    {name:<24} {verdict:<24} {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated", flush=True)
 
+
+def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch) -> tuple[Any, Any]:
+    """Make the tea closed-loop on a fresh scene, recorded unless ``--no-record``.
+
+    Stage ``execute`` is the closed loop less the recorder's own time, which is stage ``record``.
+    Returns the :class:`teabot.closed_loop.Episode` and the recorder (or ``None``).
+    """
+    from teabot.closed_loop import ClosedLoopExecutor
     from teabot.env import TeaEnv
 
     config.out.mkdir(parents=True, exist_ok=True)
@@ -261,26 +268,30 @@ def make_tea(config: RunConfig) -> int:
         recorder = open_recorder(config, env)
         with recorder if recorder is not None else nullcontext():
             if recorder is not None:
-                recorder.log_weights(ids, weights, flagged, [d.label for d in demos])
-            episode = ClosedLoopExecutor(policy, max_attempts=config.max_attempts).run(
-                env, listener=recorder, on_step=show
-            )
-    # The recorder's own time is its stage; the execute stage is the rest of the loop.
-    record_seconds = recorder.wall_seconds if recorder is not None else 0.0
-    clock.seconds["execute"] -= record_seconds
-    clock.seconds["record"] = record_seconds
+                labels = [d.label for d in demos]
+                recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged, labels)
+            executor = ClosedLoopExecutor(learned.policy, max_attempts=config.max_attempts)
+            episode = executor.run(env, listener=recorder, on_step=show_step)
+    clock.seconds["record"] = recorder.wall_seconds if recorder is not None else 0.0
+    clock.seconds["execute"] -= clock.seconds["record"]
+    return episode, recorder
 
-    report = {
+
+def build_report(
+    config: RunConfig, demos: list[Any], learned: Learned, episode: Any, recorder: Any, clock: Stopwatch
+) -> dict[str, Any]:
+    """``report.json``: the outcome, what was executed, what the learner concluded, the timings."""
+    return {
         "success": episode.success,
         "stop_reason": episode.stop_reason,
         "final_state": list(episode.final_state),
         "water_temperature": episode.water_temperature,
-        "plan": plan,
-        "plan_makes_tea": plan_correct,
+        "plan": learned.plan,
+        "plan_makes_tea": learned.plan_makes_tea,
         "executed": [step.to_dict() for step in episode.steps],
-        "weights": dict(zip(ids, weights)),
-        "flagged": flagged,
-        "adversarial_ids": adversarial_ids,
+        "weights": learned.weights,
+        "flagged": learned.flagged,
+        "adversarial_ids": [d.id for d in demos if d.label == "adversarial"],
         "learner": config.learner,
         "trusted": config.trusted,
         "seed": config.seed,
@@ -291,7 +302,22 @@ def make_tea(config: RunConfig) -> int:
         "recording": str(recorder.path) if recorder is not None else None,
         "timings": {name: round(seconds, 4) for name, seconds in clock.seconds.items()},
     }
-    write_json_atomically(config.out / "report.json", report)
+
+
+def make_tea(config: RunConfig) -> int:
+    """Generate, fit, plan, execute closed-loop, report; the exit code says whether tea was made."""
+    clock = Stopwatch()
+    learner_text = config.learner + (f" (M = {config.trusted})" if config.learner == "rmaxent" else "")
+    print(
+        f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
+        f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
+    )
+    with clock.stage("generate"):
+        demos = generate_demonstrations(config)
+    print(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
+    learned = learn(config, demos, clock)
+    episode, recorder = execute(config, learned, demos, clock)
+    write_json_atomically(config.out / "report.json", build_report(config, demos, learned, episode, recorder, clock))
     print_summary(episode, clock.seconds, config, recorder)
     return EXIT_OK if episode.success else EXIT_FAILED
 
