@@ -9,7 +9,9 @@ props, 56 liquid particles) is reset and stepped for ``--seconds`` simulated sec
   heater, particle temperatures, stirring tracker and readout on top of the physics).
 
 It prints the median real-time factor (simulated s / wall s) of each, and their ratio
-(the control and readout overhead; 1.0 means none).
+(the control and readout overhead; 1.0 means none). On a machine shared with other work the
+wall clock also counts the time the process waited for a core, so the same factors are
+printed per second of this process's CPU time too (``time.process_time``).
 
     .venv/bin/python scripts/bench_sim.py [--seconds 10] [--repeats 5]
 """
@@ -19,28 +21,41 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from typing import Callable
 
 import mujoco
 
 from teabot import TeaEnv
 
 
-def raw_factor(env: TeaEnv, seconds: float) -> float:
+Factors = tuple[float, float]  # (sim s / wall s, sim s / CPU s)
+
+
+def _timed(run: Callable[[], None], seconds: float) -> Factors:
+    wall, cpu = time.perf_counter(), time.process_time()
+    run()
+    return seconds / (time.perf_counter() - wall), seconds / (time.process_time() - cpu)
+
+
+def raw_factors(env: TeaEnv, seconds: float) -> Factors:
     env.reset(seed=0)
     steps = round(seconds / env.model.opt.timestep)
-    start = time.perf_counter()
-    mujoco.mj_step(env.model, env.data, nstep=steps)
-    return seconds / (time.perf_counter() - start)
+    return _timed(lambda: mujoco.mj_step(env.model, env.data, nstep=steps), seconds)
 
 
-def env_factor(env: TeaEnv, seconds: float) -> float:
+def env_factors(env: TeaEnv, seconds: float) -> Factors:
     env.reset(seed=0)
-    ticks = round(seconds / env.control_dt)
-    start = time.perf_counter()
-    for _ in range(ticks):
-        env.step(env.steps_per_tick)
-        env.state()
-    return seconds / (time.perf_counter() - start)
+
+    def run() -> None:
+        for _ in range(round(seconds / env.control_dt)):
+            env.step(env.steps_per_tick)
+            env.state()
+
+    return _timed(run, seconds)
+
+
+def medians(samples: list[Factors]) -> Factors:
+    return statistics.median(s[0] for s in samples), statistics.median(s[1] for s in samples)
 
 
 def main() -> None:
@@ -48,14 +63,18 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per repeat (default: 10)")
     parser.add_argument("--repeats", type=int, default=5, help="repeats per measurement (default: 5)")
     args = parser.parse_args()
-    print(f"tea scene, {args.repeats} x {args.seconds:g} simulated s each, median real-time factor (sim s / wall s)")
+    print(
+        f"tea scene, {args.repeats} x {args.seconds:g} simulated s each: median real-time factor, "
+        "sim s per wall s (per CPU s)"
+    )
     for sleep in (True, False):
         env = TeaEnv(seed=0, sleep=sleep)
-        raw = statistics.median(raw_factor(env, args.seconds) for _ in range(args.repeats))
-        full = statistics.median(env_factor(env, args.seconds) for _ in range(args.repeats))
+        raw = medians([raw_factors(env, args.seconds) for _ in range(args.repeats)])
+        full = medians([env_factors(env, args.seconds) for _ in range(args.repeats)])
         print(
-            f"sleep {'on ' if sleep else 'off'}: raw mj_step {raw:7.1f}x   env.step + state() {full:7.1f}x   "
-            f"overhead ratio {raw / full:.2f}"
+            f"sleep {'on ' if sleep else 'off'}: raw mj_step {raw[0]:6.1f}x ({raw[1]:6.1f}x)   "
+            f"env.step + state() {full[0]:6.1f}x ({full[1]:6.1f}x)   "
+            f"overhead ratio {raw[0] / full[0]:.2f} ({raw[1] / full[1]:.2f})"
         )
 
 
