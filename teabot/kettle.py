@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from teabot.props import KETTLE_BUTTON_LATCH_DEPTH
+
 AMBIENT_C = 20.0
 HOT_C = 90.0  # the task's water_hot threshold
 
@@ -35,7 +37,7 @@ class KettleHeater:
         boil_at: float = 100.0,
         ambient: float = AMBIENT_C,
         cooling_time: float = 4500.0,
-        latch_depth: float = 0.005,
+        latch_depth: float = KETTLE_BUTTON_LATCH_DEPTH,
     ) -> None:
         self.heating_rate = heating_rate
         self.boil_at = boil_at

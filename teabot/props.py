@@ -69,7 +69,3 @@ CUP_INNER_RADIUS = 0.036
 CUP_INNER_BOTTOM = 0.006  # z of the inner bottom (cup_center)
 CUP_INNER_HEIGHT = 0.075  # inner bottom to rim
 CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
-
-# Outer radii of the pouring containers' bodies (m), for clearances when planning a pour.
-KETTLE_RADIUS = 0.046  # outer radius of the body
-MILK_JUG_RADIUS = 0.038

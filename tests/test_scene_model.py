@@ -48,6 +48,9 @@ def test_prop_constants_match_the_mjcf(env: TeaEnv) -> None:
     for particle in (*env.readout.water, *env.readout.milk):
         geom = env.model.body_geomadr[particle]
         assert env.model.geom_size[geom, 0] == pytest.approx(props.PARTICLE_RADIUS)
+    button = env.model.joint(props.KETTLE_BUTTON_JOINT)
+    assert tuple(button.range) == pytest.approx((-props.KETTLE_BUTTON_TRAVEL, 0.0))
+    assert 0 < props.KETTLE_BUTTON_LATCH_DEPTH < props.KETTLE_BUTTON_TRAVEL
     # Each cup wall's inner face is tangent to the inner circle.
     walls = [g for g in range(env.model.ngeom) if env.model.geom(g).name.startswith("cup_wall")]
     cup_xy = env.body_pose("cup")[0][:2]
