@@ -9,6 +9,7 @@ from learners.demos import Demo, drop_idle_steps
 from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.planning import plan
 from learners.rmaxent import MaxEnt, RMaxEnt
+from learners.termination import TerminationFeatures
 from learners.tpg import PrecedenceGraph, build_precedence_graph
 
 __all__ = [
@@ -19,6 +20,7 @@ __all__ = [
     "PrecedenceGraph",
     "RMaxEnt",
     "StateActionFeatures",
+    "TerminationFeatures",
     "TPGFeatures",
     "build_precedence_graph",
     "drop_idle_steps",

@@ -28,6 +28,7 @@ import numpy as np
 
 from learners.demos import Demo, StackedDemos, check_states, drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
+from learners.termination import TerminationFeatures, with_stop_steps
 from learners.policy import PolicyMixin
 from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
@@ -43,13 +44,23 @@ class _LogLinearPolicy(PolicyMixin):
     refit_features: bool
     skip_idle_steps: bool
 
+    model_termination: bool
+
     def _prepare(self, demos: Sequence[Demo]) -> tuple[Sequence[Demo], StackedDemos]:
         """Check the demonstrations (before anything is dropped) and stack what is learned from."""
-        stacked = stack_demos(demos, self.features.n_actions)
-        if not self.skip_idle_steps:
+        n_actions = self.features.n_actions
+        stacked = stack_demos(demos, n_actions)
+        if self.skip_idle_steps:
+            demos = drop_idle_steps(demos)
+        if self.model_termination:
+            demos = with_stop_steps(demos, n_actions)
+            n_actions += 1
+        elif not self.skip_idle_steps:
             return demos, stacked
-        demos = drop_idle_steps(demos)
-        return demos, stack_demos(demos, self.features.n_actions)
+        return demos, stack_demos(demos, n_actions)
+
+    def _feature_prototype(self) -> Any:
+        return TerminationFeatures(self.features) if self.model_termination else self.features
 
     def _builder(self, demos: Sequence[Demo], stacked: StackedDemos) -> Builder:
         """``build(w)``: fit the feature map on the demonstrations weighted by w (once, when
@@ -62,7 +73,7 @@ class _LogLinearPolicy(PolicyMixin):
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
             key = w.tobytes() if self.refit_features else b""
             if key not in by_weights:
-                feature_map = copy.deepcopy(self.features)
+                feature_map = copy.deepcopy(self._feature_prototype())
                 if hasattr(feature_map, "fit_stacked"):  # skips checking the demonstrations again
                     feature_map.fit_stacked(stacked, w)
                 else:
@@ -96,9 +107,12 @@ class _LogLinearPolicy(PolicyMixin):
         self.fit_seconds_ = time.perf_counter() - started
 
     def predict_proba(self, states: np.ndarray) -> np.ndarray:
-        """π_λ(a | s) for each state, shape (N, n_actions)."""
+        """π_λ(a | s) for each state, shape (N, n_actions) (with termination modelled: given
+        that the demonstrator does not stop)."""
         s = check_states(states, self.features_.n_state_dims_)
         logits = self.features_.transform(s) @ self.coef_
+        if self.model_termination:
+            logits = logits[:, :-1]
         logits -= logits.max(axis=1, keepdims=True)
         p = np.exp(logits)
         return p / p.sum(axis=1, keepdims=True)
@@ -109,17 +123,19 @@ class MaxEnt(_LogLinearPolicy):
 
     The dual of feature-expectation matching (paper, eq. 2–3): multinomial logistic
     regression on f(s, a), each demonstration's steps weighted 1/T_d, plus (α/2)‖λ‖².
-    ``skip_idle_steps`` as for :class:`RMaxEnt`.
+    ``skip_idle_steps`` and ``model_termination`` as for :class:`RMaxEnt`.
     Attributes after ``fit``: ``coef_`` (λ), ``weights_`` (ones), ``objective_`` (Λ),
     ``n_iter_`` (L-BFGS iterations), ``fit_seconds_``, ``features_``, ``demo_loglik_``.
     """
 
     refit_features = False
 
-    def __init__(self, features: Any, alpha: float = 1e-2, skip_idle_steps: bool = False, tol: float = 1e-8) -> None:
+    def __init__(self, features: Any, alpha: float = 1e-2, skip_idle_steps: bool = False,
+                 model_termination: bool = False, tol: float = 1e-8) -> None:
         self.features = features
         self.alpha = alpha
         self.skip_idle_steps = skip_idle_steps
+        self.model_termination = model_termination
         self.tol = tol
 
     def _fit(self, demos: Sequence[Demo]) -> None:
@@ -158,6 +174,9 @@ class RMaxEnt(_LogLinearPolicy):
     skip_idle_steps:
         Learn only from the steps that changed the state (:func:`learners.demos.drop_idle_steps`):
         a hesitation then costs a correct demonstration nothing. Off: every step counts, as in the paper.
+    model_termination:
+        Also learn when demonstrators stop (:mod:`learners.termination`): each
+        demonstration must then carry its final state. Off: as in the paper.
     refit_features:
         Rebuild the feature map from the current weights as they change (a precedence
         graph of the trusted demonstrations only). Off: the map is fitted once on all
@@ -176,13 +195,14 @@ class RMaxEnt(_LogLinearPolicy):
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
-                 skip_idle_steps: bool = False, refit_features: bool = True, n_restarts: int = 4, n_swap_candidates: int = 5, max_iter: int = 50,
+                 skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True, n_restarts: int = 4, n_swap_candidates: int = 5, max_iter: int = 50,
                  auto_tolerance: float = 0.6, random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
         self.solver = solver
         self.alpha = alpha
         self.skip_idle_steps = skip_idle_steps
+        self.model_termination = model_termination
         self.refit_features = refit_features
         self.n_restarts = n_restarts
         self.n_swap_candidates = n_swap_candidates

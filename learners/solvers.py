@@ -114,30 +114,27 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
                tol: float, lam0: np.ndarray | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
-    With a fixed feature map Λ falls at every step and the loop ends at the first repeat.
-    A map rebuilt from w can make the path cycle (the graph changes w, w changes the
-    graph back); the first w seen twice ends it, and the best point visited is returned.
+    With a fixed feature map Λ falls at every step and the loop ends at a fixed point
+    (w is the best response to λ and λ to w). A map rebuilt from w can make the path
+    cycle (the graph changes w, w changes the graph back); a w seen before ends it there.
     ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features).
     """
     problem, feature_map = build(w)
     lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
-    best = Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), 0, problem, feature_map)
     seen = {w.tobytes()}
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        w = top_weights(problem.demo_loglik(lam), n_trusted)
-        if w.tobytes() in seen:
+        w_next = top_weights(problem.demo_loglik(lam), n_trusted)
+        if w_next.tobytes() in seen:
             break
+        w = w_next
         seen.add(w.tobytes())
         next_problem, feature_map = build(w)
         warm = lam if next_problem is problem else None  # a rebuilt map has other features
         problem = next_problem
         lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
-        objective = problem.objective(lam, w, n_trusted, alpha)
-        if objective < best.objective:
-            best = Solution(lam, w, objective, n_iter, problem, feature_map)
-    return Solution(best.lam, best.weights, best.objective, n_iter, best.problem, best.feature_map)
+    return Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), n_iter, problem, feature_map)
 
 
 def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: float, alpha: float,

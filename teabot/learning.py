@@ -33,7 +33,8 @@ def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.nda
 
 # Feature families of the log-linear learners:
 # "precedence" — action-generic features of the trusted demonstrations' strict precedence
-#   graph, learned from the steps that change the state (hesitations are noise, not errors);
+#   graph, learned from the steps that change the state (hesitations are noise, not errors)
+#   and from where each demonstration stops (leaving an ingredient out shows only there);
 # "tpg" — the paper's per-action TPG features, every step counted (the faithful set-up).
 FEATURES: tuple[str, ...] = ("precedence", "tpg")
 
@@ -52,8 +53,9 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
     """A fresh, unfitted learner: ``rmaxent`` (trusting ``n_trusted``), ``maxent`` or ``bc``.
 
     The log-linear learners use the ``features`` family (:data:`FEATURES`; ``precedence``
-    also skips the steps that leave the state unchanged); ``options`` go to the
-    estimator's constructor. Raises ``ValueError`` for an unknown name, solver or family.
+    also skips the steps that leave the state unchanged and models termination);
+    ``options`` go to the estimator's constructor. Raises ``ValueError`` for an unknown
+    name, solver or family.
     """
     if name not in LEARNERS:
         raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
@@ -63,6 +65,7 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
         return learners.BehaviorCloning(len(ACTIONS), random_state=seed, **options)
     feature_map = make_features(features)
     options.setdefault("skip_idle_steps", features == "precedence")
+    options.setdefault("model_termination", features == "precedence")
     if name == "maxent":
         return learners.MaxEnt(feature_map, **options)
     return learners.RMaxEnt(feature_map, n_trusted=n_trusted, solver=solver, random_state=seed, **options)

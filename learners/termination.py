@@ -1,0 +1,59 @@
+"""Stopping as a decision: a demonstration ends because its demonstrator chose to stop.
+
+A per-step policy never sees where a demonstration ends, yet that is where leaving an
+ingredient out shows: a wrong demonstration stops with work left, while a correct one
+that only did something early (an extra stir it will redo later) stops finished. With
+``model_termination`` the log-linear learners add a virtual action ``stop`` (index
+``n_actions``), taken once at each demonstration's final state, so that
+
+    ℓ_d = (1/(T_d + 1)) [Σ_t log π(a_dt | s_dt) + log π(stop | s_d,final)].
+
+Its features are its own, ``e_stop ⊗ [s, 1]`` (a stopping rule linear in the state);
+every other action keeps the features of the wrapped map. The learned policy offers the
+real actions only: π(a | s, not stopping).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from learners.demos import Demo, check_states
+
+
+def with_stop_steps(demos: Sequence[Demo], n_actions: int) -> list[Demo]:
+    """Each demonstration with a last step (final state, ``n_actions``); it must carry its final state."""
+    stopped = []
+    for d, (states, actions) in enumerate(demos):
+        s, a = np.asarray(states), np.asarray(actions)
+        if len(s) != len(a) + 1:
+            raise ValueError(f"modelling termination needs each demonstration's final state: demonstration {d} "
+                             f"has {len(s)} states for {len(a)} actions (expected {len(a) + 1})")
+        stopped.append((s, np.r_[a, n_actions]))
+    return stopped
+
+
+class TerminationFeatures:
+    """A feature map with one more action, ``stop``, whose features are ``[s, 1]`` of its own.
+
+    ``fit`` takes demonstrations ending in a stop step (:func:`with_stop_steps`) and fits
+    the wrapped map on them without it (the stop step's state is their final state).
+    """
+
+    def __init__(self, base: Any) -> None:
+        self.base = base
+        self.n_actions = base.n_actions + 1
+
+    def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "TerminationFeatures":
+        self.base.fit([(states, np.asarray(actions)[:-1]) for states, actions in demos], weights)
+        self.n_state_dims_ = self.base.n_state_dims_
+        self.n_features_ = self.base.n_features_ + self.n_state_dims_ + 1
+        return self
+
+    def transform(self, states: np.ndarray) -> np.ndarray:
+        s = check_states(states, self.n_state_dims_)
+        out = np.zeros((len(s), self.n_actions, self.n_features_))
+        out[:, :-1, : self.base.n_features_] = self.base.transform(s)
+        out[:, -1, self.base.n_features_:] = np.hstack([s, np.ones((len(s), 1))])
+        return out

@@ -1,0 +1,90 @@
+"""``teabot learn``, the tea glue (teabot.learning) and the correct-action oracle."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tasks import ACTIONS, EMPTY_CUP, TEA_MADE, generate_study, write_demos
+from tasks.oracle import correct_actions
+from teabot.cli import main
+from teabot.learning import make_learner, plan_makes_tea, plan_tea, fit_learner
+
+
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("learn") / "study.jsonl"
+    write_demos(path, generate_study(adversarial=6, seed=2))
+    return path
+
+
+def test_learn_json_flags_the_adversarial_demonstrations(study_file: Path, capsys) -> None:
+    assert main(["learn", str(study_file), "--trusted", "30", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    demos = {d.id: d for d in generate_study(adversarial=6, seed=2)}
+    assert set(report["weights"]) == set(demos)
+    assert set(report["flagged"]) == {i for i, d in demos.items() if d.label == "adversarial"}
+    assert report["plan"][-1] == "stir" and report["plan_makes_tea"] is True
+    assert report["fit_seconds"] > 0 and isinstance(report["objective"], float)
+
+
+@pytest.mark.parametrize("learner", ["maxent", "bc"])
+def test_learn_baselines_flag_nothing(study_file: Path, capsys, learner: str) -> None:
+    assert main(["learn", str(study_file), "--learner", learner, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["flagged"] == []
+
+
+def test_learn_text_output(study_file: Path, capsys) -> None:
+    assert main(["learn", str(study_file), "--solver", "sqp", "--trusted", "30", "--features", "tpg"]) == 0
+    out = capsys.readouterr().out
+    assert "p1-t01" in out and "plan from the empty cup: " in out and "flagged" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--trusted", "0"], "--trusted must be > 0"),
+    (["--trusted", "37"], "exceeds the number of demonstrations D = 36"),
+    (["--trusted", "many"], "a number or 'auto'"),
+])
+def test_learn_bad_input_exits_2(study_file: Path, capsys, argv: list[str], message: str) -> None:
+    assert main(["learn", str(study_file), *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_learn_missing_or_bad_file_exits_2(tmp_path: Path, capsys) -> None:
+    assert main(["learn", str(tmp_path / "none.jsonl")]) == 2
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"format": "teabot-demo/1"}\n')
+    assert main(["learn", str(bad)]) == 2
+    assert "bad.jsonl" in capsys.readouterr().err
+
+
+def test_learn_unknown_learner_is_a_usage_error() -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["learn", "x.jsonl", "--learner", "gail"])
+    assert exit_info.value.code == 2
+
+
+def test_planning_from_correct_demonstrations_makes_tea() -> None:
+    demos = generate_study(seed=4)
+    for name in ("rmaxent", "maxent"):
+        plan = plan_tea(fit_learner(make_learner(name, n_trusted=36), demos))
+        assert plan_makes_tea(plan), plan
+
+
+def test_make_learner_rejects_unknown_names() -> None:
+    for kwargs in ({"name": "gail"}, {"name": "rmaxent", "solver": "adam"}, {"name": "maxent", "features": "cnn"}):
+        with pytest.raises(ValueError, match="unknown"):
+            make_learner(**kwargs)
+
+
+def test_correct_actions_follow_the_task_rules() -> None:
+    assert correct_actions(EMPTY_CUP) == {"switch_kettle", "add_milk", "add_sugar", "add_teabag"}
+    assert correct_actions((1, 0, 0, 0, 0, 0)) == {"add_water", "add_milk", "add_sugar", "add_teabag"}
+    assert correct_actions((1, 1, 1, 1, 0, 1)) == {"add_teabag"}  # an early stir is no progress
+    assert correct_actions((1, 1, 1, 1, 1, 0)) == {"stir"}
+    assert correct_actions(TEA_MADE) == frozenset()
+    assert all(a in ACTIONS for a in correct_actions((0, 1, 0, 0, 0, 0)))
+    with pytest.raises(ValueError):
+        correct_actions((0, 1))
