@@ -301,6 +301,8 @@ class Recorder:
         self.closed = False
         started = time.perf_counter()
 
+        # The camera first: an unknown camera name fails before any file is opened.
+        self.renderer, self.camera = self._make_camera(camera, camera_size) if camera_hz > 0 else (None, None)
         self.stream = rr.RecordingStream(application_id)
         # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
         self.stream.set_log_time_enabled(False)
@@ -311,7 +313,6 @@ class Recorder:
         self.joint_groups = self._joint_groups()
         self.temperatures = ScalarBuffer("state/water_temperature", 1)
         self.last_bits: tuple[int, ...] | None = None
-        self.renderer, self.camera = self._make_camera(camera, camera_size) if camera_hz > 0 else (None, None)
         self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
         env.add_observer(self.observe)
         self.observe(env)  # the initial frame
@@ -331,7 +332,8 @@ class Recorder:
         mujoco.mj_kinematics(model, rest)
         moving, paths = [], {}
         for body, geoms in sorted(geoms_of_body.items()):
-            path = f"world/{_entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, 'body')}"
+            name = "fixed" if body == 0 else _entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
+            path = f"world/{name}"  # the world body's own geoms (floor, table) are world/fixed
             for key, archetype in geometry_archetypes(model, geoms).items():
                 self.stream.log(f"{path}/{key}", archetype, static=True)
             if model.body_weldid[body] == 0:

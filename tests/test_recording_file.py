@@ -62,6 +62,9 @@ def test_geometry_is_static_and_poses_are_per_body(recorded: tuple[Path, Recorde
         geometry = [e for e in summary if e.startswith(f"/world/{body}/")]
         assert geometry, f"no geometry for {body}"
         assert f"/world/{body}" in summary and "Transform3D:translation" in summary[f"/world/{body}"]
+    # The world body's own geoms (table, floor) are drawn once under world/fixed, at rest.
+    assert "Boxes3D:half_sizes" in summary["/world/fixed/boxes"]
+    assert summary["/world/fixed"]["Transform3D:translation"] == 1
     # The hand that pressed the switch moved all along: a pose per sample (25 Hz).
     hand = summary["/world/gripper_r_base"]["Transform3D:translation"]
     assert hand >= 0.8 * 25 * env.sim_time
@@ -89,3 +92,11 @@ def test_the_bits_follow_the_physics(recorded: tuple[Path, Recorder, object]) ->
 def test_a_recording_into_a_missing_folder_is_refused(tmp_path: Path, recorded: tuple[Path, Recorder, object]) -> None:
     with pytest.raises(ValueError, match="does not exist"):
         Recorder(tmp_path / "nowhere" / "x.rrd", recorded[2])
+
+
+def test_an_unknown_camera_is_refused_before_any_file_is_written(
+    tmp_path: Path, recorded: tuple[Path, Recorder, object]
+) -> None:
+    with pytest.raises(ValueError, match="no camera named 'selfie'"):
+        Recorder(tmp_path / "x.rrd", recorded[2], camera="selfie")
+    assert list(tmp_path.iterdir()) == []
