@@ -31,6 +31,7 @@ from teabot.primitives.switch import switch_kettle
 __all__ = ["PRIMITIVES", "Outcome", "execute"]
 
 IDLE_SECONDS = 1.0  # how long do_nothing holds still
+JOINT_SPEED_SCALE = 0.8  # of the fact-sheet joint speeds: brisk, still within the real robot's
 MAX_ANGULAR_SPEED = 3.0  # rad/s of the TCP: a pour turns the container by up to 160 deg about z
 WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is brought there first
 
@@ -68,7 +69,7 @@ def motion_for(env: Any) -> ArmMotion:
     """The motion layer of ``env`` (built once per environment and model: its IK model compiles)."""
     motion = _MOTIONS.get(env)
     if motion is None or motion.env.model is not env.model:
-        motion = _MOTIONS[env] = ArmMotion(env, max_angular_speed=MAX_ANGULAR_SPEED)
+        motion = _MOTIONS[env] = ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
     return motion
 
 

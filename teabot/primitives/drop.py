@@ -12,6 +12,7 @@ import numpy as np
 
 from teabot.primitives.outcome import GRASP_FAILED
 from teabot.primitives.segments import (
+    FAST,
     TRANSIT_Z,
     ActionFailed,
     Hand,
@@ -62,9 +63,9 @@ def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
     held = body_pose(env, prop)
     rise = TRANSIT_Z - hand.tcp().translation()[2]
     carried_z = held.translation()[2] + rise
-    transport(hand, with_translation(held, [*held.translation()[:2], carried_z]))
+    transport(hand, with_translation(held, [*held.translation()[:2], carried_z]), speed=FAST)
     over_cup = cup_rim(env) + np.array([0.0, 0.0, height])
-    transport(hand, with_translation(held, [*over_cup[:2], carried_z]))
+    transport(hand, with_translation(held, [*over_cup[:2], carried_z]), speed=FAST)
     lower_onto(hand, with_translation(held, over_cup))
     release(hand, RELEASE_GAP)
     hand.wait(SETTLE)

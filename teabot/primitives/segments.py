@@ -32,7 +32,7 @@ from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
 # the tallest prop (the spoon in its holder, 0.19 m).
 TRANSIT_Z = 0.25
 # Speeds (m/s) of the TCP: free moves, moves near an object, contact moves.
-FAST, CAREFUL, GENTLE = 0.45, 0.20, 0.06
+FAST, CAREFUL, GENTLE = 0.60, 0.30, 0.06
 # Tolerances (m) of the measured TCP: via points need not settle, grasp poses must.
 VIA_TOLERANCE, PLACE_TOLERANCE = 0.012, 0.004
 # Fraction of the waypoint noise applied where the hand meets an object (people aim
@@ -212,9 +212,9 @@ def lift(hand: Hand, height: float) -> None:
     hand.move(raised(hand.tcp(), height), CAREFUL)
 
 
-def transport(hand: Hand, object_target: mink.SE3, *, precise: bool = False) -> None:
+def transport(hand: Hand, object_target: mink.SE3, *, speed: float = CAREFUL, precise: bool = False) -> None:
     """Carry the held object to ``object_target``."""
-    hand.move_held(object_target, CAREFUL, precise=precise)
+    hand.move_held(object_target, speed, precise=precise)
 
 
 def tilt_about(hand: Hand, pivot: np.ndarray, axis: np.ndarray, start: mink.SE3, angles: Sequence[float]) -> None:
