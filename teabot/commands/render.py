@@ -38,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
     if not 0 <= args.settle <= 60:
         raise UsageError(f"--settle must be within 0..60 s, got {args.settle}")
 
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen, no display needed (before MuJoCo loads)
     import mujoco
     from PIL import Image
 
