@@ -12,7 +12,8 @@ simply leaves the physics in some state, and the policy is asked again from ther
 
 Both are bounded: a (state, action) pair may be tried at most ``max_attempts`` times,
 and an episode has at most ``max_steps`` actions. The episode succeeds when the physics
-says the tea is made (``[1,1,1,1,1,1]``) and the water was hot when it was poured.
+says the tea is made (``[1,1,1,1,1,1]``), the water was hot when it was poured, and it is
+still hot in the cup (at least :data:`HOT_WATER_C`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from tasks.task import TEA_MADE, State, water_was_hot
 Policy = Callable[[State], str]
 
 TEA_MADE_REASON = "tea made"
+HOT_WATER_C = 60.0  # the water in the cup must be at least this hot: poured at >= 90 °C, it cools slowly
 
 
 class ExecutingEnv(Protocol):
@@ -134,10 +136,23 @@ class ClosedLoopExecutor:
             state = tuple(env.state())  # type: ignore[assignment]  # the physics, not the outcome, decides
         episode.final_state = state
         episode.water_temperature = env.water_temperature()
-        # Every pour counts, failed ones too: a failed pour may still have put cold water in.
-        episode.success = state == TEA_MADE and water_was_hot(
-            [s.outcome.state_before for s in episode.steps], [s.action for s in episode.steps]
-        )
+        episode.success, why_not = _made_tea(episode)
         if state == TEA_MADE and not episode.success:
-            episode.stop_reason = "all bits set, but the water was poured before the kettle boiled"
+            episode.stop_reason = why_not
         return episode
+
+
+def _made_tea(episode: Episode) -> tuple[bool, str]:
+    """Whether the episode made tea, and if every bit is set but it did not, why not.
+
+    Tea: all six bits set, the water poured only once the kettle had boiled (every pour
+    counts, failed ones too: a failed pour may still have put cold water in), and the water
+    in the cup still at least :data:`HOT_WATER_C`.
+    """
+    if episode.final_state != TEA_MADE:
+        return False, ""
+    if not water_was_hot([s.outcome.state_before for s in episode.steps], [s.action for s in episode.steps]):
+        return False, "all bits set, but the water was poured before the kettle boiled"
+    if episode.water_temperature is None or episode.water_temperature < HOT_WATER_C:
+        return False, f"all bits set, but the water in the cup is at {episode.water_temperature} °C"
+    return True, ""

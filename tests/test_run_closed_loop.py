@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import pytest
 
 from tasks.task import ACTION_BIT, BIT_INDEX, EMPTY_CUP, TEA_MADE, transition
-from teabot.closed_loop import TEA_MADE_REASON, ClosedLoopExecutor, Policy
+from teabot.closed_loop import HOT_WATER_C, TEA_MADE_REASON, ClosedLoopExecutor, Policy
 from teabot.primitives.outcome import Outcome
 
 CORRECT_ORDER = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir")
@@ -38,12 +38,14 @@ class SymbolicEnv:
     partial: dict[str, tuple[int, ...]] | None = None  # action -> state it leaves when it fails
     current: tuple[int, ...] = EMPTY_CUP
     executed: int = 0
+    temperature: float = 85.0  # of the water once it is in the cup
+
 
     def state(self) -> tuple[int, ...]:
         return self.current
 
     def water_temperature(self) -> float | None:
-        return 85.0 if self.current[BIT_INDEX["cup_water"]] else None
+        return self.temperature if self.current[BIT_INDEX["cup_water"]] else None
 
     def execute(self, action: str, noise: object = None) -> Outcome:
         self.executed += 1
@@ -127,6 +129,12 @@ def test_cold_water_is_not_tea_even_with_every_bit_set() -> None:
     episode = ClosedLoopExecutor(water_first).run(SymbolicEnv({}))
     assert episode.final_state == TEA_MADE and not episode.success
     assert "before the kettle boiled" in episode.stop_reason
+
+
+def test_water_that_went_cold_in_the_cup_is_not_tea() -> None:
+    episode = ClosedLoopExecutor(scripted_policy).run(SymbolicEnv({}, temperature=HOT_WATER_C - 1))
+    assert episode.final_state == TEA_MADE and not episode.success
+    assert f"the water in the cup is at {HOT_WATER_C - 1}" in episode.stop_reason
 
 
 def test_executed_entries_have_the_execute_report_format() -> None:
