@@ -469,7 +469,7 @@ class Recorder:
         self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
 
     def note(self, text: str, level: str = rr.TextLogLevel.INFO) -> None:
-        """A line in the action log (e.g. a replanning decision) at the current simulated time."""
+        """A line in the action log (e.g. the verdict of a run) at the current simulated time."""
         self._at_now()
         self.stream.log("action/log", rr.TextLog(text, level=level))
 

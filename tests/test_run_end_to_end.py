@@ -93,7 +93,7 @@ def test_seed_0_recording_is_valid_and_holds_the_episode(seed0_run: tuple[int, s
         assert "Scalars:scalars" in summary[entity]
     assert {f"/state/bits/{bit}" for bit in BITS} <= set(summary)
     assert summary["/action/current"]["StateChange:state"] == 2 * len(report["executed"])
-    assert summary["/action/log"]["TextLog:text"] == 2 * len(report["executed"])
+    assert summary["/action/log"]["TextLog:text"] == 2 * len(report["executed"]) + 1  # + the verdict
     assert "BarChart:values" in summary["/learner/weights"]
     assert summary["/camera"]["EncodedImage:blob"] >= 10
 
@@ -172,4 +172,4 @@ def test_milk_that_is_gone_ends_in_a_clear_failure_with_report_and_recording(
     assert report["stop_reason"].startswith("gave up: add_milk tried 2 times")
     assert "NO TEA" in printed and "gave up: add_milk" in printed
     summary = recording_summary(out / "episode.rrd")
-    assert summary["/action/log"]["TextLog:text"] == 2 * len(report["executed"])
+    assert summary["/action/log"]["TextLog:text"] == 2 * len(report["executed"]) + 1  # + the verdict

@@ -272,6 +272,11 @@ def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwa
                 recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged, labels)
             executor = ClosedLoopExecutor(learned.policy, max_attempts=config.max_attempts)
             episode = executor.run(env, listener=recorder, on_step=show_step)
+            if recorder is not None:
+                recorder.note(
+                    f"{'TEA MADE' if episode.success else 'NO TEA'}: {episode.stop_reason}",
+                    level="INFO" if episode.success else "WARN",
+                )
     clock.seconds["record"] = recorder.wall_seconds if recorder is not None else 0.0
     clock.seconds["execute"] -= clock.seconds["record"]
     return episode, recorder
