@@ -80,8 +80,9 @@ def test_spouts_point_at_the_cup(env: TeaEnv) -> None:
         assert outflow @ towards_cup > math.cos(math.radians(10)), site
 
 
-def test_scene_settles_for_three_seconds(env: TeaEnv) -> None:
-    env.reset(seed=11)
+@pytest.mark.parametrize("robot_pose", ["home", "work"])
+def test_scene_settles_for_three_seconds(robot_pose: str) -> None:
+    env = TeaEnv(seed=11, robot_pose=robot_pose)
     start = {name: env.body_pose(name)[0] for name in STANDING}
     assert env.state() == (0, 0, 0, 0, 0, 0)
     env.step(round(3.0 / env.model.opt.timestep))
