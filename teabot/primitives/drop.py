@@ -17,6 +17,7 @@ from teabot.primitives.segments import (
     ActionFailed,
     Hand,
     body_pose,
+    cup_rim,
     go_home,
     lower_onto,
     pick,
@@ -35,13 +36,6 @@ DROP_HEIGHT = {"teabag": -0.045, "sugar": 0.03}
 SETTLE = 0.4  # s for the object to fall and come to rest before the hand withdraws
 GRIP_GAP = {"teabag": 0.026, "sugar": 0.032}  # m: opening before the grasp (tag 6 mm, cube 16 mm)
 RELEASE_GAP = 0.04
-
-
-def cup_rim(env: object) -> np.ndarray:
-    """The centre of the cup's rim (world), from the ``cup_inner`` site."""
-    inner = site_pose(env, "cup_inner")
-    half_height = env.model.site("cup_inner").size[1]  # type: ignore[attr-defined]
-    return inner.translation() + inner.rotation().apply(np.array([0.0, 0.0, half_height]))
 
 
 def sugar_cube_to_take(env: object) -> str:

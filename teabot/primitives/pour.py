@@ -1,10 +1,11 @@
 """``add_water`` and ``add_milk``: take a spouted container, pour into the cup, put it back.
 
 The hand grasps the container's bail bar from above, lifts it clear of the cup's rim and
-carries it so that the spout tip comes to the pour point ``P`` above the cup, the
-container already tilted ``PRE_TILT`` forward (below the ~35° at which the liquid reaches
-the spout). It then tilts on about the line through ``P`` along the container's own y
-axis (the bar), so the spout tip stays over the cup while the container turns,
+turns it to the arm's pour heading ``HOVER`` above the pour pose, and brings the spout tip
+to the pour point ``P`` above the cup, the container tilted ``PRE_TILT`` forward (the
+liquid stays inside: with this much of it, it reaches the spout's window only beyond
+about 85°). It then tilts on about the line through ``P`` along the container's own y
+axis (the bar), so that the spout tip stays over the cup while the container turns,
 
     T(theta) = Rot(y, theta) (T_upright - P) + P,
 
@@ -17,15 +18,18 @@ container stands upright at home again.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import mink
 import numpy as np
 
-from teabot.primitives.outcome import NOT_PUT_BACK
+from tasks.task import BIT_INDEX
+from teabot.primitives.outcome import NOT_POURED, NOT_PUT_BACK, SPILLED
 from teabot.primitives.segments import (
     ActionFailed,
     Hand,
     body_pose,
+    cup_rim,
     go_home,
     lift,
     pick,
@@ -38,6 +42,8 @@ from teabot.primitives.segments import (
     upright_tilt,
     with_translation,
 )
+from teabot.props import MILK_PREFIX, WATER_PREFIX
+from teabot.readout import CylinderVolume, particle_bodies
 
 LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
 POUR_HEIGHT = 0.025  # m of the pour point above the cup's rim
@@ -56,24 +62,19 @@ GRASP_GAP = 0.036  # m: the fingers straddle the 16 mm bar with 10 mm to spare e
 RELEASE_GAP = 0.036
 PUT_BACK_TOLERANCE = 0.02  # m from where it was taken
 UPRIGHT_TOLERANCE = math.radians(8.0)
+LIQUID_PREFIX = {"kettle": WATER_PREFIX, "milk_jug": MILK_PREFIX}
+LIQUID_BIT = {"kettle": BIT_INDEX["cup_water"], "milk_jug": BIT_INDEX["cup_milk"]}
 
 
 def pour(hand: Hand, container: str) -> None:
     """Pour from ``container`` (``"kettle"`` or ``"milk_jug"``) into the cup and put it back."""
     env = hand.env
+    held_liquid = where_the_liquid_is(env, container)[1]  # what was in the container to begin with
     original = pick(hand, container, f"{container}_grasp", GRASP_GAP)
     spout = original.inverse() @ site_pose(env, f"{container}_spout")  # spout in the container's frame
     lift(hand, LIFT)
 
-    cup_axis = site_pose(env, "cup_center").translation()
-    rim_z = site_pose(env, "cup_inner").translation()[2] + env.model.site("cup_inner").size[1]
-    heading = POUR_HEADING[hand.arm]
-    towards_container = -np.array([math.cos(heading), math.sin(heading), 0.0])
-    pivot = cup_axis + POUR_SETBACK * towards_container
-    pivot[2] = rim_z + POUR_HEIGHT
-    upright = mink.SE3.from_rotation(mink.SO3.from_z_radians(heading))
-    spout_at_pivot = with_translation(upright, pivot - upright.rotation().apply(spout.translation()))
-    tilt_axis = upright.rotation().apply(np.array([0.0, 1.0, 0.0]))
+    pivot, tilt_axis, spout_at_pivot = pour_geometry(env, POUR_HEADING[hand.arm], spout)
     full = hand.noise.angle(POUR_TILT)
     steps = int(math.ceil((full - PRE_TILT) / TILT_STEP))
     forward = list(np.linspace(PRE_TILT, full, steps + 1))
@@ -85,9 +86,32 @@ def pour(hand: Hand, container: str) -> None:
 
     put_back(hand, original, hover=LIFT)
     release(hand, RELEASE_GAP)
-    hand.move(raised(hand.tcp(), 0.05), 0.2)
     go_home(hand)
     now = body_pose(env, container)
     moved = np.linalg.norm(now.translation()[:2] - original.translation()[:2])
     if moved > PUT_BACK_TOLERANCE or upright_tilt(now) > UPRIGHT_TOLERANCE:
         raise ActionFailed(NOT_PUT_BACK)
+    if not env.state()[LIQUID_BIT[container]]:
+        in_cup, in_container = where_the_liquid_is(env, container)
+        spilled = int((held_liquid & ~in_cup & ~in_container).sum())
+        raise ActionFailed(SPILLED if spilled > int((held_liquid & in_cup).sum()) else NOT_POURED)
+
+
+def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray, np.ndarray, mink.SE3]:
+    """The pour point P (world), the tilt axis (world), and the upright container pose, spout
+    along ``heading``, whose spout tip (``spout``: its pose in the container's frame) is at P.
+
+    P lies ``POUR_HEIGHT`` above the cup's rim, ``POUR_SETBACK`` from the cup's axis back
+    towards the container."""
+    heading_direction = np.array([math.cos(heading), math.sin(heading), 0.0])
+    pivot = cup_rim(env) + np.array([0.0, 0.0, POUR_HEIGHT]) - POUR_SETBACK * heading_direction
+    upright = mink.SE3.from_rotation(mink.SO3.from_z_radians(heading))
+    spout_at_pivot = with_translation(upright, pivot - upright.rotation().apply(spout.translation()))
+    return pivot, upright.rotation().apply(np.array([0.0, 1.0, 0.0])), spout_at_pivot
+
+
+def where_the_liquid_is(env: Any, container: str) -> tuple[np.ndarray, np.ndarray]:
+    """Masks over the container's particles: (in the cup, in the container)."""
+    particles = env.data.xipos[particle_bodies(env.model, LIQUID_PREFIX[container])]
+    in_container = CylinderVolume(env.model, f"{container}_inner").contains(env.data, particles)
+    return env.readout.cup.contains(env.data, particles), in_container

@@ -71,6 +71,13 @@ def site_pose(env: Any, name: str) -> mink.SE3:
     return _pose(site.xpos, site.xmat)
 
 
+def cup_rim(env: Any) -> np.ndarray:
+    """The centre of the cup's rim (world), from the ``cup_inner`` site."""
+    inner = site_pose(env, "cup_inner")
+    half_height = env.model.site("cup_inner").size[1]
+    return inner.translation() + inner.rotation().apply(np.array([0.0, 0.0, half_height]))
+
+
 def with_translation(pose: mink.SE3, position: np.ndarray) -> mink.SE3:
     return mink.SE3.from_rotation_and_translation(pose.rotation(), np.asarray(position, dtype=float))
 

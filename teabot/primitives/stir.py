@@ -16,10 +16,9 @@ import numpy as np
 
 from teabot.primitives.outcome import NOT_PUT_BACK
 from teabot.primitives.segments import (
-    CAREFUL,
     ActionFailed,
+    cup_rim,
     Hand,
-    body_pose,
     go_home,
     pick,
     put_back,
@@ -28,7 +27,6 @@ from teabot.primitives.segments import (
     transport,
     with_translation,
 )
-from teabot.primitives.drop import cup_rim
 
 GRASP_GAP = 0.024  # m around the 8 mm handle
 DRAW_OUT = 0.11  # m the spoon rises to leave its holder (tube top 0.08 m, tip at 0.01 m)
