@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mink
+import mujoco
 import numpy as np
 import pytest
 
@@ -50,3 +51,21 @@ def test_a_limit_that_is_not_a_box_is_refused() -> None:
     ik = DualArmIK(np.array([0.0, 0.0, 0.1]), np.array([1.0, 0.0, 0.0, 0.0]))
     with pytest.raises(ValueError, match="box"):
         type(ik.qp)(ik.configuration, ik.qp.row_limits, [], 1e-4)
+
+
+def test_the_hand_cannot_fold_into_its_own_forearm() -> None:
+    """Driven in joint space toward a wrist fold that puts the gripper 2 cm into the forearm
+    (j4 = 3.0, j5 = -1.53), the IK stops at the 5 mm self-collision clearance."""
+    ik = DualArmIK(np.array([0.0, 0.0, 0.1]), np.array([1.0, 0.0, 0.0, 0.0]))
+    folded = robot.pose("work", "r")
+    folded[4], folded[5] = 3.0, -1.53
+    fold = mink.PostureTask(ik.model, cost=1.0)
+    fold.set_target(ik.pack({"r": folded}))
+    for _ in range(300):
+        ik.configuration.integrate_inplace(ik.qp.solve(ik.configuration, [fold], ik.control_dt), ik.control_dt)
+    model, data = ik.model, ik.configuration.data
+    fromto = np.zeros(6)
+    hand = ["yumi_link_7_r", "gripper_r_base", "gripper_r_finger", "gripper_r_finger_m"]
+    gap = min(mujoco.mj_geomDistance(model, data, model.geom("yumi_link_4_r").id, model.geom(g).id, 0.2, fromto)
+              for g in hand)
+    assert gap == pytest.approx(0.005, abs=5e-4)

@@ -22,7 +22,8 @@ redundancy (7 joints, 6-D task) toward the "work" pose.
 mink's collision bound is written as a velocity, ``gain * (d - d_min) / dt``, but enters the QP as
 a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step closes at most a
 fraction ``k`` of the remaining gap, independent of the control rate. Clearances: 2 cm between the
-arms (links 2..7 and grippers), 5 mm from links 3..7 and the gripper to the body and the table top.
+arms (links 2..7 and grippers), 5 mm from links 3..7 and the gripper to the body and the table top,
+and 5 mm from the flange and gripper to the same arm's links 1..4 (self-collision).
 """
 
 from __future__ import annotations
@@ -117,9 +118,12 @@ class DualArmIK:
         }
         # (geom pairs, clearance, detection distance) in m. The fingertips must come down to 5 mm
         # above the table top (a sugar cube's grasp puts them 10 mm above it), not through it.
+        surroundings = [(_arm_geoms(arm, 3), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS]
+        # Self-collision: the hand folding back onto its own forearm or upper arm.
+        own_arm = [(_arm_geoms(arm, 7), [f"yumi_link_{i}_{arm}" for i in (1, 2, 3, 4)]) for arm in robot.ARMS]
         avoidance = [
             ([(_arm_geoms("l", 2), _arm_geoms("r", 2))], 0.02, 0.06),
-            ([(_arm_geoms(arm, 3), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS], 0.005, 0.04),
+            ([*surroundings, *own_arm], 0.005, 0.04),
         ]
         collision_limits = [
             mink.CollisionAvoidanceLimit(
