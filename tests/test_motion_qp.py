@@ -57,6 +57,7 @@ def test_the_hand_cannot_fold_into_its_own_forearm() -> None:
     """Driven in joint space toward a wrist fold that puts the gripper 2 cm into the forearm
     (j4 = 3.0, j5 = -1.53), the IK stops at the 5 mm self-collision clearance."""
     ik = DualArmIK(np.array([0.0, 0.0, 0.1]), np.array([1.0, 0.0, 0.0, 0.0]))
+    ik.set_joint_positions({arm: robot.pose("work", arm) for arm in robot.ARMS})
     folded = robot.pose("work", "r")
     folded[4], folded[5] = 3.0, -1.53
     fold = mink.PostureTask(ik.model, cost=1.0)
