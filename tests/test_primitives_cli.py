@@ -38,4 +38,5 @@ def test_a_run_writes_its_report(tmp_path: Path, capsys: pytest.CaptureFixture[s
     for step in report["executed"]:
         assert set(step) == {"action", "ok", "reason", "state_before", "state_after", "sim_time"}
         assert step["ok"] and step["reason"] is None and step["state_after"] == [0, 0, 0, 0, 0, 0]
+    assert (out / "episode.rrd").stat().st_size > 0
     assert "do_nothing" in capsys.readouterr().out

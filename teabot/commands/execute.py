@@ -13,6 +13,7 @@ import json
 import math
 import os
 import tempfile
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
@@ -77,15 +78,16 @@ def write_json_atomically(path: Path, payload: dict) -> None:
     os.replace(tmp, path)
 
 
-def open_recorder(out: Path | None, env: object) -> object | None:
-    """A Rerun recorder writing ``out/episode.rrd`` if one is wanted and installed."""
+def open_recorder(out: Path | None, env: object) -> AbstractContextManager:
+    """A Rerun recorder writing ``out/episode.rrd`` if one is wanted and installed (a context
+    manager: the file appears complete on exit), else a context that does nothing."""
     if out is None:
-        return None
+        return nullcontext()
     try:
         from teabot.recording import Recorder
     except ModuleNotFoundError as exc:
         if exc.name == "teabot.recording":
-            return None
+            return nullcontext()
         raise
     return Recorder(out / "episode.rrd", env)
 
@@ -100,16 +102,14 @@ def run(args: argparse.Namespace) -> int:
     env = TeaEnv(seed=args.seed)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    recorder = open_recorder(out, env)
     executed = []
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
-    for action in actions:
-        outcome = env.execute(action, noise=noise)
-        executed.append({"action": action, **outcome.to_dict()})
-        verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
-        print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
-    if recorder is not None and hasattr(recorder, "close"):
-        recorder.close()
+    with open_recorder(out, env):
+        for action in actions:
+            outcome = env.execute(action, noise=noise)
+            executed.append({"action": action, **outcome.to_dict()})
+            verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
+            print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
     all_ok = all(step["ok"] for step in executed)
     if out is not None:
         report = {
