@@ -16,14 +16,17 @@
   bar (the fingers close along x). Tilting about the bar pours.
 
   Switch: `kettle_button`, a push button on a ledge at the back (-x), a slide joint along z
-  with a spring (600 N/m, 8 mm of travel to a stiff end stop: 3 N latches it at 5 mm); a foot
-  under the ledge keeps a press inside the kettle's base, so it cannot tip the kettle. `kettle_switch` is the
-  centre of its top face, z pointing down (the direction a finger presses). The latch and
-  the heating are software (teabot/kettle.py) driven by this joint's position.
+  with a spring (600 N/m, 8 mm of travel to a stiff end stop: 3 N latches it at 5 mm); a
+  foot under the ledge keeps a press inside the kettle's base, so it cannot tip the kettle.
+  `kettle_switch` is the centre of its top face, z pointing down (the direction a finger
+  presses). The latch and the heating are software (teabot/kettle.py) driven by this
+  joint's position.
 
-  Water: 32 spheres (r 0.005 m, 2 g each) in a 4 x 4 x 2 grid resting on the kettle's
-  bottom, free bodies of their own (siblings of the kettle, not children). Frictionless
-  contacts (condim 1, priority over the walls) let them flow like a coarse liquid.
+  Water: 32 spheres (r 0.005 m, 2 g each) in two 4 x 4 layers on the kettle's bottom, the
+  upper one in the hollows of the lower, free bodies of their own (siblings of the kettle,
+  not children). Frictionless contacts (condim 1, priority over the walls) let them flow
+  like a coarse liquid; a light drag on their free joints (0.01 N s/m: a 2 g sphere falls
+  at up to 2 m/s) brings a pile to rest, so that it can sleep.
   Mass: kettle 0.33 kg + water 0.064 kg = 0.39 kg, within the YuMi's 0.5 kg payload.
 -->
 <mujoco model="kettle">

@@ -11,8 +11,8 @@
   Grasp: a bail bar along y at z = 0.128 (0.016 m square section); `milk_jug_grasp` at its
   centre, z pointing down, x across the bar.
 
-  Milk: 24 spheres (r 0.005 m, 2 g) in a 4 x 3 x 2 grid on the bottom, free bodies of their
-  own, frictionless like the water. Mass: jug 0.19 kg + milk 0.048 kg.
+  Milk: 24 spheres (r 0.005 m, 2 g) in two 4 x 3 layers on the bottom, free bodies of their
+  own, frictionless and lightly damped like the water. Mass: jug 0.19 kg + milk 0.048 kg.
 -->
 <mujoco model="milk_jug">
   <compiler angle="radian" autolimits="true"/>
