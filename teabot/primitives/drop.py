@@ -8,9 +8,12 @@ teabag inside the cup's inner volume) says whether it landed.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from teabot.primitives.outcome import GRASP_FAILED
+from teabot.props import SUGAR_CUBES
 from teabot.primitives.segments import (
     FAST,
     TRANSIT_Z,
@@ -38,13 +41,12 @@ GRIP_GAP = {"teabag": 0.026, "sugar": 0.032}  # m: opening before the grasp (tag
 RELEASE_GAP = 0.04
 
 
-def sugar_cube_to_take(env: object) -> str:
+def sugar_cube_to_take(env: Any) -> str:
     """The cube still in the bowl closest to the bowl's centre (the easiest to pinch)."""
     bowl = site_pose(env, "sugar_bowl_inner").translation()
-    radius = env.model.site("sugar_bowl_inner").size[0]  # type: ignore[attr-defined]
-    cubes = [f"sugar_cube_{i}" for i in range(3)]
-    distance = {cube: float(np.linalg.norm(body_pose(env, cube).translation()[:2] - bowl[:2])) for cube in cubes}
-    in_bowl = [cube for cube in cubes if distance[cube] < radius]
+    radius = env.model.site("sugar_bowl_inner").size[0]
+    distance = {cube: float(np.linalg.norm(body_pose(env, cube).translation()[:2] - bowl[:2])) for cube in SUGAR_CUBES}
+    in_bowl = [cube for cube in SUGAR_CUBES if distance[cube] < radius]
     if not in_bowl:  # nothing left to take
         raise ActionFailed(GRASP_FAILED)
     return min(in_bowl, key=distance.__getitem__)
@@ -67,8 +69,10 @@ def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
 
 
 def add_teabag(hand: Hand) -> None:
+    """Take the teabag by its tag and lower it into the cup."""
     drop_into_cup(hand, "teabag", GRIP_GAP["teabag"], DROP_HEIGHT["teabag"])
 
 
 def add_sugar(hand: Hand) -> None:
+    """Take a sugar cube from the bowl and drop it into the cup."""
     drop_into_cup(hand, sugar_cube_to_take(hand.env), GRIP_GAP["sugar"], DROP_HEIGHT["sugar"])

@@ -47,7 +47,7 @@ from teabot.readout import CylinderVolume, particle_bodies
 
 LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
 POUR_HEIGHT = 0.025  # m of the pour point above the cup's rim
-POUR_SETBACK = 0.02  # m of the pour point from the cup's axis back towards the container (the stream leaves the spout moving forward)
+POUR_SETBACK = 0.02  # m of the pour point back from the cup's axis (the stream leaves the spout moving forward)
 HOVER = 0.06  # m above the pour pose where the container turns to its pour heading
 # The spout's heading (world yaw) while pouring, per arm: back towards the robot and out
 # to the arm's own side, the container beyond the cup. There the wrist has the range to

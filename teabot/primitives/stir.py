@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import math
 
+import mink
 import numpy as np
 
 from teabot.primitives.outcome import NOT_PUT_BACK
 from teabot.primitives.segments import (
     ActionFailed,
-    cup_rim,
     Hand,
+    cup_rim,
     go_home,
     pick,
     put_back,
@@ -31,7 +32,10 @@ from teabot.primitives.segments import (
 GRASP_GAP = 0.024  # m around the 8 mm handle
 DRAW_OUT = 0.11  # m the spoon rises to leave its holder (tube top 0.08 m, tip at 0.01 m)
 TIP_CLEARANCE = 0.025  # m of the tip above the rim while carried over the cup
-TIP_DEPTH = 0.035  # m of the tip above the cup's inner bottom while stirring: in the cup, above the particles (the readout counts a splashed particle landing back as more liquid, which clears the stir)
+# m of the tip above the cup's inner bottom while stirring: inside the cup, above the
+# particles (the readout counts a splashed particle landing back as more liquid, which
+# clears `stirred`).
+TIP_DEPTH = 0.035
 STIR_RADIUS = 0.016  # m: inside the 36 mm inner radius with the bowl's 7.5 mm half width to spare
 TURNS = 1.5
 POINTS_PER_TURN = 8
@@ -40,11 +44,12 @@ PUT_BACK_TOLERANCE = 0.015  # m of the spoon tip from where it was taken
 
 
 def stir(hand: Hand) -> None:
+    """Take the spoon, stir the cup for ``TURNS`` turns, put the spoon back in its holder."""
     env = hand.env
     original = pick(hand, "spoon", "spoon_grasp", GRASP_GAP)
     tip = original.inverse() @ site_pose(env, "spoon_tip")  # the tip in the spoon's frame
 
-    def spoon_with_tip_at(point: np.ndarray) -> object:
+    def spoon_with_tip_at(point: np.ndarray) -> mink.SE3:
         return with_translation(original, point - original.rotation().apply(tip.translation()))
 
     tip_start = site_pose(env, "spoon_tip").translation()
