@@ -8,19 +8,30 @@ from typing import Sequence
 import numpy as np
 
 
-def _by_learner(rows: Sequence[dict], column: str) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """learner -> (numbers of adversarial demos, mean over seeds, standard deviation over seeds)."""
+def _by_learner(rows: Sequence[dict], column: str, robust: bool) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """learner -> (numbers of adversarial demos, centre, (2, n) error bar lengths below/above).
+
+    The centre is the mean over seeds with ± one standard deviation, or (``robust``) the
+    median with the interquartile range: fit times are skewed and shown on a log scale.
+    """
     curves = {}
     for learner in dict.fromkeys(row["learner"] for row in rows):
         ks = sorted({row["n_adversarial"] for row in rows if row["learner"] == learner})
-        values = [[row[column] for row in rows if row["learner"] == learner and row["n_adversarial"] == k] for k in ks]
-        curves[learner] = (np.array(ks), np.array([np.mean(v) for v in values]), np.array([np.std(v) for v in values]))
+        values = [np.array([row[column] for row in rows if row["learner"] == learner and row["n_adversarial"] == k])
+                  for k in ks]
+        if robust:
+            low, centre, high = np.array([np.percentile(v, [25, 50, 75]) for v in values]).T
+        else:
+            centre = np.array([v.mean() for v in values])
+            spread = np.array([v.std() for v in values])
+            low, high = centre - spread, centre + spread
+        curves[learner] = (np.array(ks), centre, np.vstack([centre - low, high - centre]))
     return curves
 
 
-def _plot_curves(axes, rows: Sequence[dict], column: str) -> None:
-    for learner, (ks, mean, std) in _by_learner(rows, column).items():
-        axes.errorbar(ks, mean, yerr=std, marker="o", capsize=3, label=learner)
+def _plot_curves(axes, rows: Sequence[dict], column: str, robust: bool = False) -> None:
+    for learner, (ks, centre, error) in _by_learner(rows, column, robust).items():
+        axes.errorbar(ks, centre, yerr=error, marker="o", capsize=3, label=learner)
     axes.set_xlabel("number of adversarial demonstrations")
     axes.grid(alpha=0.3)
 
@@ -41,7 +52,7 @@ def plot_returns(rows: Sequence[dict], path: Path) -> None:
     for column, style in (("expert_return", "k--"), ("random_return", "k:")):
         returns.axhline(np.mean([row[column] for row in rows]), color=style[0], linestyle=style[1:],
                         label=column.replace("_return", ""))
-    returns.set_ylabel("average return (20 episodes)")
+    returns.set_ylabel("average return (mean ± sd over seeds)")
     returns.set_title(f"{env}: return")
     returns.legend()
     _plot_curves(accuracy, rows, "accuracy")
@@ -56,14 +67,17 @@ def plot_returns(rows: Sequence[dict], path: Path) -> None:
 def plot_fit_times(rows: Sequence[dict], path: Path) -> None:
     """Fig. 3(c): time to fit each learner vs the number of adversarial demonstrations (log scale)."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(figsize=(5.5, 4.2))
-    _plot_curves(axes, rows, "fit_seconds")
+    _plot_curves(axes, rows, "fit_seconds", robust=True)
     axes.set_yscale("log")
-    axes.set_ylabel("fit time [s]")
+    for axis_formatter in (axes.yaxis.set_major_formatter, axes.yaxis.set_minor_formatter):
+        axis_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    axes.set_ylabel("fit time [s] (median, quartiles)")
     axes.set_title(f"{rows[0]['env']}: time to fit")
     axes.legend()
     fig.tight_layout()
