@@ -32,10 +32,10 @@ ARENA_FILE = ASSETS / "arena.xml"
 ROBOT_FILE = ASSETS / "yumi.xml"
 SPOUTED = ("kettle", "milk_jug")  # entries turned to point their spout (+x) at the cup
 
-# Physics: 2 ms steps, implicit-in-velocity integration (the robot's servo damping), Newton
-# solver with few iterations (it converges in 2-4 on this scene), and sleeping, so that
-# props and liquid at rest drop out of the pipeline until something touches them. The
-# sleep tolerance is 3 mm/s instead of MuJoCo's 1 mm/s: a pile of frictionless particles
+# Physics: 2 ms steps, implicit-in-velocity integration (the robot's servo damping), the
+# Newton solver (one to three iterations per step here; the caps only bound a bad step;
+# CG and PGS measured slower), and sleeping, so that props and liquid at rest drop out of
+# the pipeline until something touches them. The sleep tolerance is 3 mm/s instead of MuJoCo's 1 mm/s: a pile of frictionless particles
 # creeps at 1-2 mm/s for many seconds (its container rocks by hundredths of a degree),
 # which kept the whole jug awake. Friction cones stay MuJoCo's default (pyramidal,
 # impratio 1): elliptic cones with impratio 10 stop a friction grasp from creeping, but in
