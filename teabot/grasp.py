@@ -41,7 +41,7 @@ def weld_name(arm: str, prop: str) -> str:
     return f"grasp_{_validate_arm(arm)}_{prop}"
 
 
-@lru_cache(maxsize=None)
+@lru_cache(maxsize=64)  # a few entries per model; bounded, so old models are freed
 def _subtree_geoms(model: mujoco.MjModel, body_id: int) -> np.ndarray:
     """The geom ids of ``body_id`` and every body below it."""
     bodies = [b for b in range(model.nbody) if _is_below(model, b, body_id)]

@@ -83,7 +83,7 @@ def _shift_free_bodies(env: TeaEnv, bodies: list[str] | np.ndarray, offset: np.n
 def test_a_jug_out_of_reach_fails_and_pours_nothing() -> None:
     env = TeaEnv(seed=4)
     jug_and_milk = ["milk_jug", *particle_bodies(env.model, "milk_")]
-    _shift_free_bodies(env, jug_and_milk, np.array([0.45, 0.35, 0.0]))  # far out on the table
+    _shift_free_bodies(env, jug_and_milk, np.array([0.35, 0.30, 0.0]))  # on the table, 0.9 m from the shoulder
     env.step(50)
     outcome = env.execute("add_milk")
     assert not outcome.ok

@@ -12,7 +12,6 @@ Physical failures never raise; the arm lets go of what it holds and returns to t
 
 from __future__ import annotations
 
-import weakref
 from typing import Any, Callable
 
 import numpy as np
@@ -62,15 +61,11 @@ BIT_NOT_SET: dict[str, str] = {
     "stir": NOT_STIRRED,
 }
 
-_MOTIONS: "weakref.WeakKeyDictionary[Any, ArmMotion]" = weakref.WeakKeyDictionary()
-
-
 def motion_for(env: Any) -> ArmMotion:
-    """The motion layer of ``env`` (built once per environment and model: its IK model compiles)."""
-    motion = _MOTIONS.get(env)
-    if motion is None or motion.env.model is not env.model:
-        motion = _MOTIONS[env] = ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
-    return motion
+    """The motion layer the primitives drive ``env`` with. Built per action (about 8 ms, the
+    robot-only IK model compiles; an action takes seconds): it keeps no state between
+    actions, since every move starts from the servo targets in ``env.data.ctrl``."""
+    return ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
 
 
 def as_noise(noise: float | MotionNoise | None, rng: np.random.Generator) -> MotionNoise:
