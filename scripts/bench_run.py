@@ -10,6 +10,9 @@ machine slows both alike, and prints
   the recorder's own time (its callbacks, its start and its close, timed inside the
   recording runs) over the rest of those runs — the same figure without the noise of
   comparing two sets of runs on a shared machine;
+- the same ratio in CPU seconds of the whole process (every thread: Rerun's encoder and
+  the software renderer's workers too), which a busy machine distorts far less than wall
+  time;
 - the median size of ``episode.rrd`` per simulated minute.
 
 Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
@@ -38,16 +41,16 @@ STAGES = ("generate", "fit", "plan", "execute", "record")
 def one_run(seed: int, record: bool, out: Path) -> dict[str, float]:
     """One ``teabot run`` in this process; its stage timings, total wall time and recording size."""
     argv = ["run", "--seed", str(seed), "--out", str(out)] + ([] if record else ["--no-record"])
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(io.StringIO()):
         code = teabot(argv)
-    total = time.perf_counter() - started
+    total, cpu = time.perf_counter() - started, time.process_time() - cpu_started
     report = json.loads((out / "report.json").read_text())
     if code != 0:
         sys.exit(f"teabot run --seed {seed} did not make tea (exit {code}): {report['stop_reason']}")
     simulated = sum(step["sim_time"] for step in report["executed"])
     result = {stage: report["timings"].get(stage, 0.0) for stage in STAGES}
-    result.update(total=total, simulated=simulated)
+    result.update(total=total, cpu=cpu, simulated=simulated)
     if record:
         result["mb_per_sim_minute"] = (out / "episode.rrd").stat().st_size / 1e6 / (simulated / 60.0)
     return result
@@ -79,6 +82,11 @@ def main() -> None:
     print(f"recording / no recording (total wall time): {ratio:.3f} ({(ratio - 1) * 100:+.1f} %)")
     own = median(runs[True], "record") / (median(runs[True], "total") - median(runs[True], "record"))
     print(f"recorder's own time / the rest of the same runs: {own:.3f} (target <= 0.25)")
+    cpu_ratio = median(runs[True], "cpu") / median(runs[False], "cpu")
+    print(
+        f"CPU seconds (all threads: Rerun's encoder, the renderer's): {median(runs[False], 'cpu'):.2f} without, "
+        f"{median(runs[True], 'cpu'):.2f} with recording, ratio {cpu_ratio:.3f}"
+    )
     print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
     print(f"episode.rrd: {median(runs[True], 'mb_per_sim_minute'):.2f} MB per simulated minute")
 
