@@ -12,7 +12,7 @@ exactly this episode without IK, primitives, heater, readout or observers. Print
 - the median ratio of the episode's wall time to the raw replay's (control overhead;
   1.0 would mean the control costs nothing).
 
-    .venv/bin/python scripts/bench_episode.py [--seeds 5] [--noise 1.0]
+    .venv/bin/python scripts/bench_episode.py [--seeds 5] [--noise 1.0] [--no-sleep]
 """
 
 from __future__ import annotations
@@ -50,9 +50,9 @@ class TickLog:
         self.sleep_policy.append(env.model.tree_sleep_policy.copy())
 
 
-def replay_seconds(seed: int, log: TickLog) -> float:
+def replay_seconds(seed: int, sleep: bool, log: TickLog) -> float:
     """Wall seconds of raw ``mj_step`` for the logged episode, on a fresh scene of ``seed``."""
-    env = TeaEnv(seed=seed)
+    env = TeaEnv(seed=seed, sleep=sleep)
     model, data, steps = env.model, env.data, env.steps_per_tick
     start = time.perf_counter()
     for ctrl, active, eq_data, forcerange, policy in zip(
@@ -67,33 +67,35 @@ def replay_seconds(seed: int, log: TickLog) -> float:
     return time.perf_counter() - start
 
 
-def run(seed: int, noise: float) -> tuple[bool, float, float, float]:
+def run(seed: int, noise: float, sleep: bool) -> tuple[bool, float, float, float]:
     """(success, simulated s, wall s, raw replay wall s) of one episode."""
-    env = TeaEnv(seed=seed)
+    env = TeaEnv(seed=seed, sleep=sleep)
     log = TickLog()
     env.add_observer(log)
     start = time.perf_counter()
     outcomes = [env.execute(action, noise=noise) for action in EPISODE]
     wall = time.perf_counter() - start
     success = all(outcome.ok for outcome in outcomes) and env.state() == TEA_MADE
-    return success, env.sim_time, wall, replay_seconds(seed, log)
+    return success, env.sim_time, wall, replay_seconds(seed, sleep, log)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5, help="episodes, seeds 0 .. N-1 (default: 5)")
     parser.add_argument("--noise", type=float, default=DEFAULT_NOISE_SCALE, help="motion noise scale (default: 1)")
+    parser.add_argument("--sleep", action=argparse.BooleanOptionalAction, default=True,
+                        help="MuJoCo's sleeping islands (default: on)")
     args = parser.parse_args()
     if args.seeds < 1 or not args.noise >= 0:
         parser.error("--seeds must be >= 1 and --noise >= 0")
     rows = []
     for seed in range(args.seeds):
-        success, sim, wall, raw = run(seed, args.noise)
+        success, sim, wall, raw = run(seed, args.noise, args.sleep)
         rows.append((success, sim, wall, raw))
         print(f"seed {seed}: {'ok  ' if success else 'FAIL'} {sim:6.1f} s simulated in {wall:5.2f} s wall "
               f"({sim / wall:5.1f}x real time), raw mj_step replay {raw:5.2f} s, ratio {wall / raw:.2f}")
     successes, sims, walls, raws = zip(*rows)
-    print(f"{args.seeds} episodes {' -> '.join(EPISODE)}, noise {args.noise:g}")
+    print(f"{args.seeds} episodes {' -> '.join(EPISODE)}, noise {args.noise:g}, sleep {'on' if args.sleep else 'off'}")
     print(f"median wall time {statistics.median(walls):.2f} s for {statistics.median(sims):.1f} simulated s")
     print(f"success rate {100.0 * sum(successes) / len(successes):.0f} %")
     print(f"median real-time factor {statistics.median(s / w for s, w in zip(sims, walls)):.1f}x")
