@@ -2,15 +2,22 @@
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
-__all__ = ["TeaEnv"]
+# Public name -> the module that defines it. Imported on first use, so that MuJoCo and
+# Rerun load only when needed and `teabot learn` and friends start fast.
+_LAZY: dict[str, str] = {
+    "TeaEnv": "teabot.env",
+    "Recorder": "teabot.recording",
+    "ClosedLoopExecutor": "teabot.closed_loop",
+    "Episode": "teabot.closed_loop",
+}
+
+__all__ = list(_LAZY)
 
 
 def __getattr__(name: str) -> Any:
-    # Import MuJoCo lazily so that `teabot learn` and friends start fast.
-    if name == "TeaEnv":
-        from teabot.env import TeaEnv
-
-        return TeaEnv
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'teabot' has no attribute {name!r}")
