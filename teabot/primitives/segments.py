@@ -148,6 +148,16 @@ class Hand:
             raise ActionFailed(result.reason)
         self.check_held()
 
+    def push(self, target: mink.SE3, speed: float) -> None:
+        """A contact move: towards ``target`` until it gets there or something stops it (the
+        table, the cup's bottom, a button's end stop), where the motion layer's ``timeout``
+        (the IK arrived, the arm did not) means "touched". Aimed precisely."""
+        try:
+            self.move(target, speed, precise=True)
+        except ActionFailed as failure:
+            if failure.reason != TIMEOUT:
+                raise
+
     def move_held(self, object_target: mink.SE3, speed: float, *, precise: bool = False) -> None:
         """Move so that the held object reaches ``object_target``."""
         self.move(object_target @ self.grasp_offset.inverse(), speed, precise=precise)
@@ -237,14 +247,9 @@ def tilt_about(hand: Hand, pivot: np.ndarray, axis: np.ndarray, start: mink.SE3,
 
 
 def lower_onto(hand: Hand, object_target: mink.SE3) -> None:
-    """Lower the held object towards ``object_target`` until it gets there or something
-    stops it (the table, the cup's bottom or wall): a contact move, where the motion
-    layer's ``timeout`` (the IK arrived, the arm did not) means "touched down"."""
-    try:
-        transport(hand, object_target)
-    except ActionFailed as failure:
-        if failure.reason != TIMEOUT:
-            raise
+    """Lower the held object towards ``object_target`` until it touches down (a contact
+    move, aimed precisely: a spoon goes back into a holder with 2 mm to spare)."""
+    hand.push(object_target @ hand.grasp_offset.inverse(), CAREFUL)
 
 
 def release(hand: Hand, gap: float) -> None:
