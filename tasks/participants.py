@@ -50,6 +50,7 @@ class Script:
 
     @property
     def hesitations(self) -> int:
+        """How many ``do_nothing`` steps the script holds."""
         return self.actions.count("do_nothing")
 
 
@@ -84,6 +85,7 @@ class Participant:
 
     @property
     def order_model(self) -> MallowsOrder:
+        """The distribution this participant's ingredient orders are drawn from."""
         return MallowsOrder(self.favourite, self.dispersion)
 
     def kettle_slot(self, order: tuple[str, ...]) -> int:
