@@ -10,7 +10,7 @@ A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_obser
 - ``robot/joints/{left,right}`` (rad) and ``robot/gripper_opening`` (m, the sum of the
   two finger joints) as time series;
 - ``state/bits/<bit>`` (a lane per bit of the task state, read off the physics) and
-  ``state/water_temperature`` (°C in the cup);
+  ``state/temperature/{kettle,cup}`` (°C of the kettle's water and of the water in the cup);
 - ``action/current`` (the action being executed) and ``action/log`` (a text log of
   every start and outcome), fed by the executor through :meth:`Recorder.action_started`
   and :meth:`Recorder.action_finished`;
@@ -56,6 +56,7 @@ class RecordableEnv(Protocol):
 
     model: mujoco.MjModel
     data: mujoco.MjData
+    kettle: Any  # the heating model; ``kettle.temperature_`` is its water's temperature (°C)
 
     @property
     def sim_time(self) -> float: ...
@@ -263,7 +264,7 @@ class Recorder:
         :meth:`close`, so a file under ``path`` is always a complete recording.
     env: the environment; the recorder registers itself with ``env.add_observer``.
     pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
-    state_hz: rate at which the six bits and the water temperature are read.
+    state_hz: rate at which the six bits and the temperatures are read.
     camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
         of recording on a CPU renderer, hence the low default.
     camera_size: (height, width) of the camera image in pixels.
@@ -311,7 +312,8 @@ class Recorder:
         self.moving_bodies, self.body_paths = self._log_geometry()
         self.poses = PoseBuffer(self.moving_bodies)
         self.joint_groups = self._joint_groups()
-        self.temperatures = ScalarBuffer("state/water_temperature", 1)
+        self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
+        self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
         self.last_bits: tuple[int, ...] | None = None
         self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
         env.add_observer(self.observe)
@@ -418,9 +420,10 @@ class Recorder:
             if self.last_bits is None or self.last_bits[i] != bit:
                 self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
         self.last_bits = bits
+        self.kettle_temperatures.append(t, self.env.kettle.temperature_)
         temperature = self.env.water_temperature()
         if temperature is not None:
-            self.temperatures.append(t, temperature)
+            self.cup_temperatures.append(t, temperature)
 
     def _log_camera(self, t: float) -> None:
         self.renderer.update_scene(self.env.data, camera=self.camera)
@@ -434,7 +437,8 @@ class Recorder:
             self._send_poses()
         for series, _ in self.joint_groups:
             series.send(self.stream)
-        self.temperatures.send(self.stream)
+        self.kettle_temperatures.send(self.stream)
+        self.cup_temperatures.send(self.stream)
 
     def _send_poses(self) -> None:
         """One ``Transform3D`` column batch per body, holding only the samples at which it moved."""
@@ -559,7 +563,7 @@ def default_blueprint() -> rrb.Blueprint:
                 rrb.Tabs(
                     rrb.BarChartView(name="Demonstration weights", origin="learner/weights"),
                     rrb.TextDocumentView(name="Learner", origin="learner/summary"),
-                    rrb.TimeSeriesView(name="Water in the cup (°C)", origin="state/water_temperature"),
+                    rrb.TimeSeriesView(name="Water in the kettle and the cup (°C)", origin="state/temperature"),
                 ),
                 row_shares=[3, 2, 2, 2],
             ),
