@@ -8,9 +8,10 @@ exactly this episode without IK, primitives, heater, readout or observers. Print
 
 - the median wall time of an episode and its simulated duration;
 - the success rate (every action ok and the final state [1,1,1,1,1,1]);
-- the median real-time factor (simulated s / wall s);
-- the median ratio of the episode's wall time to the raw replay's (control overhead;
-  1.0 would mean the control costs nothing).
+- the median real-time factor (simulated s / wall s, and per CPU second of this process,
+  which other work on a shared machine disturbs less);
+- the median ratio of the episode's time to the raw replay's (control overhead; 1.0
+  would mean the control costs nothing), by wall clock and by CPU time.
 
     .venv/bin/python scripts/bench_episode.py [--seeds 5] [--noise 1.0] [--no-sleep]
 """
@@ -18,7 +19,7 @@ exactly this episode without IK, primitives, heater, readout or observers. Print
 from __future__ import annotations
 
 import argparse
-import statistics
+from statistics import median
 import time
 from dataclasses import dataclass, field
 
@@ -50,11 +51,22 @@ class TickLog:
         self.sleep_policy.append(env.model.tree_sleep_policy.copy())
 
 
-def replay_seconds(seed: int, sleep: bool, log: TickLog) -> float:
-    """Wall seconds of raw ``mj_step`` for the logged episode, on a fresh scene of ``seed``."""
+@dataclass(frozen=True)
+class Timing:
+    wall: float  # s
+    cpu: float  # s of this process's CPU time
+
+    @classmethod
+    def since(cls, wall_start: float, cpu_start: float) -> Timing:
+        return cls(time.perf_counter() - wall_start, time.process_time() - cpu_start)
+
+
+def replay(seed: int, sleep: bool, log: TickLog) -> tuple[Timing, np.ndarray]:
+    """Time of raw ``mj_step`` for the logged episode, on a fresh scene of ``seed``, and the
+    final ``qpos`` (to check that the replay reproduced the episode)."""
     env = TeaEnv(seed=seed, sleep=sleep)
     model, data, steps = env.model, env.data, env.steps_per_tick
-    start = time.perf_counter()
+    wall_start, cpu_start = time.perf_counter(), time.process_time()
     for ctrl, active, eq_data, forcerange, policy in zip(
         log.ctrl, log.eq_active, log.eq_data, log.forcerange, log.sleep_policy
     ):
@@ -64,19 +76,23 @@ def replay_seconds(seed: int, sleep: bool, log: TickLog) -> float:
         model.actuator_forcerange[:] = forcerange
         model.tree_sleep_policy[:] = policy
         mujoco.mj_step(model, data, nstep=steps)
-    return time.perf_counter() - start
+    return Timing.since(wall_start, cpu_start), data.qpos.copy()
 
 
-def run(seed: int, noise: float, sleep: bool) -> tuple[bool, float, float, float]:
-    """(success, simulated s, wall s, raw replay wall s) of one episode."""
+def run(seed: int, noise: float, sleep: bool) -> tuple[bool, float, Timing, Timing]:
+    """(success, simulated s, episode time, raw replay time) of one episode."""
     env = TeaEnv(seed=seed, sleep=sleep)
     log = TickLog()
     env.add_observer(log)
-    start = time.perf_counter()
+    wall_start, cpu_start = time.perf_counter(), time.process_time()
     outcomes = [env.execute(action, noise=noise) for action in EPISODE]
-    wall = time.perf_counter() - start
+    episode = Timing.since(wall_start, cpu_start)
     success = all(outcome.ok for outcome in outcomes) and env.state() == TEA_MADE
-    return success, env.sim_time, wall, replay_seconds(seed, sleep, log)
+    raw, replay_qpos = replay(seed, sleep, log)
+    divergence = float(np.max(np.abs(replay_qpos - env.data.qpos)))
+    if divergence > 1e-3:
+        print(f"  warning: the replay of seed {seed} diverged by {divergence:.3g} in qpos")
+    return success, env.sim_time, episode, raw
 
 
 def main() -> None:
@@ -90,16 +106,21 @@ def main() -> None:
         parser.error("--seeds must be >= 1 and --noise >= 0")
     rows = []
     for seed in range(args.seeds):
-        success, sim, wall, raw = run(seed, args.noise, args.sleep)
-        rows.append((success, sim, wall, raw))
-        print(f"seed {seed}: {'ok  ' if success else 'FAIL'} {sim:6.1f} s simulated in {wall:5.2f} s wall "
-              f"({sim / wall:5.1f}x real time), raw mj_step replay {raw:5.2f} s, ratio {wall / raw:.2f}")
-    successes, sims, walls, raws = zip(*rows)
+        success, sim, episode, raw = run(seed, args.noise, args.sleep)
+        rows.append((success, sim, episode, raw))
+        print(f"seed {seed}: {'ok  ' if success else 'FAIL'} {sim:6.1f} s simulated in {episode.wall:5.2f} s wall "
+              f"({sim / episode.wall:5.1f}x real time; {sim / episode.cpu:5.1f}x per CPU s), raw mj_step replay "
+              f"{raw.wall:5.2f} s, ratio {episode.wall / raw.wall:.2f} wall, {episode.cpu / raw.cpu:.2f} CPU")
+    successes, sims, episodes, raws = zip(*rows)
+
     print(f"{args.seeds} episodes {' -> '.join(EPISODE)}, noise {args.noise:g}, sleep {'on' if args.sleep else 'off'}")
-    print(f"median wall time {statistics.median(walls):.2f} s for {statistics.median(sims):.1f} simulated s")
+    print(f"median wall time {median([e.wall for e in episodes]):.2f} s for {median(sims):.1f} simulated s")
     print(f"success rate {100.0 * sum(successes) / len(successes):.0f} %")
-    print(f"median real-time factor {statistics.median(s / w for s, w in zip(sims, walls)):.1f}x")
-    print(f"median wall / raw mj_step (same motion, replayed) {statistics.median(w / r for w, r in zip(walls, raws)):.2f}")
+    print(f"median real-time factor {median([s / e.wall for s, e in zip(sims, episodes)]):.1f}x wall, "
+          f"{median([s / e.cpu for s, e in zip(sims, episodes)]):.1f}x per CPU s")
+    print(f"median episode / raw mj_step replay of the same motion: "
+          f"{median([e.wall / r.wall for e, r in zip(episodes, raws)]):.2f} wall, "
+          f"{median([e.cpu / r.cpu for e, r in zip(episodes, raws)]):.2f} CPU")
 
 
 if __name__ == "__main__":
