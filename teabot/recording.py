@@ -38,7 +38,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from tasks.task import BITS
+from tasks.task import ACTIONS, BITS
 
 TIMELINE = "sim_time"
 ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
@@ -49,6 +49,9 @@ MOVED_QUAT = 1e-5
 PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
 RENDER_SLICES, RENDER_STACKS = 12, 8  # tessellation of spheres, capsules and cylinders in the camera image
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
+IDLE = "idle"  # the action lane between two actions
+BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
+ACTION_RGBA = (0xE53935FF, 0x1E88E5FF, 0xFDD835FF, 0xFFFFFFFF, 0x8D6E63FF, 0x8E24AAFF, 0x616161FF)  # by ACTIONS
 
 
 class RecordableEnv(Protocol):
@@ -310,6 +313,7 @@ class Recorder:
         self.stream.set_log_tick_enabled(False)
         self.stream.save(self.partial_path, default_blueprint=default_blueprint())
         self.moving_bodies, self.body_paths = self._log_geometry()
+        self._log_lane_styles()
         self.poses = PoseBuffer(self.moving_bodies)
         self.joint_groups = self._joint_groups()
         self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
@@ -346,6 +350,17 @@ class Recorder:
                 paths[body] = path
         self.stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         return moving, paths
+
+    def _log_lane_styles(self) -> None:
+        """How the state-timeline lanes draw their values: a bit as off/on, an action by name."""
+        bit_style = rr.StateConfiguration(values=["0", "1"], labels=["0", "1"], colors=[BIT_OFF_RGBA, BIT_ON_RGBA])
+        for name in BITS:
+            self.stream.log(f"state/bits/{name}", bit_style, static=True)
+        self.stream.log(
+            "action/current",
+            rr.StateConfiguration(values=[*ACTIONS, IDLE], colors=[*ACTION_RGBA, BIT_OFF_RGBA]),
+            static=True,
+        )
 
     def _joint_groups(self) -> list[tuple[ScalarBuffer, np.ndarray]]:
         """``(buffer, qpos addresses (series, k))`` per plotted group; a series is the sum over k.
@@ -465,7 +480,7 @@ class Recorder:
     def action_finished(self, action: str, outcome: Any) -> None:
         """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
         self._at_now()
-        self.stream.log("action/current", rr.StateChange(state="idle"))
+        self.stream.log("action/current", rr.StateChange(state=IDLE))
         if outcome.ok:
             text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
         else:

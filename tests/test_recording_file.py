@@ -21,8 +21,8 @@ def state_changes(path: Path, entity: str) -> list[str]:
 
     values: list[str] = []
     for chunk in RrdReader(path).store().stream():
-        if chunk.entity_path == entity:
-            batch = chunk.to_record_batch()
+        batch = chunk.to_record_batch()
+        if chunk.entity_path == entity and "StateChange:state" in batch.schema.names:
             values += [v[0] for v in batch.column("StateChange:state").to_pylist() if v]
     return values
 
@@ -90,6 +90,12 @@ def test_the_bits_follow_the_physics(recorded: tuple[Path, Recorder, object]) ->
     assert state_changes(path, "/state/bits/water_hot") == ["0", "1"]
     assert state_changes(path, "/state/bits/cup_water") == ["0"]
     assert state_changes(path, "/action/current") == ["switch_kettle", "idle"]
+
+
+def test_the_lanes_are_styled(recorded: tuple[Path, Recorder, object]) -> None:
+    summary = recording_summary(recorded[0])
+    for entity in ("/state/bits/water_hot", "/action/current"):
+        assert "StateConfiguration:values" in summary[entity]
 
 
 def test_a_recording_into_a_missing_folder_is_refused(tmp_path: Path, recorded: tuple[Path, Recorder, object]) -> None:
