@@ -59,10 +59,9 @@ KETTLE_BUTTON_JOINT = "kettle_button"
 KETTLE_BUTTON_TRAVEL = 0.008  # m, to the end stop
 KETTLE_BUTTON_LATCH_DEPTH = 0.005  # m: pressed this deep, the kettle switches on
 
-# Liquids: spheres named <prefix><index>, free bodies of their own.
-PARTICLE_RADIUS = 0.005  # m
-WATER_PREFIX, N_WATER = "water_", 32
-MILK_PREFIX, N_MILK = "milk_", 24
+# Liquids: spheres named <prefix><index>, free bodies of their own (radii in m).
+WATER_PREFIX, N_WATER, WATER_RADIUS = "water_", 32, 0.005
+MILK_PREFIX, N_MILK, MILK_RADIUS = "milk_", 24, 0.004  # smaller: the jug's spout is narrower
 
 # Cup geometry (m), in the cup's frame.
 CUP_INNER_RADIUS = 0.036

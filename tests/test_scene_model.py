@@ -45,9 +45,8 @@ def test_prop_constants_match_the_mjcf(env: TeaEnv) -> None:
     centre = env.data.site_xpos[cup.site_id]
     assert centre[2] - cup.half_height == pytest.approx(bottom[2])
     assert bottom[2] - env.body_pose("cup")[0][2] == pytest.approx(props.CUP_INNER_BOTTOM)
-    for particle in (*env.readout.water, *env.readout.milk):
-        geom = env.model.body_geomadr[particle]
-        assert env.model.geom_size[geom, 0] == pytest.approx(props.PARTICLE_RADIUS)
+    for particles, radius in ((env.readout.water, props.WATER_RADIUS), (env.readout.milk, props.MILK_RADIUS)):
+        assert env.model.geom_size[env.model.body_geomadr[particles], 0] == pytest.approx(radius)
     button = env.model.joint(props.KETTLE_BUTTON_JOINT)
     assert tuple(button.range) == pytest.approx((-props.KETTLE_BUTTON_TRAVEL, 0.0))
     assert 0 < props.KETTLE_BUTTON_LATCH_DEPTH < props.KETTLE_BUTTON_TRAVEL

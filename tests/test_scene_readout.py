@@ -64,6 +64,14 @@ def test_sugar_cube_in_the_cup_sets_only_cup_sugar(env: TeaEnv) -> None:
     assert env.state() == (0, 0, 0, 1, 0, 0)
 
 
+@pytest.mark.parametrize("body", ["teabag", "sugar_cube_0"])
+def test_a_drop_from_above_the_rim_lands_in_the_cup(env: TeaEnv, body: str) -> None:
+    place(env, body, cup_point(env, 0.15))  # lands at about 1.7 m/s
+    env.step(seconds(env, 1.0))
+    assert sum(env.contents()) == 1
+    assert env.body_pose(body)[0][2] > env.site_pose(props.CUP_CENTER)[0][2] - 0.001, "not through the bottom"
+
+
 def test_things_next_to_the_cup_do_not_count(env: TeaEnv) -> None:
     cup, _ = env.body_pose("cup")
     place(env, "teabag", cup + (0.0, 0.08, 0.001))
@@ -74,7 +82,7 @@ def test_things_next_to_the_cup_do_not_count(env: TeaEnv) -> None:
 
 @pytest.mark.parametrize(("container", "spout", "bit"), [("kettle", props.KETTLE_SPOUT, 1), ("milk_jug", props.MILK_JUG_SPOUT, 2)])
 def test_tilting_a_container_over_the_cup_pours(env: TeaEnv, container: str, spout: str, bit: int) -> None:
-    pour(env, container, spout, tilt_deg=30.0)  # below the spout's rise: nothing comes out
+    pour(env, container, spout, tilt_deg=20.0)  # well below the spout's 35° rise: nothing comes out
     assert env.contents() == (0, 0, 0, 0)
     env.reset(seed=0)
     env.step(seconds(env, 0.3))

@@ -17,7 +17,7 @@
   <compiler angle="radian" autolimits="true"/>
   <default>
     <default class="cup">
-      <geom type="box" condim="4" friction="0.9 0.02 0.001" rgba="0.93 0.93 0.90 1" density="2200"/>
+      <geom type="box" condim="4" friction="0.9 0.02 0.001" solref="0.005 1" rgba="0.93 0.93 0.90 1" density="2200"/>
       <site group="5" rgba="0.2 0.6 1 0.3"/>
     </default>
   </default>

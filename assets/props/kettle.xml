@@ -5,11 +5,15 @@
   turns the kettle so that the spout points at the cup.
 
   Body: a 12-gon of wall boxes (inner radius 0.040 m, inner height 0.080 m from z = 0.005 to
-  the lid at z = 0.085) closed by a lid. The front wall segment (+x) has a window from
-  z = 0.035 to 0.062 that opens into the spout: a closed tube rising at 35 degrees, 0.021 m
-  wide and 0.022 m high inside, so water leaves only through the spout tip (`kettle_spout`,
-  x along the outflow) once the kettle tilts forward (about its y axis) past about 35 degrees.
-  The water's surface at rest (two layers, z < 0.03) stays below the window.
+  the lid at z = 0.085) closed by a lid. Like a teapot's, the spout leaves at the bottom:
+  the front wall segment (+x) stands above a mouth from the inner bottom (z = 0.005) to
+  z = 0.032 into a closed tube rising at 35 degrees, 0.021 m wide, 0.022 m high inside and
+  0.07 m long, whose tip (`kettle_spout`, x along the outflow; z = 0.054, 0.045 m beyond the
+  wall) stands above the water at rest (z < 0.025). Water leaves only through the tip, once
+  the kettle is tipped forward (about its y axis) past the tube's rise: tilted slowly, the
+  first particle runs out at about 32 degrees and a quarter of them by 38 degrees. (A mouth
+  higher up the wall held the water back until the kettle was tipped past 90 degrees: the
+  particles lie in the front corner, below it.)
 
   Grasp: a bail handle across the top, a bar along y of 0.016 m square section at z = 0.147;
   `kettle_grasp` is its centre with z pointing down (the top-down approach) and x across the
@@ -48,22 +52,21 @@
     <body name="kettle" childclass="kettle">
       <freejoint name="kettle"/>
       <geom name="kettle_bottom" type="cylinder" size="0.044 0.0025" pos="0 0 0.0025" mass="0.06"/>
-      <!-- Eleven of twelve wall segments; the twelfth (+x) is the spout window, below. -->
+      <!-- Eleven of twelve wall segments; the twelfth (+x) stands above the spout's mouth. -->
       <frame euler="0 0 0.52359878">
         <replicate count="11" euler="0 0 0.52359878">
           <geom name="kettle_wall" size="0.002 0.0120 0.040" pos="0.042 0 0.045"/>
         </replicate>
       </frame>
-      <geom name="kettle_front_low" size="0.002 0.0120 0.015" pos="0.042 0 0.020"/>
-      <geom name="kettle_front_high" size="0.002 0.0120 0.0115" pos="0.042 0 0.0735"/>
+      <geom name="kettle_front" size="0.002 0.0120 0.0265" pos="0.042 0 0.0585"/>
       <geom name="kettle_lid" type="cylinder" size="0.046 0.002" pos="0 0 0.087" mass="0.03"/>
       <!-- Spout: a rectangular tube from the window, its floor at the window's lower edge. -->
-      <frame pos="0.040 0 0.035" euler="0 -0.61086524 0">
-        <geom name="kettle_spout_floor" size="0.030 0.0128 0.002" pos="0.030 0 -0.002"/>
-        <geom name="kettle_spout_roof" size="0.030 0.0128 0.002" pos="0.030 0 0.024"/>
-        <geom name="kettle_spout_side_l" size="0.030 0.002 0.013" pos="0.030 0.0126 0.011"/>
-        <geom name="kettle_spout_side_r" size="0.030 0.002 0.013" pos="0.030 -0.0126 0.011"/>
-        <site name="kettle_spout" pos="0.060 0 0.011"/>
+      <frame pos="0.040 0 0.005" euler="0 -0.61086524 0">
+        <geom name="kettle_spout_floor" size="0.035 0.0128 0.002" pos="0.035 0 -0.002"/>
+        <geom name="kettle_spout_roof" size="0.035 0.0128 0.002" pos="0.035 0 0.024"/>
+        <geom name="kettle_spout_side_l" size="0.035 0.002 0.013" pos="0.035 0.0126 0.011"/>
+        <geom name="kettle_spout_side_r" size="0.035 0.002 0.013" pos="0.035 -0.0126 0.011"/>
+        <site name="kettle_spout" pos="0.070 0 0.011"/>
       </frame>
       <!-- Bail handle: two posts and a bar along y. -->
       <geom name="kettle_post_l" class="kettle_handle" size="0.006 0.004 0.026" pos="0 0.036 0.115"/>

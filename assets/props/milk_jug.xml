@@ -3,16 +3,19 @@
 
   Frame: origin at the centre of the base on the table, z up, the spout along +x (the scene
   turns it to point at the cup). Walls: a 12-gon, inner radius 0.032 m, inner height 0.065 m
-  (z = 0.005 ... 0.070, lid above). The front segment has a window (z = 0.030 ... 0.053)
-  into a closed spout tube rising at 35 degrees (0.017 m wide, 0.019 m high inside);
-  `milk_jug_spout` is the tube's exit, x along the outflow. It pours once tilted forward
-  (about y) past about 35 degrees.
+  (z = 0.005 ... 0.070, lid above). The front segment stands above a mouth at the bottom
+  (z = 0.005 ... 0.028) into a closed spout tube rising at 35 degrees (0.017 m wide, 0.019 m
+  high, 0.065 m long inside); `milk_jug_spout` is the tube's exit (z = 0.050, 0.042 m beyond
+  the wall), x along the outflow. It pours once tipped forward (about y) past the tube's
+  rise: tilted slowly, the first particle runs out at about 38 degrees, a quarter by 43.
 
   Grasp: a bail bar along y at z = 0.128 (0.016 m square section); `milk_jug_grasp` at its
   centre, z pointing down, x across the bar.
 
-  Milk: 24 spheres (r 0.005 m, 2 g) in two 4 x 3 layers on the bottom, free bodies of their
-  own, frictionless and lightly damped like the water. Mass: jug 0.19 kg + milk 0.048 kg.
+  Milk: 24 spheres (r 0.004 m, 2 g) in two 4 x 3 layers on the bottom, free bodies of their
+  own, frictionless and lightly damped like the water. Smaller than the water's, because
+  the jug's mouth is 0.017 m wide: spheres of 0.010 m jammed in it (two abreast do not fit)
+  and left over half the milk in the jug at any tilt. Mass: jug 0.19 kg + milk 0.048 kg.
 -->
 <mujoco model="milk_jug">
   <compiler angle="radian" autolimits="true"/>
@@ -25,7 +28,7 @@
       </default>
     </default>
     <default class="milk">
-      <geom type="sphere" size="0.005" mass="0.002" condim="1" priority="2" solref="0.004 1"
+      <geom type="sphere" size="0.004" mass="0.002" condim="1" priority="2" solref="0.004 1"
             rgba="0.97 0.96 0.92 1"/>
     </default>
   </default>
@@ -38,15 +41,14 @@
           <geom name="milk_jug_wall" size="0.002 0.0098 0.0325" pos="0.034 0 0.0375"/>
         </replicate>
       </frame>
-      <geom name="milk_jug_front_low" size="0.002 0.0098 0.0125" pos="0.034 0 0.0175"/>
-      <geom name="milk_jug_front_high" size="0.002 0.0098 0.0085" pos="0.034 0 0.0615"/>
+      <geom name="milk_jug_front" size="0.002 0.0098 0.021" pos="0.034 0 0.049"/>
       <geom name="milk_jug_lid" type="cylinder" size="0.038 0.002" pos="0 0 0.072" mass="0.02"/>
-      <frame pos="0.032 0 0.030" euler="0 -0.61086524 0">
-        <geom name="milk_jug_spout_floor" size="0.025 0.0125 0.002" pos="0.025 0 -0.002"/>
-        <geom name="milk_jug_spout_roof" size="0.025 0.0125 0.002" pos="0.025 0 0.021"/>
-        <geom name="milk_jug_spout_side_l" size="0.025 0.002 0.0115" pos="0.025 0.0105 0.0095"/>
-        <geom name="milk_jug_spout_side_r" size="0.025 0.002 0.0115" pos="0.025 -0.0105 0.0095"/>
-        <site name="milk_jug_spout" pos="0.050 0 0.0095"/>
+      <frame pos="0.032 0 0.005" euler="0 -0.61086524 0">
+        <geom name="milk_jug_spout_floor" size="0.0325 0.0125 0.002" pos="0.0325 0 -0.002"/>
+        <geom name="milk_jug_spout_roof" size="0.0325 0.0125 0.002" pos="0.0325 0 0.021"/>
+        <geom name="milk_jug_spout_side_l" size="0.0325 0.002 0.0115" pos="0.0325 0.0105 0.0095"/>
+        <geom name="milk_jug_spout_side_r" size="0.0325 0.002 0.0115" pos="0.0325 -0.0105 0.0095"/>
+        <site name="milk_jug_spout" pos="0.065 0 0.0095"/>
       </frame>
       <geom name="milk_jug_post_l" class="milk_jug_handle" size="0.005 0.004 0.024" pos="0 0.028 0.098"/>
       <geom name="milk_jug_post_r" class="milk_jug_handle" size="0.005 0.004 0.024" pos="0 -0.028 0.098"/>

@@ -17,7 +17,7 @@
       <site group="5" rgba="1 0.4 0.1 0.5" size="0.004"/>
     </default>
     <default class="sugar_cube">
-      <geom type="box" size="0.008 0.008 0.008" mass="0.004" condim="4" friction="1.0 0.02 0.002"
+      <geom type="box" size="0.008 0.008 0.008" mass="0.004" condim="4" friction="1.0 0.02 0.002" solref="0.005 1"
             rgba="0.99 0.99 0.97 1"/>
       <site group="5" rgba="1 0.4 0.1 0.5" size="0.003" quat="0 1 0 0" pos="0 0 0.002"/>
     </default>

@@ -11,7 +11,7 @@
   <compiler angle="radian" autolimits="true"/>
   <default>
     <default class="teabag">
-      <geom type="box" condim="4" friction="1.0 0.02 0.002" rgba="0.86 0.80 0.66 1"/>
+      <geom type="box" condim="4" friction="1.0 0.02 0.002" solref="0.005 1" rgba="0.86 0.80 0.66 1"/>
       <site group="5" rgba="1 0.4 0.1 0.5" size="0.003"/>
     </default>
     <default class="saucer">
