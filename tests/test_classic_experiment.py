@@ -5,7 +5,9 @@ import csv
 import numpy as np
 import pytest
 
-from teabot.classic.study import COLUMNS, ClassicStudy, n_trusted, run_study
+from learners import MaxEnt, StateActionFeatures
+from teabot.classic import adversarial_demos, expert_demos, get_task
+from teabot.classic.study import COLUMNS, DEFAULT_ALPHA, ClassicStudy, n_trusted, run_study
 from teabot.cli import main
 
 
@@ -61,6 +63,20 @@ def test_out_that_is_a_file_is_exit_2(tmp_path, capsys):
 
 def test_k6_trusts_one_demo():
     assert [n_trusted(k, 6) for k in range(7)] == [6, 5, 4, 3, 2, 1, 1]
+
+
+@pytest.mark.parametrize("env", ["mountaincar", "acrobot"])
+def test_the_action_reversing_adversary_is_less_self_consistent_than_the_expert(env):
+    """Why R-MaxEnt drops even a majority of adversaries here: damped to the bottom, the
+    adversary flips its action on a near-zero velocity, which a log-linear policy cannot fit."""
+    task = get_task(env)
+    seeds = range(6)
+
+    def mean_loglik(episodes):
+        demos = [(task.normalise(e.states), e.actions) for e in episodes]
+        return MaxEnt(StateActionFeatures(task.n_actions), alpha=DEFAULT_ALPHA).fit(demos).demo_loglik_.mean()
+
+    assert mean_loglik(expert_demos(task, seeds)) > mean_loglik(adversarial_demos(task, seeds)) + 0.2
 
 
 @pytest.mark.slow
