@@ -69,8 +69,9 @@ def main() -> None:
     )
     for sleep in (True, False):
         env = TeaEnv(seed=0, sleep=sleep)
-        raw = medians([raw_factors(env, args.seconds) for _ in range(args.repeats)])
-        full = medians([env_factors(env, args.seconds) for _ in range(args.repeats)])
+        # Alternate the two, so that a change of load on a shared machine hits both alike.
+        pairs = [(raw_factors(env, args.seconds), env_factors(env, args.seconds)) for _ in range(args.repeats)]
+        raw, full = medians([p[0] for p in pairs]), medians([p[1] for p in pairs])
         print(
             f"sleep {'on ' if sleep else 'off'}: raw mj_step {raw[0]:6.1f}x ({raw[1]:6.1f}x)   "
             f"env.step + state() {full[0]:6.1f}x ({full[1]:6.1f}x)   "
