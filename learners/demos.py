@@ -101,7 +101,7 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         final_known = len(s) == len(a) + 1
         states.append(s[:len(a)])
         next_states.append(s[1:] if final_known else np.vstack([s[1:], s[-1:]]))
-        has_next.append(np.r_[np.ones(len(a) - 1, dtype=bool), final_known])
+        has_next.append(np.arange(len(a)) < len(a) - 1 + final_known)
         actions.append(a)
         lengths.append(len(a))
     lengths_array = np.asarray(lengths)

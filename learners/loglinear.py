@@ -71,6 +71,14 @@ class LogLinearProblem:
         """ℓ_d(λ) for every demonstration, shape (D,)."""
         return self.counts @ self.log_policy(lam).ravel()
 
+    def demo_loglik_grad(self, lam: np.ndarray) -> np.ndarray:
+        """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
+        C · (f(s_u, a) − E_π[f(s_u, ·)]) row by row."""
+        pi = np.exp(self.log_policy(lam))
+        mean = (pi[:, :, None] * self.features).sum(axis=1)  # (U, K)
+        residual = (self.features - mean[:, None, :]).reshape(-1, self.n_features)
+        return np.asarray(self.counts @ residual)
+
     def objective(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
         """Λ(λ, w) of Fig. 2 plus (α/2)‖λ‖²."""
         return float(-(w @ self.demo_loglik(lam)) / n_trusted + 0.5 * alpha * lam @ lam)

@@ -183,9 +183,9 @@ class RMaxEnt(_LogLinearPolicy):
         demonstrations and the solvers solve exactly Fig. 2.
     n_restarts:
         Random starts of the fast solver besides w ≡ M/D.
-    n_swap_candidates:
-        The fast solver's final 1-swap search tries this many worst-explained trusted
-        against as many best-explained untrusted demonstrations (0: no search).
+    n_swap_tries:
+        Swaps the fast solver's final 1-swap search solves per round, the most promising
+        by its second-order screen (0: no search).
     random_state:
         Seed of those starts.
 
@@ -195,7 +195,7 @@ class RMaxEnt(_LogLinearPolicy):
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
-                 skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True, n_restarts: int = 4, n_swap_candidates: int = 5, max_iter: int = 50,
+                 skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True, n_restarts: int = 2, n_swap_tries: int = 12, max_iter: int = 50,
                  auto_tolerance: float = 0.6, random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
@@ -205,7 +205,7 @@ class RMaxEnt(_LogLinearPolicy):
         self.model_termination = model_termination
         self.refit_features = refit_features
         self.n_restarts = n_restarts
-        self.n_swap_candidates = n_swap_candidates
+        self.n_swap_tries = n_swap_tries
         self.max_iter = max_iter
         self.auto_tolerance = auto_tolerance
         self.random_state = random_state
@@ -217,9 +217,8 @@ class RMaxEnt(_LogLinearPolicy):
         _check_alpha(self.alpha)
         if not (isinstance(self.auto_tolerance, Real) and self.auto_tolerance >= 0):
             raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
-        if self.n_restarts < 0 or self.n_swap_candidates < 0:
-            raise ValueError(f"n_restarts and n_swap_candidates must be >= 0, got {self.n_restarts}, "
-                             f"{self.n_swap_candidates}")
+        if self.n_restarts < 0 or self.n_swap_tries < 0:
+            raise ValueError(f"n_restarts and n_swap_tries must be >= 0, got {self.n_restarts}, {self.n_swap_tries}")
         demos, stacked = self._prepare(demos)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
@@ -237,7 +236,7 @@ class RMaxEnt(_LogLinearPolicy):
             return solve_sqp(build, n_demos, n_trusted, self.alpha)
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
         return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
-                                 n_swap_candidates=self.n_swap_candidates)
+                                 n_swap_tries=self.n_swap_tries)
 
 
 def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:

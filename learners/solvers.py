@@ -15,10 +15,13 @@ one that does not returns the same problem every time.
   and at the global optimum w is such a vertex too (a linear function over a polytope
   attains its minimum at a vertex), so min over λ of [−(1/M)·(sum of the M largest
   ℓ_d(λ)) + (α/2)‖λ‖²] is the whole problem. It restarts from w ≡ M/D (the MaxEnt
-  fit) and from random subsets, keeps the lowest Λ, and then tries exchanging one of
-  the worst-explained trusted demonstrations for one of the best-explained untrusted
-  ones (a 1-swap local search, alternating again after each accepted swap): block
-  coordinate descent alone can stop one swap short of the optimum.
+  fit) and from random subsets, keeps the lowest Λ, and then searches the 1-swap
+  neighbourhood (trust j instead of i): block-coordinate descent alone can stop one
+  swap short of the optimum. Each swap is screened with a second-order model of its
+  effect — at the λ-optimum ∇_λΛ = 0, so after the swap the gradient is
+  g = (∇ℓ_i − ∇ℓ_j)/M and refitting λ gains about ½ gᵀH⁻¹g, for a predicted change
+  ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are solved exactly
+  (alternating again from each accepted swap).
 """
 
 from __future__ import annotations
@@ -87,8 +90,8 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
             return lam, iteration
         hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
         step = np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
-        slope = grad @ step
-        if slope <= 0:  # numerically flat: no descent left
+        slope = grad @ step  # the squared Newton decrement: about twice the gain still possible
+        if slope <= 1e-15 * (1.0 + abs(value)):  # below round-off: nothing left to gain
             return lam, iteration
         t = 1.0
         while True:
@@ -138,42 +141,59 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
 
 
 def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: float, alpha: float,
-                      max_iter: int = 50, tol: float = 1e-8, n_swap_candidates: int = 5) -> Solution:
+                      max_iter: int = 50, tol: float = 1e-8, n_swap_tries: int = 12) -> Solution:
     """Alternate the LP in w and the logistic regression in λ from each start, keep the best,
-    then polish it by 1-swaps among ``n_swap_candidates`` demonstrations on each side, with
-    the best start's feature map held fixed (the polish solves Fig. 2 for that map)."""
+    then polish it by screened 1-swaps, with the best start's feature map held fixed (the
+    polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round."""
     best: Solution | None = None
     for w0 in starts:
         solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol)
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
-    frozen: Builder = lambda w: (best.problem, best.feature_map)  # noqa: E731 - swaps keep the best map
-    return _swap_search(frozen, best, n_trusted, alpha, max_iter, tol, n_swap_candidates)
+    return _swap_search(best, n_trusted, alpha, max_iter, tol, n_swap_tries)
 
 
-def _swap_search(build: Builder, solution: Solution, n_trusted: float, alpha: float, max_iter: int, tol: float,
-                 n_candidates: int) -> Solution:
-    """First-improvement 1-swap search: trust one more of the best-explained untrusted
-    demonstrations instead of one of the worst-explained trusted ones, while Λ falls."""
+# The 1-swap screen looks at this many worst-explained trusted and best-explained untrusted
+# demonstrations (all pairs of them), which bounds its memory at large D.
+SWAP_SCREEN = 64
+
+
+def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float
+                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring)."""
+    problem, lam, w = solution.problem, solution.lam, solution.weights
+    scores = problem.demo_loglik(lam)
+    trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
+    trusted = trusted[np.argsort(scores[trusted], kind="stable")][:SWAP_SCREEN]
+    untrusted = untrusted[np.argsort(-scores[untrusted], kind="stable")][:SWAP_SCREEN]
+    grads = problem.demo_loglik_grad(lam)
+    g = (grads[trusted][:, None, :] - grads[untrusted][None, :, :]) / n_trusted  # (I, J, K)
+    hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
+    h_inv_g = np.linalg.lstsq(hessian, g.reshape(-1, problem.n_features).T, rcond=1e-12)[0].T.reshape(g.shape)
+    change = (scores[trusted][:, None] - scores[untrusted][None, :]) / n_trusted - 0.5 * np.sum(g * h_inv_g, axis=2)
+    return trusted, untrusted, change
+
+
+def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: int, tol: float,
+                 n_tries: int) -> Solution:
+    """First-improvement 1-swap search over the screened pairs, while Λ falls."""
+    frozen: Builder = lambda w: (solution.problem, solution.feature_map)  # noqa: E731 - the best map, fixed
     total_iter = solution.n_iter
     improved = True
-    while improved and n_candidates > 0:
+    while improved and n_tries > 0:
         improved = False
-        scores, w = solution.problem.demo_loglik(solution.lam), solution.weights
-        trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
-        worst_in = trusted[np.argsort(scores[trusted], kind="stable")][:n_candidates]
-        best_out = untrusted[np.argsort(-scores[untrusted], kind="stable")][:n_candidates]
-        for i in worst_in:
-            for j in best_out:
-                swapped = w.copy()
-                swapped[i], swapped[j] = 0.0, 1.0
-                candidate = _alternate(build, swapped, n_trusted, alpha, max_iter, tol, solution.lam)
-                total_iter += candidate.n_iter
-                if candidate.objective < solution.objective - 1e-12:
-                    solution, improved = candidate, True
-                    break
-            if improved:
+        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha)
+        if change.size == 0:
+            break
+        for flat in np.argsort(change, axis=None, kind="stable")[:n_tries]:
+            i, j = trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]
+            swapped = solution.weights.copy()
+            swapped[i], swapped[j] = 0.0, 1.0
+            candidate = _alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, solution.lam)
+            total_iter += candidate.n_iter
+            if candidate.objective < solution.objective - 1e-12:
+                solution, improved = candidate, True
                 break
     return Solution(solution.lam, solution.weights, solution.objective, total_iter, solution.problem,
                     solution.feature_map)

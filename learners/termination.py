@@ -19,7 +19,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from learners.demos import Demo, check_states
+from learners.demos import Demo, StackedDemos, check_states
 
 
 def with_stop_steps(demos: Sequence[Demo], n_actions: int) -> list[Demo]:
@@ -30,7 +30,7 @@ def with_stop_steps(demos: Sequence[Demo], n_actions: int) -> list[Demo]:
         if len(s) != len(a) + 1:
             raise ValueError(f"modelling termination needs each demonstration's final state: demonstration {d} "
                              f"has {len(s)} states for {len(a)} actions (expected {len(a) + 1})")
-        stopped.append((s, np.r_[a, n_actions]))
+        stopped.append((s, np.append(a, n_actions)))
     return stopped
 
 
@@ -47,6 +47,26 @@ class TerminationFeatures:
 
     def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "TerminationFeatures":
         self.base.fit([(states, np.asarray(actions)[:-1]) for states, actions in demos], weights)
+        return self._fitted()
+
+    def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "TerminationFeatures":
+        """``fit`` on checked, stacked demonstrations (each one ending in its stop step)."""
+        real = stacked.actions < self.base.n_actions
+        # The stop step's state is the final state: it stays the next state of the last real step.
+        without_stop = StackedDemos(states=stacked.states[real], actions=stacked.actions[real],
+                                    demo_index=stacked.demo_index[real], lengths=stacked.lengths - 1,
+                                    next_states=stacked.next_states[real], has_next=stacked.has_next[real])
+        if hasattr(self.base, "fit_stacked"):
+            self.base.fit_stacked(without_stop, weights)
+        else:
+            bounds = np.cumsum(without_stop.lengths)[:-1]
+            states = np.split(without_stop.states, bounds)
+            finals = without_stop.next_states[np.cumsum(without_stop.lengths) - 1]
+            self.base.fit([(np.vstack([s, f]), a) for s, f, a in
+                           zip(states, finals, np.split(without_stop.actions, bounds))], weights)
+        return self._fitted()
+
+    def _fitted(self) -> "TerminationFeatures":
         self.n_state_dims_ = self.base.n_state_dims_
         self.n_features_ = self.base.n_features_ + self.n_state_dims_ + 1
         return self
