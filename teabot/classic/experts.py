@@ -9,7 +9,9 @@ positive at every instant.
   initial state of ``MountainCar-v0`` in about 120 steps.
 - Acrobot: the only torque tau acts at the elbow, its power is tau·dtheta2, so apply
   +1 when the elbow turns forwards and -1 otherwise. This swings the tip above the bar
-  in about 85 steps (at most ~210 in our seeded runs) of the 500 allowed.
+  in about 90 of the 500 steps allowed, in 99.6 % of 500 seeded episodes (the rest stall
+  with the elbow at rest; mixing in the shoulder's velocity, sign(dtheta2 - 0.5 dtheta1),
+  reaches 100 % but is no longer the power rule).
 """
 
 from __future__ import annotations
