@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import minimize
 
 from learners.loglinear import LogLinearProblem
@@ -77,6 +78,14 @@ def fit_lambda(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha
     return result.x, int(result.nit)
 
 
+def _newton_step(hessian: np.ndarray, grad: np.ndarray) -> np.ndarray:
+    """H⁻¹g by Cholesky (H is positive definite when α > 0), else by least squares."""
+    try:
+        return cho_solve(cho_factor(hessian), grad)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
+
+
 def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float, lam: np.ndarray,
             tol: float, max_iter: int) -> tuple[np.ndarray, int]:
     """Newton's method with backtracking (Armijo) line search until ‖∇Λ‖∞ < tol.
@@ -88,8 +97,7 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
     for iteration in range(max_iter):
         if np.max(np.abs(grad)) < tol:
             return lam, iteration
-        hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
-        step = np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
+        step = _newton_step(problem.lambda_hessian(lam, w, n_trusted, alpha), grad)
         slope = grad @ step  # the squared Newton decrement: about twice the gain still possible
         if slope <= 1e-15 * (1.0 + abs(value)):  # below round-off: nothing left to gain
             return lam, iteration

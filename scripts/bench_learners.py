@@ -8,8 +8,9 @@ from the weights, hesitations skipped, termination modelled) — it prints the m
 time of the fast solver and of SLSQP over repeats, their ratio measured in the same run,
 both objectives, and the fast solver's time per demonstration (constant = linear growth).
 
-SLSQP runs at a D only when the previous D's time, grown with the cube of D (its dense
-QP), predicts it finishes within a minute; otherwise its column says "skipped".
+SLSQP runs up to D = 360, and beyond only when the previous D's time grown with the cube
+of D (its dense QP over K + D variables) predicts it finishes within a minute; otherwise its
+column says "skipped".
 
     .venv/bin/python scripts/bench_learners.py [--sizes 36,360,3600,36000] [--repeats 5]
 """
@@ -24,6 +25,7 @@ from tasks import generate_study
 from teabot.learning import demo_arrays, make_learner
 
 SQP_BUDGET_S = 60.0
+SQP_ALWAYS_UP_TO = 360
 SETUPS = {
     "fig2": {"features": "tpg", "refit_features": False},
     "default": {"features": "precedence"},
@@ -61,7 +63,7 @@ def main() -> None:
             fast_s, fast_obj = fit_times(demos, n_trusted, "fast", options, repeats)
             sqp = "skipped"
             predicted = None if previous is None else previous[1] * (size / previous[0]) ** 3
-            if predicted is None or predicted < SQP_BUDGET_S:
+            if size <= SQP_ALWAYS_UP_TO or predicted is None or predicted < SQP_BUDGET_S:
                 sqp_s, sqp_obj = fit_times(demos, n_trusted, "sqp", options, repeats if size <= 36 else 1)
                 previous = (size, sqp_s)
                 sqp = f"{1000 * sqp_s:>10.1f} {sqp_s / fast_s:>10.1f} {fast_obj:>10.5f} {sqp_obj:>10.5f}"
