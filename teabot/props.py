@@ -40,6 +40,7 @@ HAND_BODY: dict[str, str] = {"l": "gripper_l_base", "r": "gripper_r_base"}
 CUP_CENTER = "cup_center"  # centre of the cup's inner bottom
 CUP_INNER = "cup_inner"  # cylinder site: the cup's inner volume
 KETTLE_INNER = "kettle_inner"  # cylinder site: the kettle's inner volume
+KETTLE_SPOUT_INNER = "kettle_spout_inner"  # cylinder site: the inside of its spout
 MILK_JUG_INNER = "milk_jug_inner"
 KETTLE_SPOUT = "kettle_spout"  # spout exit, x along the outflow
 MILK_JUG_SPOUT = "milk_jug_spout"

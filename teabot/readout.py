@@ -22,7 +22,15 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from teabot.props import CUP_INNER, KETTLE_INNER, MILK_PREFIX, SPOON_TIP, SUGAR_CUBES, WATER_PREFIX
+from teabot.props import (
+    CUP_INNER,
+    KETTLE_INNER,
+    KETTLE_SPOUT_INNER,
+    MILK_PREFIX,
+    SPOON_TIP,
+    SUGAR_CUBES,
+    WATER_PREFIX,
+)
 
 
 class Contents(NamedTuple):
@@ -69,7 +77,7 @@ class CupReadout:
 
     def __init__(self, model: mujoco.MjModel, min_fraction: float = 0.25) -> None:
         self.cup = CylinderVolume(model, CUP_INNER)
-        self.kettle = CylinderVolume(model, KETTLE_INNER)
+        self.kettle = (CylinderVolume(model, KETTLE_INNER), CylinderVolume(model, KETTLE_SPOUT_INNER))
         self.water = particle_bodies(model, WATER_PREFIX)
         self.milk = particle_bodies(model, MILK_PREFIX)
         self.sugar = np.array([model.body(cube).id for cube in SUGAR_CUBES])
@@ -93,8 +101,10 @@ class CupReadout:
         return self.cup.contains(data, data.xipos[self.water])
 
     def water_in_kettle(self, data: mujoco.MjData) -> np.ndarray:
-        """Boolean mask over the water particles: in the kettle."""
-        return self.kettle.contains(data, data.xipos[self.water])
+        """Boolean mask over the water particles: in the kettle (its body or its spout)."""
+        body, spout = self.kettle
+        points = data.xipos[self.water]
+        return body.contains(data, points) | spout.contains(data, points)
 
     def spoon_tip_in_cup(self, data: mujoco.MjData) -> np.ndarray | None:
         """The spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` if outside."""

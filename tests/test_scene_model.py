@@ -134,3 +134,14 @@ def test_reset_is_seeded_and_jitters_within_bounds() -> None:
 def test_bad_options_raise_naming_the_option(options: dict, named: str) -> None:
     with pytest.raises(ValueError, match=named):
         TeaEnv(**options)
+
+
+def test_water_in_the_spout_counts_as_in_the_kettle(env: TeaEnv) -> None:
+    env.reset(seed=0)
+    particle = env.readout.water[0]
+    adr = env.model.jnt_qposadr[env.model.body_jntadr[particle]]
+    spout_middle = env.data.site_xpos[env.model.site(props.KETTLE_SPOUT_INNER).id].copy()
+    for where, expected in ((spout_middle, True), (env.site_pose(props.KETTLE_SPOUT)[0] + (0, 0, 0.05), False)):
+        env.data.qpos[adr : adr + 3] = where
+        mujoco.mj_kinematics(env.model, env.data)
+        assert env.readout.water_in_kettle(env.data)[0] == expected

@@ -67,6 +67,9 @@
         <geom name="kettle_spout_side_l" size="0.035 0.002 0.013" pos="0.035 0.0126 0.011"/>
         <geom name="kettle_spout_side_r" size="0.035 0.002 0.013" pos="0.035 -0.0126 0.011"/>
         <site name="kettle_spout" pos="0.070 0 0.011"/>
+        <!-- The water in the spout is the kettle's too (heated with it): the tube's inside. -->
+        <site name="kettle_spout_inner" type="cylinder" size="0.011 0.035" pos="0.035 0 0.011"
+              euler="0 1.57079633 0"/>
       </frame>
       <!-- Bail handle: two posts and a bar along y. -->
       <geom name="kettle_post_l" class="kettle_handle" size="0.006 0.004 0.026" pos="0 0.036 0.115"/>
