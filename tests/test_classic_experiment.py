@@ -45,6 +45,7 @@ def test_small_run_finishes_and_writes_results_and_plots(tmp_path, capsys):
     ["--env", "acrobot", "--adversarial", "0,7"],
     ["--env", "acrobot", "--adversarial", "two"],
     ["--env", "acrobot", "--alpha", "-1"],
+    ["--env", "acrobot", "--episodes", "0"],
 ])
 def test_bad_input_is_one_line_and_exit_2_before_any_work(tmp_path, capsys, argv):
     out = tmp_path / "never"

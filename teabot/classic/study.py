@@ -67,8 +67,9 @@ class ClassicStudy:
             raise ValueError(f"seeds must be >= 1, got {self.seeds}")
         if self.features not in FEATURE_NAMES:
             raise ValueError(f"unknown features {self.features!r} (known: {', '.join(FEATURE_NAMES)})")
-        if self.n_demos < 1 or self.n_heldout < 1 or self.n_eval_episodes < 1:
-            raise ValueError("n_demos, n_heldout and n_eval_episodes must be >= 1")
+        for name in ("n_demos", "n_heldout", "n_eval_episodes"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (np.isfinite(self.alpha) and self.alpha >= 0):
             raise ValueError(f"alpha must be a finite number >= 0, got {self.alpha}")
         unknown = set(self.learners) - set(LEARNER_NAMES)

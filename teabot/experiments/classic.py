@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     writers = {"results.csv": _write_csv, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
     staged = {}
     for name, write in writers.items():
-        staged[name] = args.out / f".{name}.partial{Path(name).suffix}"
+        staged[name] = args.out / f".{name}.partial{Path(name).suffix}"  # matplotlib reads the format off the suffix
         write(rows, staged[name])
     for name, temporary in staged.items():
         os.replace(temporary, args.out / name)
