@@ -1,4 +1,4 @@
-"""Scripted motion of a prop without the robot: for tests and benchmarks of the scene physics.
+"""Scripted motion of a prop without the robot: for tests and checks of the scene physics.
 
 A free body is *driven* along a path of poses: before each physics step its free joint is
 set to the pose at t and its velocity to the one that reaches the pose at t + dt
