@@ -55,8 +55,12 @@ HOVER = 0.06  # m above the pour pose where the container turns to its pour head
 # at 50-80 deg, and the particles only reach the spout's window beyond about 85 deg.
 POUR_HEADING = {"r": math.radians(-120.0), "l": math.radians(120.0)}
 PRE_TILT = math.radians(30.0)
+FLOW_TILT = math.radians(75.0)  # just before the liquid reaches the spout's window
 POUR_TILT = math.radians(100.0)
-TILT_STEP = math.radians(20.0)  # the tilt arc is followed in steps of at most this
+TILT_STEP = math.radians(20.0)  # the tilt arc is followed in steps of at most this...
+FLOW_STEP = math.radians(5.0)  # ...and of this while the liquid runs,
+FLOW_SPEED = 0.05  # m/s of the TCP: slowly, so that the liquid comes as a stream, not a
+# splash (a gush of 30 particles at once can throw a sugar cube out of the cup)
 POUR_HOLD = 1.0  # s at full tilt
 GRASP_GAP = 0.036  # m: the fingers straddle the 16 mm bar with 10 mm to spare each side
 RELEASE_GAP = 0.036
@@ -76,12 +80,13 @@ def pour(hand: Hand, container: str) -> None:
 
     pivot, tilt_axis, spout_at_pivot = pour_geometry(env, POUR_HEADING[hand.arm], spout)
     full = hand.noise.angle(POUR_TILT)
-    steps = int(math.ceil((full - PRE_TILT) / TILT_STEP))
-    forward = list(np.linspace(PRE_TILT, full, steps + 1))
+    to_flow = arc(PRE_TILT, FLOW_TILT, TILT_STEP)
+    flowing = arc(FLOW_TILT, full, FLOW_STEP)[1:]
     transport(hand, raised(spout_at_pivot, HOVER))
-    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, forward)
+    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, to_flow)
+    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, flowing, speed=FLOW_SPEED)
     hand.wait(hand.noise.duration(POUR_HOLD))
-    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, forward[-2::-1])
+    tilt_about(hand, pivot, tilt_axis, spout_at_pivot, arc(full, PRE_TILT, TILT_STEP)[1:])
     transport(hand, raised(spout_at_pivot, HOVER))
 
     put_back(hand, original, hover=LIFT)
@@ -95,6 +100,11 @@ def pour(hand: Hand, container: str) -> None:
         in_cup, in_container = where_the_liquid_is(env, container)
         spilled = int((held_liquid & ~in_cup & ~in_container).sum())
         raise ActionFailed(SPILLED if spilled > int((held_liquid & in_cup).sum()) else NOT_POURED)
+
+
+def arc(start: float, end: float, step: float) -> list[float]:
+    """Angles from ``start`` to ``end`` (both included) at most ``step`` apart."""
+    return list(np.linspace(start, end, int(math.ceil(abs(end - start) / step)) + 1))
 
 
 def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray, np.ndarray, mink.SE3]:

@@ -234,16 +234,23 @@ def transport(hand: Hand, object_target: mink.SE3, *, speed: float = CAREFUL, pr
     hand.move_held(object_target, speed, precise=precise)
 
 
-def tilt_about(hand: Hand, pivot: np.ndarray, axis: np.ndarray, start: mink.SE3, angles: Sequence[float]) -> None:
+def tilt_about(
+    hand: Hand,
+    pivot: np.ndarray,
+    axis: np.ndarray,
+    start: mink.SE3,
+    angles: Sequence[float],
+    speed: float = CAREFUL,
+) -> None:
     """Turn the held object, from its pose ``start``, about the world line through ``pivot``
-    along ``axis`` to each of ``angles`` (rad) in turn. A point of the object at ``pivot``
-    stays there: ``T(theta) = Rot(axis, theta) (start - pivot) + pivot``."""
+    along ``axis`` to each of ``angles`` (rad) in turn, the TCP at ``speed``. A point of the
+    object at ``pivot`` stays there: ``T(theta) = Rot(axis, theta) (start - pivot) + pivot``."""
     unit = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     for angle in angles:
         turn = mink.SO3.exp(unit * angle)
         rotation = turn @ start.rotation()
         position = pivot + turn.apply(start.translation() - pivot)
-        transport(hand, mink.SE3.from_rotation_and_translation(rotation, position))
+        transport(hand, mink.SE3.from_rotation_and_translation(rotation, position), speed=speed)
 
 
 def lower_onto(hand: Hand, object_target: mink.SE3) -> None:
