@@ -46,7 +46,31 @@ class StateActionFeatures:
         return out
 
 
-class TPGFeatures:
+class _GraphFeatureMap:
+    """What both precedence-graph maps share: their options and ``fit`` via ``fit_stacked``.
+
+    ``min_support`` and ``min_effect_rate`` are the thresholds of :mod:`learners.tpg`.
+    """
+
+    def __init__(self, n_actions: int, min_support: float, min_effect_rate: float) -> None:
+        if n_actions < 1:
+            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
+        if not 0 < min_support <= 1:
+            raise ValueError(f"min_support must be in (0, 1], got {min_support}")
+        if not 0 < min_effect_rate <= 1:
+            raise ValueError(f"min_effect_rate must be in (0, 1], got {min_effect_rate}")
+        self.n_actions = n_actions
+        self.min_support = min_support
+        self.min_effect_rate = min_effect_rate
+
+    def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "_GraphFeatureMap":
+        return self.fit_stacked(stack_demos(demos, self.n_actions), weights)
+
+    def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "_GraphFeatureMap":
+        raise NotImplementedError  # pragma: no cover - each map builds its own graph
+
+
+class TPGFeatures(_GraphFeatureMap):
     """Spatio-temporal features supported by a task precedence graph (paper, VI-2).
 
     The graph (:mod:`learners.tpg`) gives each action ``a`` an effect coordinate, its
@@ -64,18 +88,7 @@ class TPGFeatures:
     """
 
     def __init__(self, n_actions: int, min_support: float = 0.5, min_effect_rate: float = 0.5) -> None:
-        if n_actions < 1:
-            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
-        if not 0 < min_support <= 1:
-            raise ValueError(f"min_support must be in (0, 1], got {min_support}")
-        if not 0 < min_effect_rate <= 1:
-            raise ValueError(f"min_effect_rate must be in (0, 1], got {min_effect_rate}")
-        self.n_actions = n_actions
-        self.min_support = min_support
-        self.min_effect_rate = min_effect_rate
-
-    def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "TPGFeatures":
-        return self.fit_stacked(stack_demos(demos, self.n_actions), weights)
+        super().__init__(n_actions, min_support, min_effect_rate)
 
     def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "TPGFeatures":
         """``fit`` on demonstrations already checked and stacked (:func:`learners.demos.stack_demos`)."""
@@ -113,7 +126,7 @@ class TPGFeatures:
         return out
 
 
-class PrecedenceFeatures:
+class PrecedenceFeatures(_GraphFeatureMap):
     """Action-generic features of a strict task precedence graph, with weights shared by all actions.
 
     :class:`TPGFeatures` gives every action its own weights, so its policy also learns
@@ -136,21 +149,10 @@ class PrecedenceFeatures:
     trusted ones must agree. Ties among allowed actions go to the lowest index in a plan.
     """
 
-    def __init__(self, n_actions: int, min_support: float = 1.0, min_effect_rate: float = 0.5) -> None:
-        if n_actions < 1:
-            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
-        if not 0 < min_support <= 1:
-            raise ValueError(f"min_support must be in (0, 1], got {min_support}")
-        if not 0 < min_effect_rate <= 1:
-            raise ValueError(f"min_effect_rate must be in (0, 1], got {min_effect_rate}")
-        self.n_actions = n_actions
-        self.min_support = min_support
-        self.min_effect_rate = min_effect_rate
-
     feature_names_ = ("progress", "enabled", "progress·enabled", "violation", "idle")
 
-    def fit(self, demos: Sequence[Demo], weights: np.ndarray | None = None) -> "PrecedenceFeatures":
-        return self.fit_stacked(stack_demos(demos, self.n_actions), weights)
+    def __init__(self, n_actions: int, min_support: float = 1.0, min_effect_rate: float = 0.5) -> None:
+        super().__init__(n_actions, min_support, min_effect_rate)
 
     def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "PrecedenceFeatures":
         """``fit`` on demonstrations already checked and stacked (:func:`learners.demos.stack_demos`)."""
