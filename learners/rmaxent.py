@@ -159,9 +159,10 @@ class RMaxEnt(_LogLinearPolicy):
         A feature map (:mod:`learners.features`, :mod:`learners.basis`); it is copied, not fitted in place.
     n_trusted:
         M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
-        fractional weight), or ``"auto"``: first solve with M₀ = ⌈D/2⌉ (the paper's premise
-        is that correct demonstrations are the majority) to get a model of the most
-        consistent half, score every demonstration by ℓ_d under it, and trust those within
+        fractional weight, and both solvers accept it), or ``"auto"``: first solve with
+        M₀ = ⌈D/2⌉ (the paper's premise is that correct demonstrations are the majority)
+        to get a model of the most consistent half, score every demonstration by ℓ_d
+        under it, and trust those within
         ``auto_tolerance`` nats per step of the median score of that half (at least M₀ of
         them); then solve with that M. (The largest gap in the sorted scores is no good
         cut here: scores fall in small steps — an extra stir, a rare order — and the step
@@ -195,8 +196,9 @@ class RMaxEnt(_LogLinearPolicy):
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
-                 skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True, n_restarts: int = 2, n_swap_tries: int = 12, max_iter: int = 50,
-                 auto_tolerance: float = 0.6, random_state: int = 0) -> None:
+                 skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True,
+                 n_restarts: int = 2, n_swap_tries: int = 12, max_iter: int = 50, auto_tolerance: float = 0.6,
+                 random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
         self.solver = solver

@@ -10,8 +10,9 @@ one that does not returns the same problem every time.
   the best w solves an LP over the capped simplex {Σw = M, 0 ≤ w ≤ 1}: weight 1 on the
   ⌊M⌋ best-explained demonstrations (largest ℓ_d), the remainder M − ⌊M⌋ on the next
   one (:func:`top_weights`). For fixed w, Λ is convex in λ (weighted multinomial logistic
-  regression, L-BFGS). Each half-step can only lower Λ, w takes finitely many values,
-  so with a fixed feature map it stops at a point where neither block can improve —
+  regression: Newton's method, L-BFGS for large K). Each half-step can only lower Λ and
+  w takes finitely many values, so with a fixed feature map it stops at a point where
+  neither block can improve —
   and at the global optimum w is such a vertex too (a linear function over a polytope
   attains its minimum at a vertex), so min over λ of [−(1/M)·(sum of the M largest
   ℓ_d(λ)) + (α/2)‖λ‖²] is the whole problem. It restarts from w ≡ M/D (the MaxEnt
@@ -21,7 +22,8 @@ one that does not returns the same problem every time.
   effect — at the λ-optimum ∇_λΛ = 0, so after the swap the gradient is
   g = (∇ℓ_i − ∇ℓ_j)/M and refitting λ gains about ½ gᵀH⁻¹g, for a predicted change
   ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are solved exactly
-  (alternating again from each accepted swap).
+  (alternating again from each accepted swap). With a map rebuilt from w, Λ of
+  different starts is compared across their maps: a heuristic, not a descent.
 """
 
 from __future__ import annotations

@@ -34,7 +34,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--features", choices=FEATURES, default="precedence",
                         help="log-linear features: precedence (shared-weight strict TPG, hesitations skipped; "
                              "default) or tpg (the paper's per-action TPG features)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the learner's random restarts / network (default 0)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the learner's random restarts / network (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     parser.set_defaults(func=run)
 

@@ -59,10 +59,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                                                              f"0, S, 2S, ... {N_DEMOS} (default 1)")
     parser.add_argument("--hesitation", default=",".join(str(h) for h in HESITATIONS),
                         help="comma-separated per-action hesitation rates (default 0.0,0.1,0.2)")
-    parser.add_argument("--spread", default=",".join(SPREADS), help="comma-separated spreads (default random,systematic)")
+    parser.add_argument("--spread", default=",".join(SPREADS),
+                        help="comma-separated spreads (default random,systematic)")
     parser.add_argument("--kind", choices=KINDS, default="missing",
                         help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
-    parser.add_argument("--learners", default=",".join(LEARNERS), help=f"comma-separated subset of {', '.join(LEARNERS)}")
+    parser.add_argument("--learners", default=",".join(LEARNERS),
+                        help=f"comma-separated subset of {', '.join(LEARNERS)}")
     parser.set_defaults(func=run)
 
 
