@@ -3,7 +3,8 @@
 The hand takes the spoon's handle from above, draws it straight up out of the holder,
 carries it over the cup with its tip ``TIP_CLEARANCE`` above the rim, dips the tip to
 ``TIP_DEPTH`` above the inner bottom and moves it round the cup's axis on a circle of
-radius ``STIR_RADIUS`` for ``TURNS`` turns (the readout counts one), then lifts it out,
+radius ``STIR_RADIUS`` for ``TURNS`` turns (the readout counts one; each waypoint placed
+from the cup's current pose), then lifts it out,
 carries it back over the holder and lowers it in where it was taken. The circle is
 followed through ``POINTS_PER_TURN`` waypoints (a polygon inscribed in it).
 """
@@ -37,7 +38,7 @@ TIP_CLEARANCE = 0.025  # m of the tip above the rim while carried over the cup
 # clears `stirred`).
 TIP_DEPTH = 0.035
 STIR_RADIUS = 0.016  # m: inside the 36 mm inner radius with the bowl's 7.5 mm half width to spare
-TURNS = 1.5
+TURNS = 2.0  # the readout needs one; the teabag in the way can hold the spoon back a little
 POINTS_PER_TURN = 8
 STIR_SPEED = 0.12  # m/s
 PUT_BACK_TOLERANCE = 0.015  # m of the spoon tip from where it was taken
@@ -57,13 +58,14 @@ def stir(hand: Hand) -> None:
     rim = cup_rim(env)
     above_cup = rim + np.array([0.0, 0.0, TIP_CLEARANCE])
     transport(hand, spoon_with_tip_at(above_cup))
-    bottom_z = site_pose(env, "cup_center").translation()[2] + TIP_DEPTH
     phase = hand.noise.angle(0.0)
-    n_points = int(math.ceil(TURNS * POINTS_PER_TURN))
-    for k in range(n_points + 1):
+    for k in range(int(math.ceil(TURNS * POINTS_PER_TURN)) + 1):
+        # Each waypoint is placed from where the cup is now: the spoon pushing the teabag
+        # and the liquid around can nudge the cup.
         angle = phase + 2.0 * math.pi * k / POINTS_PER_TURN
-        point = np.array([rim[0] + STIR_RADIUS * math.cos(angle), rim[1] + STIR_RADIUS * math.sin(angle), bottom_z])
-        hand.move_held(spoon_with_tip_at(point), STIR_SPEED)
+        axis = site_pose(env, "cup_center").translation()
+        offset = np.array([STIR_RADIUS * math.cos(angle), STIR_RADIUS * math.sin(angle), TIP_DEPTH])
+        hand.move_held(spoon_with_tip_at(axis + offset), STIR_SPEED)
     transport(hand, spoon_with_tip_at(above_cup))
     put_back(hand, original, hover=DRAW_OUT)
     release(hand, GRASP_GAP)
