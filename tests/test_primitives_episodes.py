@@ -65,7 +65,7 @@ def test_water_poured_before_the_boil_is_cold() -> None:
 
 def test_do_nothing_changes_nothing() -> None:
     env = TeaEnv(seed=3)
-    env.execute("do_nothing")  # from the reset pose to the work pose
+    env.execute("do_nothing")  # the props settle on the table
     qpos = env.data.qpos.copy()
     outcome = env.execute("do_nothing", noise=DEFAULT_NOISE_SCALE)
     assert outcome.ok and outcome.state_after == outcome.state_before == (0, 0, 0, 0, 0, 0)

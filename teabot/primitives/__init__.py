@@ -17,12 +17,11 @@ from typing import Any, Callable
 import numpy as np
 
 from tasks.task import ACTION_BIT, validate_action
-from teabot import robot
 from teabot.motion.arm_motion import ArmMotion
 from teabot.noise import MotionNoise
 from teabot.primitives.drop import add_sugar, add_teabag
 from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, TIMEOUT, Outcome
-from teabot.primitives.pour import pour
+from teabot.primitives.pour import add_milk, add_water
 from teabot.primitives.segments import ActionFailed, Hand, recover
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
@@ -32,19 +31,18 @@ __all__ = ["PRIMITIVES", "Outcome", "execute"]
 IDLE_SECONDS = 1.0  # how long do_nothing holds still
 JOINT_SPEED_SCALE = 0.8  # of the fact-sheet joint speeds: brisk, still within the real robot's
 MAX_ANGULAR_SPEED = 3.0  # rad/s of the TCP: a pour turns the container by up to 160 deg about z
-WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is brought there first
 
 
 def do_nothing(hand: Hand) -> None:
-    """Hold still for a moment (a hesitation)."""
+    """Hold still for a moment (a hesitation), wherever the arms are."""
     hand.wait(IDLE_SECONDS)
 
 
 # action -> (the arm that performs it, the primitive)
 PRIMITIVES: dict[str, tuple[str, Callable[[Hand], None]]] = {
     "switch_kettle": ("r", switch_kettle),
-    "add_water": ("r", lambda hand: pour(hand, "kettle")),
-    "add_milk": ("l", lambda hand: pour(hand, "milk_jug")),
+    "add_water": ("r", add_water),
+    "add_milk": ("l", add_milk),
     "add_sugar": ("l", add_sugar),
     "add_teabag": ("r", add_teabag),
     "stir": ("l", stir),
@@ -61,6 +59,7 @@ BIT_NOT_SET: dict[str, str] = {
     "stir": NOT_STIRRED,
 }
 
+
 def motion_for(env: Any) -> ArmMotion:
     """The motion layer the primitives drive ``env`` with. Built per action (about 8 ms, the
     robot-only IK model compiles; an action takes seconds): it keeps no state between
@@ -73,19 +72,6 @@ def as_noise(noise: float | MotionNoise | None, rng: np.random.Generator) -> Mot
     if isinstance(noise, MotionNoise):
         return noise
     return MotionNoise(rng, scale=0.0 if noise is None else float(noise))
-
-
-def _to_work_pose(motion: ArmMotion) -> None:
-    """Bring both arms to the "work" pose unless they are there (after a reset they are not)."""
-    data = motion.env.data
-    far = any(
-        np.max(np.abs(data.ctrl[index.actuators] - robot.pose("work", arm))) > WORK_POSE_TOLERANCE
-        for arm, index in motion.arms.items()
-    )
-    if far:
-        result = motion.move_to_pose("work")
-        if not result.ok:
-            raise ActionFailed(result.reason)
 
 
 def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> Outcome:
@@ -105,8 +91,6 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     start = env.sim_time
     reason: str | None = None
     try:
-        _to_work_pose(motion)
-        hand.home = hand.tcp()
         primitive(hand)
     except ActionFailed as failure:
         reason = failure.reason

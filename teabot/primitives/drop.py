@@ -26,6 +26,7 @@ from teabot.primitives.segments import (
     pick,
     release,
     site_pose,
+    start_at_work,
     transport,
     with_translation,
 )
@@ -54,6 +55,7 @@ def sugar_cube_to_take(env: Any) -> str:
 
 def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
     """Pick ``prop`` and let go of it with its origin ``height`` above the cup's rim."""
+    start_at_work(hand)
     env = hand.env
     pick(hand, prop, f"{prop}_grasp", gap)
     held = body_pose(env, prop)

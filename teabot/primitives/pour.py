@@ -37,6 +37,7 @@ from teabot.primitives.segments import (
     raised,
     release,
     site_pose,
+    start_at_work,
     tilt_about,
     transport,
     upright_tilt,
@@ -72,6 +73,7 @@ LIQUID_BIT = {"kettle": BIT_INDEX["cup_water"], "milk_jug": BIT_INDEX["cup_milk"
 
 def pour(hand: Hand, container: str) -> None:
     """Pour from ``container`` (``"kettle"`` or ``"milk_jug"``) into the cup and put it back."""
+    start_at_work(hand)
     env = hand.env
     held_liquid = where_the_liquid_is(env, container)[1]  # what was in the container to begin with
     original = pick(hand, container, f"{container}_grasp", GRASP_GAP)
@@ -100,6 +102,16 @@ def pour(hand: Hand, container: str) -> None:
         in_cup, in_container = where_the_liquid_is(env, container)
         spilled = int((held_liquid & ~in_cup & ~in_container).sum())
         raise ActionFailed(SPILLED if spilled > int((held_liquid & in_cup).sum()) else NOT_POURED)
+
+
+def add_water(hand: Hand) -> None:
+    """Pour water from the kettle into the cup."""
+    pour(hand, "kettle")
+
+
+def add_milk(hand: Hand) -> None:
+    """Pour milk from the jug into the cup."""
+    pour(hand, "milk_jug")
 
 
 def arc(start: float, end: float, step: float) -> list[float]:

@@ -38,6 +38,7 @@ VIA_TOLERANCE, PLACE_TOLERANCE = 0.012, 0.004
 # Fraction of the waypoint noise applied where the hand meets an object (people aim
 # carefully at what they are about to touch).
 PRECISE_NOISE = 0.3
+WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is brought there first
 # Finger gaps (m): closed on an object is whatever the object allows.
 CLOSED = 0.0
 
@@ -111,7 +112,7 @@ class Hand:
     motion: ArmMotion
     arm: str
     noise: MotionNoise
-    home: mink.SE3 = field(default_factory=mink.SE3.identity)  # the TCP in the "work" pose
+    home: mink.SE3 = field(default_factory=mink.SE3.identity)  # the TCP in "work" (set by start_at_work)
     held: str | None = None
     grasp_offset: mink.SE3 = field(default_factory=mink.SE3.identity)  # T_tcp_obj
 
@@ -187,6 +188,21 @@ class Hand:
 
 
 # --- segments ---------------------------------------------------------------------------
+
+
+def start_at_work(hand: Hand) -> None:
+    """Bring both arms to the "work" pose unless they are there (after a reset they are
+    not), and remember where the TCP is in it (:func:`go_home` returns there)."""
+    data = hand.env.data
+    far = any(
+        np.max(np.abs(data.ctrl[index.actuators] - robot.pose("work", arm))) > WORK_POSE_TOLERANCE
+        for arm, index in hand.motion.arms.items()
+    )
+    if far:
+        result = hand.motion.move_to_pose("work")
+        if not result.ok:
+            raise ActionFailed(result.reason)
+    hand.home = hand.tcp()
 
 
 def approach(hand: Hand, frame: mink.SE3, clearance: float) -> mink.SE3:

@@ -26,6 +26,7 @@ from teabot.primitives.segments import (
     put_back,
     release,
     site_pose,
+    start_at_work,
     transport,
     with_translation,
 )
@@ -46,6 +47,7 @@ PUT_BACK_TOLERANCE = 0.015  # m of the spoon tip from where it was taken
 
 def stir(hand: Hand) -> None:
     """Take the spoon, stir the cup for ``TURNS`` turns, put the spoon back in its holder."""
+    start_at_work(hand)
     env = hand.env
     original = pick(hand, "spoon", "spoon_grasp", GRASP_GAP)
     tip = original.inverse() @ site_pose(env, "spoon_tip")  # the tip in the spoon's frame

@@ -27,6 +27,7 @@ from teabot.primitives.segments import (
     go_home,
     raised,
     site_pose,
+    start_at_work,
     with_translation,
 )
 
@@ -42,6 +43,7 @@ BOIL_MARGIN = 3.0  # the wait is bounded by this many nominal boil times
 def switch_kettle(hand: Hand) -> None:
     """Press the switch, return to the work pose and wait for the boil (at most
     ``BOIL_MARGIN`` times the kettle's nominal boil time, else :data:`TIMEOUT`)."""
+    start_at_work(hand)
     hand.set_gap(CLOSED)
     button = site_pose(hand.env, "kettle_switch")
     press = button.rotation().as_matrix()[:, 2]
