@@ -15,7 +15,7 @@ import importlib
 import sys
 from typing import Sequence
 
-# Subcommand name -> module that registers it. A module that is not there yet is skipped.
+# The modules that register the subcommands, in the order ``teabot --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
     "teabot.commands.render",
     "teabot.commands.execute",
@@ -40,17 +40,19 @@ class OneLineParser(argparse.ArgumentParser):
         sys.exit(EXIT_USAGE)
 
 
+def register_modules(sub: argparse._SubParsersAction, module_names: Sequence[str]) -> None:
+    """Let each module in ``module_names`` add its parser to ``sub`` (``module.register(sub)``)."""
+    for module_name in module_names:
+        importlib.import_module(module_name).register(sub)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = OneLineParser(prog="teabot", description=__doc__.splitlines()[0])
+    parser = OneLineParser(
+        prog="teabot",
+        description="A simulated ABB YuMi learns to make tea from untrustworthy demonstrations (R-MaxEnt).",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
-    for module_name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name == module_name:
-                continue
-            raise
-        module.register(sub)
+    register_modules(sub, COMMAND_MODULES)
     return parser
 
 

@@ -58,7 +58,7 @@ def test_out_that_is_a_file_is_exit_2(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     assert main(["experiment", "classic", "--env", "acrobot", "--out", str(blocker)]) == 2
-    assert "not a directory" in capsys.readouterr().err
+    assert "not a folder" in capsys.readouterr().err
     assert main(["experiment", "classic", "--env", "acrobot", "--out", str(blocker / "sub")]) == 2
 
 

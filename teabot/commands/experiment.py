@@ -7,7 +7,8 @@ top-level commands do.
 from __future__ import annotations
 
 import argparse
-import importlib
+
+from teabot.cli import register_modules
 
 STUDY_MODULES: tuple[str, ...] = (
     "teabot.experiments.adversarial",
@@ -18,11 +19,4 @@ STUDY_MODULES: tuple[str, ...] = (
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("experiment", help="reproduce the paper's experiments")
     studies = parser.add_subparsers(dest="study", required=True, parser_class=type(parser))
-    for module_name in STUDY_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name == module_name:
-                continue
-            raise
-        module.register(studies)
+    register_modules(studies, STUDY_MODULES)

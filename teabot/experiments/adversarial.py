@@ -29,13 +29,13 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from teabot.cli import EXIT_OK, UsageError
+from teabot.output import check_writable_folder, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
@@ -270,17 +270,6 @@ def _parse_list(text: str, convert: Callable[[str], Any], option: str) -> tuple[
         raise UsageError(f"{option} must be a comma-separated list, got {text!r}") from None
 
 
-def _prepare_out_dir(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a directory")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create --out {out}: {exc.strerror}") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise UsageError(f"--out {out} is not writable")
-
-
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
@@ -288,15 +277,9 @@ def run(args: argparse.Namespace) -> int:
                   hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                   spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
                   learners=_parse_list(args.learners, str, "--learners"))
-    _prepare_out_dir(args.out)
+    check_writable_folder(args.out)
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False))
-    # Stage under temporary names: a crash leaves no half-written results.
-    writers = {"results.csv": write_csv, "adversarial.png": plot}
-    staged = {name: args.out / f".{name}.partial" for name in writers}
-    for name, write in writers.items():
-        write(rows, staged[name])
-    for name, temporary in staged.items():
-        os.replace(temporary, args.out / name)
+    written = write_results(args.out, rows, {"results.csv": write_csv, "adversarial.png": plot})
     print(summary(rows))
-    print(f"wrote {', '.join(str(args.out / name) for name in writers)}")
+    print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

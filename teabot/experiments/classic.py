@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
 import sys
 from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError
+from teabot.output import check_writable_folder, write_results
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
@@ -44,17 +45,6 @@ def _parse_counts(text: str | None) -> tuple[int, ...]:
         raise UsageError(f"--adversarial must be comma-separated integers, got {text!r}") from None
 
 
-def _prepare_out_dir(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a directory")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create --out {out}: {exc.strerror}") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise UsageError(f"--out {out} is not writable")
-
-
 def _write_csv(rows: list[dict], path: Path) -> None:
     from teabot.classic.study import COLUMNS
 
@@ -73,18 +63,12 @@ def run(args: argparse.Namespace) -> int:
     options = {} if args.alpha is None else {"alpha": args.alpha}
     study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
                          n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
-    _prepare_out_dir(args.out)
+    check_writable_folder(args.out)
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False))
 
-    # Write everything under temporary names first: a crash leaves no half-written results.
     writers = {"results.csv": _write_csv, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
-    staged = {}
-    for name, write in writers.items():
-        staged[name] = args.out / f".{name}.partial{Path(name).suffix}"  # matplotlib reads the format off the suffix
-        write(rows, staged[name])
-    for name, temporary in staged.items():
-        os.replace(temporary, args.out / name)
+    written = write_results(args.out, rows, writers)
     print(summary(rows))
-    print(f"wrote {', '.join(str(args.out / name) for name in writers)}")
+    print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK
