@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 import time
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from typing import Any, Iterator
 
 from tasks import KINDS, SOURCES, SPREADS
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError
-from teabot.commands.execute import write_json_atomically
+from teabot.output import check_writable_folder, write_json_atomically
 
 LEARNERS = ("rmaxent", "maxent", "bc")  # teabot.learning.LEARNERS; not imported, so --help stays instant
 FLAG_BELOW = 0.5  # a demonstration whose weight is below this is reported as distrusted
@@ -126,27 +125,6 @@ def parse_trusted(text: str | None, n_demos: int, adversarial: int, learner: str
     if not 1 <= trusted <= n_demos:
         raise UsageError(f"--trusted {trusted}: must be in 1..{n_demos} (the number of demonstrations)")
     return trusted
-
-
-def check_writable_folder(out: Path) -> Path:
-    """``out`` if it is, or can be created as, a writable folder; nothing is left behind.
-
-    Writability is probed by creating and removing a temporary file in the nearest folder
-    that exists (permission bits alone say nothing when running as root).
-    """
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a folder")
-    existing = out.absolute()
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir():
-        raise UsageError(f"--out {out}: {existing} is not a folder")
-    try:
-        with tempfile.NamedTemporaryFile(dir=existing, prefix=".teabot-probe-"):
-            pass
-    except OSError as exc:
-        raise UsageError(f"--out {out}: cannot write into {existing} ({exc.strerror})") from None
-    return out
 
 
 class Stopwatch:
