@@ -89,6 +89,10 @@ def test_seed_0_recording_is_valid_and_holds_the_episode(seed0_run: tuple[int, s
     summary = recording_summary(path)
     for body in ("cup", "kettle", "milk_jug", "teabag", "spoon", "gripper_l_base", "gripper_r_base"):
         assert summary[f"/world/{body}"]["Transform3D:translation"] >= 1
+    # A body is logged only when it moved: the sugar bowl (the hand takes cubes out of it)
+    # costs a few rows, a hand hundreds.
+    hand = summary["/world/gripper_l_base"]["Transform3D:translation"]
+    assert summary["/world/sugar_bowl"]["Transform3D:translation"] < 0.1 * hand
     for entity in ("/robot/joints/left", "/robot/joints/right", "/robot/gripper_opening"):
         assert "Scalars:scalars" in summary[entity]
     assert {f"/state/bits/{bit}" for bit in BITS} <= set(summary)
