@@ -38,15 +38,24 @@ def check_writable_folder(out: Path, option: str = "--out") -> Path:
     return out
 
 
+def _new_temporary(folder: Path, name: str, suffix: str) -> Path:
+    """An empty file in ``folder`` with the permissions a plain ``open`` would give it
+    (``mkstemp`` makes it private, which a results file should not be)."""
+    fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=f".partial{suffix}")
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)
+    os.close(fd)
+    return Path(temporary)
+
+
 def write_atomically(path: Path, write: Callable[[Path], None]) -> None:
     """Call ``write(temporary)`` and rename the result to ``path``.
 
     The temporary file sits next to ``path`` and keeps its suffix (matplotlib and PIL
     read the format off it); it is removed if ``write`` fails.
     """
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".partial{path.suffix}")
-    os.close(fd)
-    temporary = Path(name)
+    temporary = _new_temporary(path.parent, path.name, path.suffix)
     try:
         write(temporary)
         os.replace(temporary, path)
@@ -73,9 +82,7 @@ def write_results(out: Path, rows: Any, writers: Mapping[str, Callable[[Any, Pat
     try:
         for name, write in writers.items():
             target = out / name
-            fd, temporary = tempfile.mkstemp(dir=out, prefix=f".{name}.", suffix=f".partial{target.suffix}")
-            os.close(fd)
-            staged[target] = Path(temporary)
+            staged[target] = _new_temporary(out, name, target.suffix)
             write(rows, staged[target])
         for target, temporary in staged.items():
             os.replace(temporary, target)
