@@ -31,7 +31,6 @@ from teabot.primitives.segments import (
     with_translation,
 )
 
-ARM = "r"
 PAD_OVERHANG = 0.0057  # m the finger pads reach beyond the TCP (pad tip 0.1357 m, TCP 0.13 m up the gripper)
 PRESS_DEPTH = 0.011  # m below the button's rest position (3 mm beyond its end stop)
 PRESSES = 2
