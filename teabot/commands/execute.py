@@ -100,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
     noise = validate_noise(args.noise)
     out = validate_out(args.out)
 
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless: the recorder's camera renders offscreen
     from teabot.env import TeaEnv
 
     env = TeaEnv(seed=args.seed)
