@@ -2,22 +2,21 @@
 
 Each action is a motion primitive (:mod:`teabot.primitives`); the physics decides
 whether it worked. Prints every outcome and the state after it, writes
-``DIR/report.json`` (and ``DIR/episode.rrd`` when the Rerun recorder is installed),
+``DIR/report.json`` and the Rerun recording ``DIR/episode.rrd``,
 and exits 0 only if every action succeeded.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
-import tempfile
-from contextlib import AbstractContextManager, nullcontext
+from contextlib import nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError
+from teabot.output import check_writable_folder, write_json_atomically
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -64,35 +63,7 @@ def validate_noise(scale: float) -> float:
 
 
 def validate_out(out: Path | None) -> Path | None:
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} exists and is not a folder")
-    return out
-
-
-def write_json_atomically(path: Path, payload: dict) -> None:
-    """Write ``payload`` to ``path`` through a temporary file, so no half-written report is left."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as handle:
-        json.dump(payload, handle, indent=2)
-        handle.write("\n")
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a report is an ordinary file
-    os.replace(tmp, path)
-
-
-def open_recorder(out: Path | None, env: object) -> AbstractContextManager:
-    """A Rerun recorder writing ``out/episode.rrd`` if one is wanted and installed (a context
-    manager: the file appears complete on exit), else a context that does nothing."""
-    if out is None:
-        return nullcontext()
-    try:
-        from teabot.recording import Recorder
-    except ModuleNotFoundError as exc:
-        if exc.name == "teabot.recording":
-            return nullcontext()
-        raise
-    return Recorder(out / "episode.rrd", env)
+    return None if out is None else check_writable_folder(out)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -102,15 +73,20 @@ def run(args: argparse.Namespace) -> int:
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless: the recorder's camera renders offscreen
     from teabot.env import TeaEnv
+    from teabot.recording import Recorder
 
     env = TeaEnv(seed=args.seed)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     executed = []
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
-    with open_recorder(out, env):
+    with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
         for action in actions:
+            if recorder is not None:
+                recorder.action_started(action)
             outcome = env.execute(action, noise=noise)
+            if recorder is not None:
+                recorder.action_finished(action, outcome)
             executed.append({"action": action, **outcome.to_dict()})
             verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
             print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
