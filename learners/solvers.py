@@ -94,26 +94,78 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
 
     The Hessian is singular along directions the policy ignores (a constant added to every
     action's logit) when α = 0; the least-squares step leaves those directions alone.
+    With α > 0 the Hessian is positive definite and the step is a plain linear solve.
+    Works on the states the trusted demonstrations visit only (v_u > 0: the others add
+    nothing to Λ(·, w)), with the row weights v = Cᵀw computed once per call.
     """
-    value, grad = problem.lambda_objective(lam, w, n_trusted, alpha)
+    kernel = _Kernel(problem, w, n_trusted, alpha)
+    value, grad, pi = kernel.evaluate(lam)
     for iteration in range(max_iter):
         if np.max(np.abs(grad)) < tol:
             return lam, iteration
-        step = _newton_step(problem.lambda_hessian(lam, w, n_trusted, alpha), grad)
+        hessian = kernel.hessian(pi)
+        if alpha > 0:
+            try:
+                step = np.linalg.solve(hessian, grad)
+            except np.linalg.LinAlgError:
+                step = _newton_step(hessian, grad)
+        else:
+            step = _newton_step(hessian, grad)
         slope = grad @ step  # the squared Newton decrement: about twice the gain still possible
         if slope <= 1e-15 * (1.0 + abs(value)):  # below round-off: nothing left to gain
             return lam, iteration
         t = 1.0
         while True:
             candidate = lam - t * step
-            new_value, new_grad = problem.lambda_objective(candidate, w, n_trusted, alpha)
+            new_value, new_grad, new_pi = kernel.evaluate(candidate)
             if new_value <= value - 1e-4 * t * slope or t < 1e-10:
                 break
             t *= 0.5
         if t < 1e-10:
             return lam, iteration
-        lam, value, grad = candidate, new_value, new_grad
+        lam, value, grad, pi = candidate, new_value, new_grad, new_pi
     return lam, max_iter
+
+
+class _Kernel:
+    """Λ(·, w), its gradient and Hessian for one fixed w, on the visited states only
+    (the same numbers as :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``,
+    without their per-call set-up)."""
+
+    def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
+        row_weights = (problem._counts_t @ w).reshape(problem.n_states, problem.n_actions)
+        state_weights = row_weights.sum(axis=1)
+        visited = state_weights > 0
+        if visited.all():
+            self.features = problem.features
+        else:
+            self.features = problem.features[visited]
+            row_weights, state_weights = row_weights[visited], state_weights[visited]
+        self.n_states, self.n_actions, self.n_features = self.features.shape
+        self.flat = self.features.reshape(-1, self.n_features)
+        self.row_weights, self.state_weights = row_weights, state_weights
+        self.n_trusted, self.alpha = n_trusted, alpha
+        self.identity_alpha = alpha * np.eye(self.n_features)
+
+    def evaluate(self, lam: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Λ(λ, w), ∇_λ Λ and π_λ (U, A)."""
+        logits = (self.flat @ lam).reshape(self.n_states, self.n_actions)
+        logits -= logits.max(axis=1, keepdims=True)
+        exp = np.exp(logits)
+        total = exp.sum(axis=1, keepdims=True)
+        log_pi = logits - np.log(total)
+        value = -np.vdot(self.row_weights, log_pi) / self.n_trusted + 0.5 * self.alpha * (lam @ lam)
+        pi = exp / total
+        residual = self.row_weights - self.state_weights[:, None] * pi
+        grad = -(residual.reshape(-1) @ self.flat) / self.n_trusted + self.alpha * lam
+        return float(value), grad, pi
+
+    def hessian(self, pi: np.ndarray) -> np.ndarray:
+        mass = (self.state_weights[:, None] * pi).reshape(-1, 1)
+        mean = np.matmul(pi[:, None, :], self.features)[:, 0, :]  # E_π[f(s_u, ·)], (U, K)
+        second = (self.flat * mass).T @ self.flat
+        hessian = (second - (mean * self.state_weights[:, None]).T @ mean) / self.n_trusted
+        return hessian + self.identity_alpha
 
 
 def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.Generator) -> list[np.ndarray]:
@@ -187,8 +239,16 @@ def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float
 
 def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: int, tol: float,
                  n_tries: int) -> Solution:
-    """First-improvement 1-swap search over the screened pairs, while Λ falls."""
+    """First-improvement 1-swap search over the screened pairs, while Λ falls.
+
+    The λ-steps of one round's ``n_tries`` candidates are solved together
+    (:func:`_fit_swaps`); a candidate whose alternation provably cannot beat the current
+    solution (its w-step keeps it, or goes back to the current fixed point, whose λ is
+    unique when α > 0) is dropped without alternating, any other is alternated exactly as
+    before, in screen order.
+    """
     frozen: Builder = lambda w: (solution.problem, solution.feature_map)  # noqa: E731 - the best map, fixed
+    problem = solution.problem
     total_iter = solution.n_iter
     improved = True
     while improved and n_tries > 0:
@@ -196,17 +256,74 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
         trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha)
         if change.size == 0:
             break
-        for flat in np.argsort(change, axis=None, kind="stable")[:n_tries]:
-            i, j = trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]
+        order = np.argsort(change, axis=None, kind="stable")[:n_tries]
+        pairs = [(trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]) for flat in order]
+        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol) if alpha > 0 else None
+        at_fixed_point = fitted is not None and np.array_equal(
+            top_weights(problem.demo_loglik(solution.lam), n_trusted), solution.weights)
+        for k, (i, j) in enumerate(pairs):
             swapped = solution.weights.copy()
             swapped[i], swapped[j] = 0.0, 1.0
-            candidate = _alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, solution.lam)
+            lam0 = solution.lam
+            if fitted is not None and fitted[1][k]:
+                lam_k, objective_k = fitted[0][k], fitted[2][k]
+                lam0 = lam_k
+                if objective_k >= solution.objective - 1e-12:
+                    w_next = top_weights(problem.demo_loglik(lam_k), n_trusted)
+                    if np.array_equal(w_next, swapped):  # the alternation stops here, no better
+                        total_iter += 1
+                        continue
+                    if at_fixed_point and np.array_equal(w_next, solution.weights):  # back to the current one
+                        total_iter += 2
+                        continue
+            candidate = _alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, lam0)
             total_iter += candidate.n_iter
             if candidate.objective < solution.objective - 1e-12:
                 solution, improved = candidate, True
                 break
     return Solution(solution.lam, solution.weights, solution.objective, total_iter, solution.problem,
                     solution.feature_map)
+
+
+def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: float, alpha: float, tol: float,
+               max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """argmin_λ Λ(λ, w_ij) for every swap (i out, j in) at once: chord-Newton iterations
+    λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, factorised once (a
+    swap changes two of the M trusted demonstrations, so H barely changes), until
+    ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), and Λ at them (S,)."""
+    problem, w = solution.problem, solution.weights
+    n_states, n_actions, n_features = problem.features.shape
+    flat = problem._flat
+    counts = problem.counts
+    out_rows = counts[[i for i, _ in pairs]].toarray()
+    in_rows = counts[[j for _, j in pairs]].toarray()
+    row_weights = (problem._counts_t @ w)[None, :] - out_rows + in_rows  # (S, U·A)
+    row_weights = row_weights.reshape(len(pairs), n_states, n_actions)
+    state_weights = row_weights.sum(axis=2)
+    hessian = problem.lambda_hessian(solution.lam, w, n_trusted, alpha)
+    try:
+        factor = cho_factor(hessian)
+    except np.linalg.LinAlgError:
+        return np.zeros((len(pairs), n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs))
+    lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
+    converged = np.zeros(len(pairs), bool)
+    for _ in range(max_steps + 1):
+        logits = (lam @ flat.T).reshape(len(pairs), n_states, n_actions)
+        logits -= logits.max(axis=2, keepdims=True)
+        exp = np.exp(logits)
+        total = exp.sum(axis=2, keepdims=True)
+        residual = row_weights - state_weights[:, :, None] * (exp / total)
+        grad = -(residual.reshape(len(pairs), -1) @ flat) / n_trusted + alpha * lam
+        converged = np.max(np.abs(grad), axis=1) < tol
+        if converged.all():
+            break
+        if not np.all(np.isfinite(grad)):
+            break
+        lam = lam - cho_solve(factor, grad.T).T * (~converged)[:, None]
+    log_pi = logits - np.log(total)
+    objective = (-np.sum(row_weights * log_pi, axis=(1, 2)) / n_trusted
+                 + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam))
+    return lam, converged, objective
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,
