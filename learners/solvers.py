@@ -176,15 +176,19 @@ def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.
 
 
 def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-               tol: float, lam0: np.ndarray | None = None) -> Solution:
+               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
     With a fixed feature map Λ falls at every step and the loop ends at a fixed point
     (w is the best response to λ and λ to w). A map rebuilt from w can make the path
     cycle (the graph changes w, w changes the graph back); a w seen before ends it there.
-    ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features).
+    ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features); so does
+    ``warm_from``'s λ when its problem is ``build(w)``'s and α > 0 (then the λ-problem has a
+    unique minimiser and where Newton starts only changes how fast it gets there).
     """
     problem, feature_map = build(w)
+    if lam0 is None and warm_from is not None and warm_from.problem is problem and alpha > 0:
+        lam0 = warm_from.lam
     lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
     seen = {w.tobytes()}
     n_iter = 0
@@ -209,7 +213,7 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
     polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round."""
     best: Solution | None = None
     for w0 in starts:
-        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol)
+        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best)
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
@@ -232,7 +236,11 @@ def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float
     grads = problem.demo_loglik_grad(lam)
     g = (grads[trusted][:, None, :] - grads[untrusted][None, :, :]) / n_trusted  # (I, J, K)
     hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
-    h_inv_g = np.linalg.lstsq(hessian, g.reshape(-1, problem.n_features).T, rcond=1e-12)[0].T.reshape(g.shape)
+    rhs = g.reshape(-1, problem.n_features).T
+    try:
+        h_inv_g = cho_solve(cho_factor(hessian), rhs).T.reshape(g.shape)
+    except np.linalg.LinAlgError:
+        h_inv_g = np.linalg.lstsq(hessian, rhs, rcond=1e-12)[0].T.reshape(g.shape)
     change = (scores[trusted][:, None] - scores[untrusted][None, :]) / n_trusted - 0.5 * np.sum(g * h_inv_g, axis=2)
     return trusted, untrusted, change
 
