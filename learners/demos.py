@@ -80,8 +80,13 @@ def check_actions(actions: np.ndarray | Sequence, n_actions: int, what: str = "a
     return array
 
 
-def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None = None) -> StackedDemos:
-    """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one."""
+def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None = None,
+                checked: bool = False) -> StackedDemos:
+    """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one.
+    ``checked``: the demonstrations were checked already (they came out of a checked
+    stack through :func:`drop_idle_steps` or the like); only stack them."""
+    if checked:
+        return _stack_checked(demos)
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
     states, actions, lengths, next_states, has_next = [], [], [], [], []
@@ -110,6 +115,26 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         actions=np.concatenate(actions),
         demo_index=np.repeat(np.arange(len(lengths_array)), lengths_array),
         lengths=lengths_array,
+        next_states=np.concatenate(next_states),
+        has_next=np.concatenate(has_next),
+    )
+
+
+def _stack_checked(demos: Sequence[Demo]) -> StackedDemos:
+    states, actions, next_states, has_next = [], [], [], []
+    lengths = np.fromiter((len(a) for _, a in demos), dtype=int, count=len(demos))
+    for (s, a), n in zip(demos, lengths):
+        s = np.asarray(s, dtype=float)
+        final_known = len(s) == n + 1
+        states.append(s[:n])
+        next_states.append(s[1:] if final_known else np.vstack([s[1:], s[-1:]]))
+        has_next.append(np.arange(n) < n - 1 + final_known)
+        actions.append(np.asarray(a, dtype=int))
+    return StackedDemos(
+        states=np.concatenate(states),
+        actions=np.concatenate(actions),
+        demo_index=np.repeat(np.arange(len(lengths)), lengths),
+        lengths=lengths,
         next_states=np.concatenate(next_states),
         has_next=np.concatenate(has_next),
     )

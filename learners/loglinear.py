@@ -32,12 +32,20 @@ class LogLinearProblem:
     ``counts``: sparse (D, U·A), row ``d`` the empirical p̃(s, d) π̃(a|s, d).
     """
 
-    def __init__(self, features: np.ndarray, counts: sparse.csr_matrix) -> None:
+    def __init__(self, features: np.ndarray, counts: sparse.csr_matrix,
+                 counts_t: sparse.csr_matrix | None = None) -> None:
         self.n_states, self.n_actions, self.n_features = features.shape
         self.features = features
         self._flat = features.reshape(-1, self.n_features)  # (U·A, K)
         self.counts = counts
-        self._counts_t = counts.T.tocsr()
+        self._counts_t = counts.T.tocsr() if counts_t is None else counts_t
+
+    def with_features(self, features: np.ndarray) -> "LogLinearProblem":
+        """The same demonstrations (counts) under other features of the same states and actions."""
+        if features.shape[:2] != (self.n_states, self.n_actions):
+            raise ValueError(f"features of shape {features.shape} do not fit {self.n_states} states "
+                             f"and {self.n_actions} actions")
+        return LogLinearProblem(features, self.counts, self._counts_t)
 
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:

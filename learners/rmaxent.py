@@ -26,6 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from learners.features import PrecedenceFeatures, TPGFeatures
 from learners.demos import Demo, StackedDemos, check_states, drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
 from learners.termination import TerminationFeatures, with_stop_steps
@@ -57,7 +58,7 @@ class _LogLinearPolicy(PolicyMixin):
             n_actions += 1
         elif not self.skip_idle_steps:
             return demos, stacked
-        return demos, stack_demos(demos, n_actions)
+        return demos, stack_demos(demos, n_actions, checked=True)
 
     def _feature_prototype(self) -> Any:
         return TerminationFeatures(self.features) if self.model_termination else self.features
@@ -69,6 +70,8 @@ class _LogLinearPolicy(PolicyMixin):
         unique_states, state_index = LogLinearProblem.aggregate(stacked)
         by_tensor: dict[bytes, tuple[LogLinearProblem, Any]] = {}
         by_weights: dict[bytes, tuple[LogLinearProblem, Any]] = {}
+        by_graph: dict[Any, tuple[LogLinearProblem, Any]] = {}
+        first: list[LogLinearProblem] = []  # its counts serve every later problem
 
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
             key = w.tobytes() if self.refit_features else b""
@@ -78,11 +81,20 @@ class _LogLinearPolicy(PolicyMixin):
                     feature_map.fit_stacked(stacked, w)
                 else:
                     feature_map.fit(demos, w)
+                graph = _graph_key(feature_map)  # the same graph: the same tensor, not transformed again
+                if graph is not None and graph in by_graph:
+                    by_weights[key] = by_graph[graph]
+                    return by_weights[key]
                 tensor = feature_map.transform(unique_states)
                 fingerprint = repr(tensor.shape).encode() + tensor.tobytes()
                 if fingerprint not in by_tensor:
-                    by_tensor[fingerprint] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
+                    problem = (first[0].with_features(tensor) if first
+                               else LogLinearProblem.from_steps(tensor, state_index, stacked))
+                    first[:1] = [problem]
+                    by_tensor[fingerprint] = (problem, feature_map)
                 by_weights[key] = by_tensor[fingerprint]
+                if graph is not None:
+                    by_graph[graph] = by_weights[key]
             return by_weights[key]
 
         return build
@@ -239,6 +251,19 @@ class RMaxEnt(_LogLinearPolicy):
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
         return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
                                  n_swap_tries=self.n_swap_tries)
+
+
+def _graph_key(feature_map: Any) -> Any:
+    """What fully decides the transform of teabot's precedence-graph maps (the map's class,
+    options and graph; through :class:`TerminationFeatures`), or ``None`` for any other map."""
+    wrappers = []
+    while isinstance(feature_map, TerminationFeatures):
+        wrappers.append(type(feature_map))
+        feature_map = feature_map.base
+    if type(feature_map) not in (PrecedenceFeatures, TPGFeatures) or not hasattr(feature_map, "graph_"):
+        return None
+    return (tuple(wrappers), type(feature_map), feature_map.n_actions, feature_map.n_state_dims_,
+            feature_map.n_features_, feature_map.graph_)
 
 
 def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:

@@ -183,11 +183,12 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
     (w is the best response to λ and λ to w). A map rebuilt from w can make the path
     cycle (the graph changes w, w changes the graph back); a w seen before ends it there.
     ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features); so does
-    ``warm_from``'s λ when its problem is ``build(w)``'s and α > 0 (then the λ-problem has a
-    unique minimiser and where Newton starts only changes how fast it gets there).
+    ``warm_from``'s λ where :func:`_can_warm` allows (where Newton starts then only changes
+    how fast it gets to the unique minimiser); a rebuilt map's λ-step starts from the
+    previous λ likewise.
     """
     problem, feature_map = build(w)
-    if lam0 is None and warm_from is not None and warm_from.problem is problem and alpha > 0:
+    if lam0 is None and warm_from is not None and _can_warm(warm_from.problem, problem, alpha):
         lam0 = warm_from.lam
     lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
     seen = {w.tobytes()}
@@ -200,10 +201,18 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
         w = w_next
         seen.add(w.tobytes())
         next_problem, feature_map = build(w)
-        warm = lam if next_problem is problem else None  # a rebuilt map has other features
+        warm = lam if next_problem is problem or _can_warm(problem, next_problem, alpha) else None
         problem = next_problem
         lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
     return Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), n_iter, problem, feature_map)
+
+
+def _can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float) -> bool:
+    """Whether λ of ``previous`` may start Newton on ``problem``: the same problem, or (α > 0:
+    a strictly convex λ-problem whose unique minimiser Newton finds from anywhere) features
+    of the same length, whose λ is a better guess than 0 (a graph rebuilt from nearby
+    weights gives nearly the same features)."""
+    return previous is problem or (alpha > 0 and previous.n_features == problem.n_features)
 
 
 def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: float, alpha: float,
