@@ -167,15 +167,25 @@ class PrecedenceFeatures(_GraphFeatureMap):
         return self
 
     def transform(self, states: np.ndarray) -> np.ndarray:
-        bits = check_states(states, self.n_state_dims_) > 0.5
+        bits = (check_states(states, self.n_state_dims_) > 0.5).astype(float)
         graph = self.graph_
         out = np.zeros((len(bits), self.n_actions, self.n_features_))
-        for a, effect in enumerate(graph.effects):
-            if effect < 0:
-                out[:, a, 4] = 1.0
-                continue
-            progress = ~bits[:, effect]
-            enabled = np.all(bits[:, [graph.effects[b] for b in graph.predecessors[a]]], axis=1)
-            violation = np.any(bits[:, [graph.effects[c] for c in graph.successors[a]]], axis=1)
-            out[:, a, :4] = np.column_stack([progress, enabled, progress & enabled, violation])
+        effects = np.asarray(graph.effects)
+        out[:, effects < 0, 4] = 1.0
+        active = np.flatnonzero(effects >= 0)
+        if active.size:
+            # needs[j, a]: how many of a's predecessors have effect j; blocks[j, a]: some successor of a has it
+            needs = np.zeros((bits.shape[1], self.n_actions))
+            blocks = np.zeros((bits.shape[1], self.n_actions))
+            for a in active:
+                for b in graph.predecessors[a]:
+                    needs[graph.effects[b], a] += 1.0
+                for c in graph.successors[a]:
+                    blocks[graph.effects[c], a] = 1.0
+            progress = 1.0 - bits[:, effects[active]]
+            enabled = (bits @ needs[:, active] == needs[:, active].sum(axis=0)).astype(float)
+            out[:, active, 0] = progress
+            out[:, active, 1] = enabled
+            out[:, active, 2] = progress * enabled
+            out[:, active, 3] = (bits @ blocks[:, active] > 0).astype(float)
         return out

@@ -130,7 +130,9 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
 class _Kernel:
     """Λ(·, w), its gradient and Hessian for one fixed w, on the visited states only
     (the same numbers as :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``,
-    without their per-call set-up)."""
+    without their per-call set-up). Sparse features (a precedence graph's: a few non-zeros
+    per row) get the Hessian's second moment Σ_r m_r f_r f_rᵀ from the products of each
+    row's non-zeros, summed by ``bincount`` (:func:`_row_products`)."""
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
         row_weights = (problem._counts_t @ w).reshape(problem.n_states, problem.n_actions)
@@ -146,6 +148,7 @@ class _Kernel:
         self.row_weights, self.state_weights = row_weights, state_weights
         self.n_trusted, self.alpha = n_trusted, alpha
         self.identity_alpha = alpha * np.eye(self.n_features)
+        self.products = _row_products(problem, visited)
 
     def evaluate(self, lam: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Λ(λ, w), ∇_λ Λ and π_λ (U, A)."""
@@ -161,11 +164,44 @@ class _Kernel:
         return float(value), grad, pi
 
     def hessian(self, pi: np.ndarray) -> np.ndarray:
-        mass = (self.state_weights[:, None] * pi).reshape(-1, 1)
+        mass = (self.state_weights[:, None] * pi).reshape(-1)
+        k = self.n_features
+        if self.products is None:
+            second = (self.flat * mass[:, None]).T @ self.flat
+        else:
+            rows, index, values = self.products
+            second = np.bincount(index, weights=mass[rows] * values, minlength=k * k).reshape(k, k)
         mean = np.matmul(pi[:, None, :], self.features)[:, 0, :]  # E_π[f(s_u, ·)], (U, K)
-        second = (self.flat * mass).T @ self.flat
         hessian = (second - (mean * self.state_weights[:, None]).T @ mean) / self.n_trusted
         return hessian + self.identity_alpha
+
+
+# The sparse second moment is used while the rows' non-zero products number at most this
+# fraction of the dense product's R·K² (beyond it BLAS is faster).
+SPARSE_PRODUCTS_MAX = 0.125
+
+
+def _row_products(problem: LogLinearProblem, visited: np.ndarray) -> tuple[np.ndarray, ...] | None:
+    """For the rows (u, a) of the visited states: every pair of non-zeros f_rp, f_rq of a
+    row as (r, p·K + q, f_rp f_rq), or ``None`` when the features are too dense for it.
+    Cached on the problem per visited set."""
+    cache = problem.__dict__.setdefault("_row_products", {})
+    key = visited.tobytes()
+    if key not in cache:
+        flat = (problem.features if visited.all() else problem.features[visited]).reshape(-1, problem.n_features)
+        rows, cols = np.nonzero(flat)
+        per_row = np.bincount(rows, minlength=len(flat))
+        n_products = int(per_row @ per_row)
+        if n_products > SPARSE_PRODUCTS_MAX * flat.size * problem.n_features:
+            cache[key] = None
+        else:
+            row_start = np.cumsum(per_row) - per_row
+            reach = per_row[rows]  # each non-zero pairs with every non-zero of its row
+            left = np.repeat(np.arange(len(rows)), reach)
+            right = row_start[rows[left]] + (np.arange(len(left)) - np.repeat(np.cumsum(reach) - reach, reach))
+            values = flat[rows, cols]
+            cache[key] = (rows[left], cols[left] * problem.n_features + cols[right], values[left] * values[right])
+    return cache[key]
 
 
 def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.Generator) -> list[np.ndarray]:
@@ -234,9 +270,10 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
 SWAP_SCREEN = 64
 
 
-def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float
+def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float, hessian: np.ndarray | None = None
                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring)."""
+    """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring);
+    ``hessian``: ∇²_λ Λ at the solution, when the caller has it."""
     problem, lam, w = solution.problem, solution.lam, solution.weights
     scores = problem.demo_loglik(lam)
     trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
@@ -244,7 +281,8 @@ def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float
     untrusted = untrusted[np.argsort(-scores[untrusted], kind="stable")][:SWAP_SCREEN]
     grads = problem.demo_loglik_grad(lam)
     g = (grads[trusted][:, None, :] - grads[untrusted][None, :, :]) / n_trusted  # (I, J, K)
-    hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
+    if hessian is None:
+        hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
     rhs = g.reshape(-1, problem.n_features).T
     try:
         h_inv_g = cho_solve(cho_factor(hessian), rhs).T.reshape(g.shape)
@@ -270,12 +308,13 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
     improved = True
     while improved and n_tries > 0:
         improved = False
-        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha)
+        hessian = problem.lambda_hessian(solution.lam, solution.weights, n_trusted, alpha)
+        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha, hessian)
         if change.size == 0:
             break
         order = np.argsort(change, axis=None, kind="stable")[:n_tries]
         pairs = [(trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]) for flat in order]
-        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol) if alpha > 0 else None
+        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol, hessian) if alpha > 0 else None
         at_fixed_point = fitted is not None and np.array_equal(
             top_weights(problem.demo_loglik(solution.lam), n_trusted), solution.weights)
         for k, (i, j) in enumerate(pairs):
@@ -303,7 +342,7 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
 
 
 def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: float, alpha: float, tol: float,
-               max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               hessian: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """argmin_λ Λ(λ, w_ij) for every swap (i out, j in) at once: chord-Newton iterations
     λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, factorised once (a
     swap changes two of the M trusted demonstrations, so H barely changes), until
@@ -317,9 +356,8 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     row_weights = (problem._counts_t @ w)[None, :] - out_rows + in_rows  # (S, U·A)
     row_weights = row_weights.reshape(len(pairs), n_states, n_actions)
     state_weights = row_weights.sum(axis=2)
-    hessian = problem.lambda_hessian(solution.lam, w, n_trusted, alpha)
     try:
-        factor = cho_factor(hessian)
+        inverse = cho_solve(cho_factor(hessian), np.eye(n_features))
     except np.linalg.LinAlgError:
         return np.zeros((len(pairs), n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs))
     lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
@@ -336,7 +374,8 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
             break
         if not np.all(np.isfinite(grad)):
             break
-        lam = lam - cho_solve(factor, grad.T).T * (~converged)[:, None]
+        grad[converged] = 0.0
+        lam = lam - grad @ inverse
     log_pi = logits - np.log(total)
     objective = (-np.sum(row_weights * log_pi, axis=(1, 2)) / n_trusted
                  + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam))

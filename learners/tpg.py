@@ -21,6 +21,7 @@ the graph of the trusted demonstrations only.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -35,7 +36,7 @@ class PrecedenceGraph:
     effects: tuple[int, ...]
     predecessors: tuple[tuple[int, ...], ...]
 
-    @property
+    @cached_property
     def successors(self) -> tuple[tuple[int, ...], ...]:
         n = len(self.effects)
         return tuple(tuple(a for a in range(n) if b in self.predecessors[a]) for b in range(n))
@@ -46,6 +47,14 @@ class PrecedenceGraph:
         return [(b, a) for a, preds in enumerate(self.predecessors) for b in preds]
 
 
+def _by_action(actions: np.ndarray, weights: np.ndarray, n_actions: int) -> np.ndarray:
+    """(A, n): row ``a`` holds the weights of the steps that take ``a``, zeros elsewhere."""
+    taken = np.zeros((n_actions, len(actions)))
+    known = actions < n_actions
+    taken[actions[known], np.flatnonzero(known)] = weights[known]
+    return taken
+
+
 def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.ndarray,
                      min_effect_rate: float) -> tuple[int, ...]:
     """The state coordinate each action sets (-1: none); see the module docstring."""
@@ -53,14 +62,15 @@ def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.nda
     now, after = stacked.states[known] > 0.5, stacked.next_states[known] > 0.5
     rises = (~now & after).astype(float)  # (n, d)
     actions, weights = stacked.actions[known], step_weights[known]
+    taken = _by_action(actions, weights, n_actions)
+    totals = taken.sum(axis=1)
+    rises_by_action = taken @ rises  # (A, d)
     effects = []
     for a in range(n_actions):
-        taken = weights * (actions == a)
-        total = taken.sum()
-        if total <= 0:
+        if totals[a] <= 0:
             effects.append(-1)
             continue
-        rate = taken @ rises / total
+        rate = rises_by_action[a] / totals[a]
         best = int(np.argmax(rate))
         effects.append(best if rate[best] >= min_effect_rate else -1)
     return tuple(effects)
@@ -81,16 +91,18 @@ def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: 
     last = last_occurrences(stacked, n_actions)
     bits = stacked.states[last] > 0.5
     actions, weights = stacked.actions[last], step_weights[last]
+    taken = _by_action(actions, weights, n_actions)
+    totals = taken.sum(axis=1)
+    effect_index = np.array([max(e, 0) for e in effects])
+    done = taken @ bits[:, effect_index].astype(float)  # (A, A): weight of a's last steps with b's effect set
     predecessors = []
     for a in range(n_actions):
-        taken = weights * (actions == a)
-        total = taken.sum()
         preds = []
-        if total > 0:
+        if totals[a] > 0:
             for b in range(n_actions):
                 if b == a or effects[b] < 0 or effects[b] == effects[a]:
                     continue
-                if taken @ bits[:, effects[b]] / total >= min_support:
+                if done[a, b] / totals[a] >= min_support:
                     preds.append(b)
         predecessors.append(tuple(preds))
     return PrecedenceGraph(effects=effects, predecessors=tuple(predecessors))
