@@ -174,3 +174,19 @@ def drop_idle_steps(demos: Sequence[Demo]) -> list[Demo]:
         steps = s[:len(a)][changed]
         kept.append((np.vstack([steps, s[-1:]]) if final_known else steps, a[changed]))
     return kept
+
+
+def drop_idle_stacked(stacked: StackedDemos) -> StackedDemos:
+    """:func:`drop_idle_steps` on stacked demonstrations: the same steps, without lists.
+
+    A kept step's next state is its next state in the stacked arrays already: the steps
+    dropped after it changed nothing, so the next kept step (or the final state) starts
+    from there; a last step without a final state is always kept.
+    """
+    changed = ~stacked.has_next | np.any(stacked.next_states != stacked.states, axis=1)
+    unchanged_demos = np.bincount(stacked.demo_index, weights=changed, minlength=stacked.n_demos) == 0
+    changed |= unchanged_demos[stacked.demo_index]
+    demo_index = stacked.demo_index[changed]
+    return StackedDemos(states=stacked.states[changed], actions=stacked.actions[changed], demo_index=demo_index,
+                        lengths=np.bincount(demo_index, minlength=stacked.n_demos),
+                        next_states=stacked.next_states[changed], has_next=stacked.has_next[changed])

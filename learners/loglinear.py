@@ -50,8 +50,17 @@ class LogLinearProblem:
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:
         """The distinct states (U, d) and, for every step, the index of its state."""
-        unique, inverse = np.unique(stacked.states, axis=0, return_inverse=True)
-        return unique, inverse.ravel()
+        states = stacked.states
+        if states.ndim != 2 or states.shape[1] == 0 or len(states) == 0:
+            unique, inverse = np.unique(states, axis=0, return_inverse=True)
+            return unique, inverse.ravel()
+        # np.unique(axis=0)'s order (rows compared column by column), by lexsort: far faster
+        order = np.lexsort(states.T[::-1])
+        ordered = states[order]
+        starts = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+        inverse = np.empty(len(states), dtype=np.intp)
+        inverse[order] = np.cumsum(starts) - 1
+        return ordered[starts], inverse
 
     @classmethod
     def from_steps(cls, features: np.ndarray, state_index: np.ndarray, stacked: StackedDemos) -> "LogLinearProblem":

@@ -27,9 +27,10 @@ from typing import Any, Sequence
 import numpy as np
 
 from learners.features import PrecedenceFeatures, TPGFeatures
-from learners.demos import Demo, StackedDemos, check_states, drop_idle_steps, stack_demos
+from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
+                            stack_demos)
 from learners.loglinear import LogLinearProblem
-from learners.termination import TerminationFeatures, with_stop_steps
+from learners.termination import TerminationFeatures, with_stop_stacked, with_stop_steps
 from learners.policy import PolicyMixin
 from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
@@ -51,6 +52,14 @@ class _LogLinearPolicy(PolicyMixin):
         """Check the demonstrations (before anything is dropped) and stack what is learned from."""
         n_actions = self.features.n_actions
         stacked = stack_demos(demos, n_actions)
+        if hasattr(self._feature_prototype(), "fit_stacked") and (
+                not self.model_termination or np.all(stacked.has_next[np.cumsum(stacked.lengths) - 1])):
+            # the same steps as below, selected on the stacked arrays (the map needs no lists)
+            if self.skip_idle_steps:
+                stacked = drop_idle_stacked(stacked)
+            if self.model_termination:
+                stacked = with_stop_stacked(stacked, n_actions)
+            return demos, stacked
         if self.skip_idle_steps:
             demos = drop_idle_steps(demos)
         if self.model_termination:

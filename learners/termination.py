@@ -34,6 +34,28 @@ def with_stop_steps(demos: Sequence[Demo], n_actions: int) -> list[Demo]:
     return stopped
 
 
+def with_stop_stacked(stacked: StackedDemos, n_actions: int) -> StackedDemos:
+    """:func:`with_stop_steps` on stacked demonstrations that all carry their final state:
+    after each demonstration's last step a stop step (action ``n_actions``) from its final state."""
+    ends = np.cumsum(stacked.lengths)  # where each demonstration's stop step goes
+    finals = stacked.next_states[ends - 1]
+    at = ends + np.arange(stacked.n_demos)  # positions of the stop steps in the new arrays
+    n = len(stacked.actions) + stacked.n_demos
+    stop = np.zeros(n, bool)
+    stop[at] = True
+
+    def merged(steps: np.ndarray, extra: np.ndarray) -> np.ndarray:
+        out = np.empty((n, *steps.shape[1:]), dtype=steps.dtype)
+        out[~stop], out[stop] = steps, extra
+        return out
+
+    return StackedDemos(states=merged(stacked.states, finals),
+                        actions=merged(stacked.actions, np.full(stacked.n_demos, n_actions, stacked.actions.dtype)),
+                        demo_index=merged(stacked.demo_index, np.arange(stacked.n_demos)),
+                        lengths=stacked.lengths + 1, next_states=merged(stacked.next_states, finals),
+                        has_next=merged(stacked.has_next, np.zeros(stacked.n_demos, bool)))
+
+
 class TerminationFeatures:
     """A feature map with one more action, ``stop``, whose features are ``[s, 1]`` of its own.
 

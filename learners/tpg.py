@@ -95,14 +95,9 @@ def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: 
     totals = taken.sum(axis=1)
     effect_index = np.array([max(e, 0) for e in effects])
     done = taken @ bits[:, effect_index].astype(float)  # (A, A): weight of a's last steps with b's effect set
-    predecessors = []
-    for a in range(n_actions):
-        preds = []
-        if totals[a] > 0:
-            for b in range(n_actions):
-                if b == a or effects[b] < 0 or effects[b] == effects[a]:
-                    continue
-                if done[a, b] / totals[a] >= min_support:
-                    preds.append(b)
-        predecessors.append(tuple(preds))
+    effect_of = np.asarray(effects)
+    support = np.divide(done, totals[:, None], out=np.zeros_like(done), where=totals[:, None] > 0)
+    allowed = ((effect_of[None, :] >= 0) & (effect_of[None, :] != effect_of[:, None])
+               & (totals[:, None] > 0) & (support >= min_support))  # [a, b]: b may precede a
+    predecessors = [tuple(int(b) for b in np.flatnonzero(row)) for row in allowed]
     return PrecedenceGraph(effects=effects, predecessors=tuple(predecessors))
