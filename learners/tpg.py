@@ -65,15 +65,13 @@ def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.nda
     taken = _by_action(actions, weights, n_actions)
     totals = taken.sum(axis=1)
     rises_by_action = taken @ rises  # (A, d)
-    effects = []
-    for a in range(n_actions):
-        if totals[a] <= 0:
-            effects.append(-1)
-            continue
-        rate = rises_by_action[a] / totals[a]
-        best = int(np.argmax(rate))
-        effects.append(best if rate[best] >= min_effect_rate else -1)
-    return tuple(effects)
+    if rises.shape[1] == 0:
+        return (-1,) * n_actions
+    rate = np.divide(rises_by_action, totals[:, None], out=np.zeros_like(rises_by_action),
+                     where=totals[:, None] > 0)
+    best = np.argmax(rate, axis=1)
+    keep = (totals > 0) & (rate[np.arange(n_actions), best] >= min_effect_rate)
+    return tuple(np.where(keep, best, -1).tolist())
 
 
 def last_occurrences(stacked: StackedDemos, n_actions: int) -> np.ndarray:
@@ -99,5 +97,5 @@ def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: 
     support = np.divide(done, totals[:, None], out=np.zeros_like(done), where=totals[:, None] > 0)
     allowed = ((effect_of[None, :] >= 0) & (effect_of[None, :] != effect_of[:, None])
                & (totals[:, None] > 0) & (support >= min_support))  # [a, b]: b may precede a
-    predecessors = [tuple(int(b) for b in np.flatnonzero(row)) for row in allowed]
+    predecessors = [tuple(np.flatnonzero(row).tolist()) for row in allowed]
     return PrecedenceGraph(effects=effects, predecessors=tuple(predecessors))
