@@ -211,8 +211,33 @@ def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.
     return starts
 
 
+class _Fits:
+    """The λ-steps solved so far, by (problem, w): with α > 0 each has a unique answer, so a
+    start whose path meets another's (the same w on the same map) reuses its λ and w-step
+    instead of solving them again. With α = 0 nothing is kept (where Newton starts may
+    decide which minimiser it finds)."""
+
+    def __init__(self, alpha: float) -> None:
+        self.enabled = alpha > 0
+        self.known: dict[tuple[int, bytes], tuple[LogLinearProblem, np.ndarray, np.ndarray]] = {}
+
+    def fit(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
+            lam0: np.ndarray | None, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """λ = argmin Λ(·, w) and the w-step after it, top_weights(ℓ(λ))."""
+        key = (id(problem), w.tobytes())
+        hit = self.known.get(key) if self.enabled else None
+        if hit is not None and hit[0] is problem:
+            return hit[1], hit[2]
+        lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
+        w_next = top_weights(problem.demo_loglik(lam), n_trusted)
+        if self.enabled:
+            self.known[key] = (problem, lam, w_next)
+        return lam, w_next
+
+
 def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None) -> Solution:
+               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None,
+               fits: _Fits | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
     With a fixed feature map Λ falls at every step and the loop ends at a fixed point
@@ -226,12 +251,12 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
     problem, feature_map = build(w)
     if lam0 is None and warm_from is not None and _can_warm(warm_from.problem, problem, alpha):
         lam0 = warm_from.lam
-    lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
+    fits = _Fits(alpha) if fits is None else fits
+    lam, w_next = fits.fit(problem, w, n_trusted, alpha, lam0, tol)
     seen = {w.tobytes()}
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        w_next = top_weights(problem.demo_loglik(lam), n_trusted)
         if w_next.tobytes() in seen:
             break
         w = w_next
@@ -239,7 +264,7 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
         next_problem, feature_map = build(w)
         warm = lam if next_problem is problem or _can_warm(problem, next_problem, alpha) else None
         problem = next_problem
-        lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
+        lam, w_next = fits.fit(problem, w, n_trusted, alpha, warm, tol)
     return Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), n_iter, problem, feature_map)
 
 
@@ -257,8 +282,9 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
     then polish it by screened 1-swaps, with the best start's feature map held fixed (the
     polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round."""
     best: Solution | None = None
+    fits = _Fits(alpha)
     for w0 in starts:
-        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best)
+        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best, fits=fits)
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
