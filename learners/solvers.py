@@ -33,6 +33,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg.lapack import dposv
 from scipy.optimize import minimize
 
 from learners.loglinear import LogLinearProblem
@@ -105,9 +106,8 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
             return lam, iteration
         hessian = kernel.hessian(pi)
         if alpha > 0:
-            try:
-                step = np.linalg.solve(hessian, grad)
-            except np.linalg.LinAlgError:
+            _, step, info = dposv(hessian, grad)  # Cholesky solve in one LAPACK call
+            if info != 0:
                 step = _newton_step(hessian, grad)
         else:
             step = _newton_step(hessian, grad)
@@ -296,10 +296,10 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
 SWAP_SCREEN = 64
 
 
-def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float, hessian: np.ndarray | None = None
-                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float, hessian: np.ndarray | None = None,
+                            inverse: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring);
-    ``hessian``: ∇²_λ Λ at the solution, when the caller has it."""
+    ``hessian``: ∇²_λ Λ at the solution, and ``inverse`` its inverse, when the caller has them."""
     problem, lam, w = solution.problem, solution.lam, solution.weights
     scores = problem.demo_loglik(lam)
     trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
@@ -310,10 +310,13 @@ def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float, 
     if hessian is None:
         hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
     rhs = g.reshape(-1, problem.n_features).T
-    try:
-        h_inv_g = cho_solve(cho_factor(hessian), rhs).T.reshape(g.shape)
-    except np.linalg.LinAlgError:
-        h_inv_g = np.linalg.lstsq(hessian, rhs, rcond=1e-12)[0].T.reshape(g.shape)
+    if inverse is not None:
+        h_inv_g = (inverse @ rhs).T.reshape(g.shape)
+    else:
+        try:
+            h_inv_g = cho_solve(cho_factor(hessian), rhs).T.reshape(g.shape)
+        except np.linalg.LinAlgError:
+            h_inv_g = np.linalg.lstsq(hessian, rhs, rcond=1e-12)[0].T.reshape(g.shape)
     change = (scores[trusted][:, None] - scores[untrusted][None, :]) / n_trusted - 0.5 * np.sum(g * h_inv_g, axis=2)
     return trusted, untrusted, change
 
@@ -335,12 +338,13 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
     while improved and n_tries > 0:
         improved = False
         hessian = problem.lambda_hessian(solution.lam, solution.weights, n_trusted, alpha)
-        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha, hessian)
+        inverse = _inverse(hessian) if alpha > 0 else None
+        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha, hessian, inverse)
         if change.size == 0:
             break
         order = np.argsort(change, axis=None, kind="stable")[:n_tries]
         pairs = [(trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]) for flat in order]
-        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol, hessian) if alpha > 0 else None
+        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol, inverse) if inverse is not None else None
         at_fixed_point = fitted is not None and np.array_equal(
             top_weights(problem.demo_loglik(solution.lam), n_trusted), solution.weights)
         for k, (i, j) in enumerate(pairs):
@@ -367,12 +371,20 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
                     solution.feature_map)
 
 
+def _inverse(hessian: np.ndarray) -> np.ndarray | None:
+    """H⁻¹ by Cholesky, or ``None`` when H is not positive definite."""
+    try:
+        return cho_solve(cho_factor(hessian), np.eye(len(hessian)))
+    except np.linalg.LinAlgError:
+        return None
+
+
 def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: float, alpha: float, tol: float,
-               hessian: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               inverse: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """argmin_λ Λ(λ, w_ij) for every swap (i out, j in) at once: chord-Newton iterations
-    λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, factorised once (a
-    swap changes two of the M trusted demonstrations, so H barely changes), until
-    ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), and Λ at them (S,)."""
+    λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, inverted once
+    (``inverse``; a swap changes two of the M trusted demonstrations, so H barely changes),
+    until ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), and Λ at them (S,)."""
     problem, w = solution.problem, solution.weights
     n_states, n_actions, n_features = problem.features.shape
     flat = problem._flat
@@ -382,10 +394,6 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     row_weights = (problem._counts_t @ w)[None, :] - out_rows + in_rows  # (S, U·A)
     row_weights = row_weights.reshape(len(pairs), n_states, n_actions)
     state_weights = row_weights.sum(axis=2)
-    try:
-        inverse = cho_solve(cho_factor(hessian), np.eye(n_features))
-    except np.linalg.LinAlgError:
-        return np.zeros((len(pairs), n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs))
     lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
     converged = np.zeros(len(pairs), bool)
     for _ in range(max_steps + 1):
