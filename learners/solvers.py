@@ -130,48 +130,48 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
 class _Kernel:
     """Λ(·, w), its gradient and Hessian for one fixed w, on the visited states only
     (the same numbers as :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``,
-    without their per-call set-up). Sparse features (a precedence graph's: a few non-zeros
-    per row) get the Hessian's second moment Σ_r m_r f_r f_rᵀ from the products of each
-    row's non-zeros, summed by ``bincount`` (:func:`_row_products`)."""
+    without their per-call set-up). Rows are held action-major, (A, U): the per-state max
+    and sum over the few actions are then reductions over the first axis, which numpy
+    vectorises along the states (over a short last axis it is several times slower).
+    Sparse features (a precedence graph's: a few non-zeros per row) get the Hessian's
+    second moment Σ_r m_r f_r f_rᵀ from the products of each row's non-zeros, summed by
+    ``bincount`` (:func:`_action_major`)."""
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
         row_weights = (problem._counts_t @ w).reshape(problem.n_states, problem.n_actions)
         state_weights = row_weights.sum(axis=1)
         visited = state_weights > 0
-        if visited.all():
-            self.features = problem.features
-        else:
-            self.features = problem.features[visited]
-            row_weights, state_weights = row_weights[visited], state_weights[visited]
-        self.n_states, self.n_actions, self.n_features = self.features.shape
+        self.features, self.products = _action_major(problem, visited)  # (A, U, K)
+        self.n_actions, self.n_states, self.n_features = self.features.shape
         self.flat = self.features.reshape(-1, self.n_features)
-        self.row_weights, self.state_weights = row_weights, state_weights
+        if not visited.all():
+            row_weights, state_weights = row_weights[visited], state_weights[visited]
+        self.row_weights, self.state_weights = np.ascontiguousarray(row_weights.T), state_weights
         self.n_trusted, self.alpha = n_trusted, alpha
         self.identity_alpha = alpha * np.eye(self.n_features)
-        self.products = _row_products(problem, visited)
 
     def evaluate(self, lam: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Λ(λ, w), ∇_λ Λ and π_λ (U, A)."""
-        logits = (self.flat @ lam).reshape(self.n_states, self.n_actions)
-        logits -= logits.max(axis=1, keepdims=True)
+        """Λ(λ, w), ∇_λ Λ and π_λ (A, U)."""
+        logits = (self.flat @ lam).reshape(self.n_actions, self.n_states)
+        logits -= logits.max(axis=0)
         exp = np.exp(logits)
-        total = exp.sum(axis=1, keepdims=True)
+        total = exp.sum(axis=0)
         log_pi = logits - np.log(total)
         value = -np.vdot(self.row_weights, log_pi) / self.n_trusted + 0.5 * self.alpha * (lam @ lam)
         pi = exp / total
-        residual = self.row_weights - self.state_weights[:, None] * pi
+        residual = self.row_weights - self.state_weights * pi
         grad = -(residual.reshape(-1) @ self.flat) / self.n_trusted + self.alpha * lam
         return float(value), grad, pi
 
     def hessian(self, pi: np.ndarray) -> np.ndarray:
-        mass = (self.state_weights[:, None] * pi).reshape(-1)
+        mass = (self.state_weights * pi).reshape(-1)
         k = self.n_features
         if self.products is None:
             second = (self.flat * mass[:, None]).T @ self.flat
         else:
             rows, index, values = self.products
             second = np.bincount(index, weights=mass[rows] * values, minlength=k * k).reshape(k, k)
-        mean = np.matmul(pi[:, None, :], self.features)[:, 0, :]  # E_π[f(s_u, ·)], (U, K)
+        mean = (pi[:, :, None] * self.features).sum(axis=0)  # E_π[f(s_u, ·)], (U, K)
         hessian = (second - (mean * self.state_weights[:, None]).T @ mean) / self.n_trusted
         return hessian + self.identity_alpha
 
@@ -181,26 +181,30 @@ class _Kernel:
 SPARSE_PRODUCTS_MAX = 0.125
 
 
-def _row_products(problem: LogLinearProblem, visited: np.ndarray) -> tuple[np.ndarray, ...] | None:
-    """For the rows (u, a) of the visited states: every pair of non-zeros f_rp, f_rq of a
-    row as (r, p·K + q, f_rp f_rq), or ``None`` when the features are too dense for it.
-    Cached on the problem per visited set."""
-    cache = problem.__dict__.setdefault("_row_products", {})
+def _action_major(problem: LogLinearProblem, visited: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+    """The visited states' features action-major, (A, U_visited, K), and for their rows
+    (a, u) every pair of non-zeros f_rp, f_rq of a row as (r, p·K + q, f_rp f_rq), or
+    ``None`` for the pairs when the features are too dense for them. Cached on the problem
+    per visited set."""
+    cache = problem.__dict__.setdefault("_action_major", {})
     key = visited.tobytes()
     if key not in cache:
-        flat = (problem.features if visited.all() else problem.features[visited]).reshape(-1, problem.n_features)
+        features = problem.features if visited.all() else problem.features[visited]
+        features = np.ascontiguousarray(features.transpose(1, 0, 2))
+        flat = features.reshape(-1, problem.n_features)
         rows, cols = np.nonzero(flat)
         per_row = np.bincount(rows, minlength=len(flat))
         n_products = int(per_row @ per_row)
         if n_products > SPARSE_PRODUCTS_MAX * flat.size * problem.n_features:
-            cache[key] = None
+            cache[key] = features, None
         else:
             row_start = np.cumsum(per_row) - per_row
             reach = per_row[rows]  # each non-zero pairs with every non-zero of its row
             left = np.repeat(np.arange(len(rows)), reach)
             right = row_start[rows[left]] + (np.arange(len(left)) - np.repeat(np.cumsum(reach) - reach, reach))
             values = flat[rows, cols]
-            cache[key] = (rows[left], cols[left] * problem.n_features + cols[right], values[left] * values[right])
+            cache[key] = features, (rows[left], cols[left] * problem.n_features + cols[right],
+                                    values[left] * values[right])
     return cache[key]
 
 
@@ -387,22 +391,23 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     until ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), and Λ at them (S,)."""
     problem, w = solution.problem, solution.weights
     n_states, n_actions, n_features = problem.features.shape
-    flat = problem._flat
+    features, _ = _action_major(problem, np.ones(n_states, bool))
+    flat_t = features.reshape(-1, n_features).T.copy()  # (K, A·U), rows (a, u)
     counts = problem.counts
     out_rows = counts[[i for i, _ in pairs]].toarray()
     in_rows = counts[[j for _, j in pairs]].toarray()
     row_weights = (problem._counts_t @ w)[None, :] - out_rows + in_rows  # (S, U·A)
-    row_weights = row_weights.reshape(len(pairs), n_states, n_actions)
-    state_weights = row_weights.sum(axis=2)
+    row_weights = row_weights.reshape(len(pairs), n_states, n_actions).transpose(0, 2, 1).copy()  # (S, A, U)
+    state_weights = row_weights.sum(axis=1)[:, None, :]
     lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
     converged = np.zeros(len(pairs), bool)
     for _ in range(max_steps + 1):
-        logits = (lam @ flat.T).reshape(len(pairs), n_states, n_actions)
-        logits -= logits.max(axis=2, keepdims=True)
+        logits = (lam @ flat_t).reshape(len(pairs), n_actions, n_states)
+        logits -= logits.max(axis=1, keepdims=True)
         exp = np.exp(logits)
-        total = exp.sum(axis=2, keepdims=True)
-        residual = row_weights - state_weights[:, :, None] * (exp / total)
-        grad = -(residual.reshape(len(pairs), -1) @ flat) / n_trusted + alpha * lam
+        total = exp.sum(axis=1, keepdims=True)
+        residual = row_weights - state_weights * (exp / total)
+        grad = -(residual.reshape(len(pairs), -1) @ flat_t.T) / n_trusted + alpha * lam
         converged = np.max(np.abs(grad), axis=1) < tol
         if converged.all():
             break
