@@ -359,7 +359,7 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
                 lam_k, objective_k = fitted[0][k], fitted[2][k]
                 lam0 = lam_k
                 if objective_k >= solution.objective - 1e-12:
-                    w_next = top_weights(problem.demo_loglik(lam_k), n_trusted)
+                    w_next = top_weights(fitted[3][k], n_trusted)
                     if np.array_equal(w_next, swapped):  # the alternation stops here, no better
                         total_iter += 1
                         continue
@@ -384,11 +384,11 @@ def _inverse(hessian: np.ndarray) -> np.ndarray | None:
 
 
 def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: float, alpha: float, tol: float,
-               inverse: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               inverse: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, ...]:
     """argmin_λ Λ(λ, w_ij) for every swap (i out, j in) at once: chord-Newton iterations
     λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, inverted once
     (``inverse``; a swap changes two of the M trusted demonstrations, so H barely changes),
-    until ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), and Λ at them (S,)."""
+    until ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), Λ at them (S,) and ℓ_d at them (S, D)."""
     problem, w = solution.problem, solution.weights
     n_states, n_actions, n_features = problem.features.shape
     features, _ = _action_major(problem, np.ones(n_states, bool))
@@ -418,7 +418,8 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     log_pi = logits - np.log(total)
     objective = (-np.sum(row_weights * log_pi, axis=(1, 2)) / n_trusted
                  + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam))
-    return lam, converged, objective
+    scores = np.asarray(counts @ log_pi.transpose(2, 1, 0).reshape(n_states * n_actions, len(pairs))).T
+    return lam, converged, objective, scores
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,

@@ -74,7 +74,8 @@ def test_batched_swap_fits_change_nothing(seed: int, monkeypatch: pytest.MonkeyP
     fast = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
     # every candidate unfitted: each is alternated exactly, as without the batched fits
     monkeypatch.setattr(solvers, "_fit_swaps", lambda solution, pairs, *args: (
-        np.zeros((len(pairs), solution.problem.n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs))))
+        np.zeros((len(pairs), solution.problem.n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs)),
+        np.zeros((len(pairs), solution.problem.n_demos))))
     plain = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
     assert fast.objective_ == pytest.approx(plain.objective_, abs=1e-10)
     assert np.array_equal(fast.weights_, plain.weights_)
