@@ -119,10 +119,16 @@ class TPGFeatures(_GraphFeatureMap):
         return [f"a{a}: " + ("·".join(f"s{j}" for j in coords) or "1") for a, coords in self.terms_]
 
     def transform(self, states: np.ndarray) -> np.ndarray:
-        bits = check_states(states, self.n_state_dims_) > 0.5
+        bits = (check_states(states, self.n_state_dims_) > 0.5).astype(float)
         out = np.zeros((len(bits), self.n_actions, self.n_features_))
-        for k, (a, coords) in enumerate(self.terms_):
-            out[:, a, k] = np.all(bits[:, list(coords)], axis=1)
+        if not self.terms_:
+            return out
+        # term k is on when all of its coordinates are set: bits · (its coordinates) = their number
+        members = np.zeros((bits.shape[1], len(self.terms_)))
+        for k, (_, coords) in enumerate(self.terms_):
+            members[list(coords), k] = 1.0
+        on = (bits @ members == members.sum(axis=0)).astype(float)
+        out[:, [a for a, _ in self.terms_], np.arange(len(self.terms_))] = on
         return out
 
 

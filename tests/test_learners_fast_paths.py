@@ -104,3 +104,15 @@ def test_precedence_transform_equals_the_per_action_loops() -> None:
         feature_map = learners.PrecedenceFeatures(N_ACTIONS, min_support=min_support).fit(
             demos, rng.random(len(demos)))
         assert np.array_equal(feature_map.transform(states), _precedence_transform_by_loops(feature_map, states))
+
+
+def test_tpg_transform_equals_the_per_term_loop() -> None:
+    demos, _ = chain_study(5, 3, idle_rate=0.2, seed=6)
+    rng = np.random.default_rng(7)
+    states = (rng.random((40, 5)) < 0.5).astype(float)
+    for min_support in (0.9, 0.5, 0.3):
+        feature_map = learners.TPGFeatures(N_ACTIONS, min_support=min_support).fit(demos, rng.random(len(demos)))
+        expected = np.zeros((len(states), N_ACTIONS, feature_map.n_features_))
+        for k, (a, coords) in enumerate(feature_map.terms_):
+            expected[:, a, k] = np.all(states[:, list(coords)] > 0.5, axis=1)
+        assert np.array_equal(feature_map.transform(states), expected)
