@@ -47,7 +47,8 @@ def fit_times(demos: list, n_trusted: float, solver: str, options: dict, repeats
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="36,360,3600,36000", help="comma-separated D, multiples of 36")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats per measurement at D <= 360 (default 5); "
+    parser.add_argument("--repeats", type=int, default=5, help="repeats per measurement at D <= 360 (default 5; "
+                                                                "4x + 1 at D = 36, where a fit takes milliseconds); "
                                                                 "3 above, 1 at 36 000")
     args = parser.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
@@ -59,7 +60,8 @@ def main() -> None:
         for size in sizes:
             demos = study * (size // len(study))
             n_trusted = size * 5 / 6
-            repeats = args.repeats if size <= 360 else (3 if size < 36_000 else 1)
+            repeats = (4 * args.repeats + 1 if size <= 36 else args.repeats) if size <= 360 else (
+                3 if size < 36_000 else 1)
             fast_s, fast_obj = fit_times(demos, n_trusted, "fast", options, repeats)
             sqp = "skipped"
             predicted = None if previous is None else previous[1] * (size / previous[0]) ** 3
