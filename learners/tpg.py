@@ -47,6 +47,13 @@ class PrecedenceGraph:
         return [(b, a) for a, preds in enumerate(self.predecessors) for b in preds]
 
 
+# A rate or support that equals its threshold in exact arithmetic counts as reaching it:
+# weighted sums over many demonstrations (a study repeated 100 times, weights M/D) round
+# either side of it, which made the graph, and so Fig. 2's problem, depend on D and on the
+# order of summation.
+RATE_TOLERANCE = 1e-9
+
+
 def _by_action(actions: np.ndarray, weights: np.ndarray, n_actions: int) -> np.ndarray:
     """(A, n): row ``a`` holds the weights of the steps that take ``a``, zeros elsewhere."""
     taken = np.zeros((n_actions, len(actions)))
@@ -70,7 +77,7 @@ def discover_effects(stacked: StackedDemos, n_actions: int, step_weights: np.nda
     rate = np.divide(rises_by_action, totals[:, None], out=np.zeros_like(rises_by_action),
                      where=totals[:, None] > 0)
     best = np.argmax(rate, axis=1)
-    keep = (totals > 0) & (rate[np.arange(n_actions), best] >= min_effect_rate)
+    keep = (totals > 0) & (rate[np.arange(n_actions), best] >= min_effect_rate * (1 - RATE_TOLERANCE))
     return tuple(np.where(keep, best, -1).tolist())
 
 
@@ -96,6 +103,6 @@ def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: 
     effect_of = np.asarray(effects)
     support = np.divide(done, totals[:, None], out=np.zeros_like(done), where=totals[:, None] > 0)
     allowed = ((effect_of[None, :] >= 0) & (effect_of[None, :] != effect_of[:, None])
-               & (totals[:, None] > 0) & (support >= min_support))  # [a, b]: b may precede a
+               & (totals[:, None] > 0) & (support >= min_support * (1 - RATE_TOLERANCE)))  # [a, b]: b may precede a
     predecessors = [tuple(np.flatnonzero(row).tolist()) for row in allowed]
     return PrecedenceGraph(effects=effects, predecessors=tuple(predecessors))

@@ -116,3 +116,13 @@ def test_tpg_transform_equals_the_per_term_loop() -> None:
         for k, (a, coords) in enumerate(feature_map.terms_):
             expected[:, a, k] = np.all(states[:, list(coords)] > 0.5, axis=1)
         assert np.array_equal(feature_map.transform(states), expected)
+
+
+@pytest.mark.parametrize("repeats", [10, 100])
+def test_a_repeated_study_has_the_same_graph(repeats: int) -> None:
+    """Weighted sums over many copies round either side of a threshold met exactly; the graph must not care."""
+    demos, _ = chain_study(6, 2, idle_rate=0.2, seed=8)
+    for features in (learners.TPGFeatures(N_ACTIONS), learners.PrecedenceFeatures(N_ACTIONS, min_support=0.5)):
+        once = features.fit(demos, np.full(len(demos), 5 / 6)).graph_
+        repeated = features.fit(demos * repeats, np.full(len(demos) * repeats, 5 / 6)).graph_
+        assert (repeated.effects, repeated.predecessors) == (once.effects, once.predecessors)
