@@ -1,7 +1,7 @@
 """``TeaEnv``: the tea scene in MuJoCo, stepped with its heating, temperatures and stirring.
 
 All stepping goes through :meth:`TeaEnv.step`. It advances MuJoCo in physics steps of
-2 ms and, once every control tick (``control_dt`` = 20 ms of simulated time, 50 Hz), also
+4 ms and, once every control tick (``control_dt`` = 20 ms of simulated time, 50 Hz), also
 advances what MuJoCo does not model: the kettle's switch latch and heater
 (:mod:`teabot.kettle`), the temperature of every water particle, the stirring tracker
 (:mod:`teabot.stirring`), and then calls the observers. The six task bits are read off
@@ -128,11 +128,10 @@ class TeaEnv:
         # mj_step leaves frames at the configuration before its integration: refresh them.
         mujoco.mj_kinematics(self.model, self.data)
         self.kettle.update(button_depth=-float(self.data.qpos[self._button_qpos]), dt=self.control_dt)
-        self.water_temperatures.update(
-            self.readout.water_in_kettle(self.data), self.kettle.temperature_, self.control_dt
-        )
-        self.stir.note_contents(self.readout.contents(self.data))
-        self.stir.update(self.readout.spoon_tip_in_cup(self.data))
+        in_kettle, contents, spoon_tip = self.readout.survey(self.data)
+        self.water_temperatures.update(in_kettle, self.kettle.temperature_, self.control_dt)
+        self.stir.note_contents(contents)
+        self.stir.update(spoon_tip)
         for observer in self._observers:
             observer(self)
 

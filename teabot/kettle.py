@@ -96,5 +96,8 @@ class ParticleTemperatures:
     def update(self, in_kettle: np.ndarray, kettle_temperature: float, dt: float) -> None:
         """Advance by ``dt`` seconds; ``in_kettle`` is a boolean mask over the particles."""
         decay = math.exp(-dt / self.cooling_time)
-        self.temperatures_ = self.ambient + (self.temperatures_ - self.ambient) * decay
-        self.temperatures_[in_kettle] = kettle_temperature
+        temperatures = self.temperatures_  # in place: this runs every control tick
+        temperatures -= self.ambient
+        temperatures *= decay
+        temperatures += self.ambient
+        temperatures[in_kettle] = kettle_temperature

@@ -90,11 +90,28 @@ class CupReadout:
         kinds = (self.water, self.milk, self.sugar, self.teabag)
         self._counted = np.concatenate(kinds)
         self._starts = np.cumsum([0, *(len(kind) for kind in kinds[:-1])])
+        # survey()'s scratch: the counted bodies' centres of mass, then the spoon tip.
+        self._points = np.empty((len(self._counted) + 1, 3))
 
     def contents(self, data: mujoco.MjData) -> Contents:
         """What is in the cup now."""
         inside = self.cup.contains(data, data.xipos[self._counted])
         return Contents(*(int(n) for n in np.add.reduceat(inside.astype(int), self._starts)))
+
+    def survey(self, data: mujoco.MjData) -> tuple[np.ndarray, Contents, np.ndarray | None]:
+        """What a control tick needs, in one pass: the mask of the water particles in the
+        kettle (:meth:`water_in_kettle`), the cup's contents (:meth:`contents`) and the spoon
+        tip in the cup's frame (:meth:`spoon_tip_in_cup`)."""
+        points, n = self._points, len(self._counted)
+        np.take(data.xipos, self._counted, axis=0, out=points[:n])
+        points[n] = data.site_xpos[self.spoon_tip]
+        local = self.cup.local(data, points)
+        inside = self.cup.holds(local)
+        contents = Contents(*(int(k) for k in np.add.reduceat(inside[:n].astype(int), self._starts)))
+        tip = local[n] if inside[n] else None
+        water = points[: len(self.water)]  # water is the first kind counted
+        body, spout = self.kettle
+        return body.contains(data, water) | spout.contains(data, water), contents, tip
 
     def water_in_cup(self, data: mujoco.MjData) -> np.ndarray:
         """Boolean mask over the water particles: in the cup."""

@@ -32,18 +32,25 @@ ARENA_FILE = ASSETS / "arena.xml"
 ROBOT_FILE = ASSETS / "yumi.xml"
 SPOUTED = ("kettle", "milk_jug")  # entries turned to point their spout (+x) at the cup
 
-# Physics: 2 ms steps, implicit-in-velocity integration (the robot's servo damping), the
-# Newton solver (one to three iterations per step here; the caps only bound a bad step;
-# CG and PGS measured slower), and sleeping, so that props and liquid at rest drop out of
-# the pipeline until something touches them. The sleep tolerance is 3 mm/s instead of MuJoCo's 1 mm/s: a pile of frictionless particles
+# Physics: 4 ms steps, implicit-in-velocity integration (the robot's servo damping), the
+# CG solver (about 6 iterations per step on average over an episode, up to the cap of 50
+# in a disturbed pile of particles; the cap bounds a bad step: at 20 a squeezed sugar cube
+# could slip out of the pinch), and sleeping, so that props and liquid at rest drop out of
+# the pipeline until something touches them. At 4 ms Newton costs about twice CG's time
+# per episode here (a pile of 56 awake particles in the cup: ~180 contacts); at 2 ms the
+# ranking was the other way round. MuJoCo raises any contact time constant below two
+# steps (solref 4-5 ms on the particles, cubes, teabag, cup and the robot's default) to
+# 8 ms: those contacts are softer than at 2 ms, and a pinched cube or tag sinks a few
+# millimetres into the pads (the gripper's stall test allows for it). The sleep
+# tolerance is 3 mm/s instead of MuJoCo's 1 mm/s: a pile of frictionless particles
 # creeps at 1-2 mm/s for many seconds (its container rocks by hundredths of a degree),
 # which kept the whole jug awake. Friction cones stay MuJoCo's default (pyramidal,
 # impratio 1): elliptic cones with impratio 10 stop a friction grasp from creeping, but in
 # this scene they are unstable (pressing the kettle's button with 6 N launched the kettle
 # off the table at impratio >= 5); held props are kept by the grasp weld instead.
-TIMESTEP = 0.002
+TIMESTEP = 0.004
 SLEEP_TOLERANCE = 0.003
-SOLVER_ITERATIONS = 20
+SOLVER_ITERATIONS = 50
 LINESEARCH_ITERATIONS = 10
 
 _EMPTY_PREFIX_WARNING = "Attaching a spec with an empty prefix"
@@ -79,7 +86,9 @@ def build_scene(layout: Mapping[str, XY], sleep: bool = True) -> Scene:
     _set_physics(spec, sleep)
     groups: dict[str, tuple[str, ...]] = {}
     with _empty_prefix_allowed():
-        spec.attach(mujoco.MjSpec.from_file(str(ROBOT_FILE)), frame=spec.worldbody.add_frame(), prefix="")
+        robot = mujoco.MjSpec.from_file(str(ROBOT_FILE))
+        robot.option.timestep = TIMESTEP  # the file's own 2 ms would conflict with the scene's step
+        spec.attach(robot, frame=spec.worldbody.add_frame(), prefix="")
         for name in PROP_FILES:
             prop = mujoco.MjSpec.from_file(str(ASSETS / "props" / f"{name}.xml"))
             groups[name] = tuple(body.name for body in prop.worldbody.bodies)
@@ -96,7 +105,7 @@ def _set_physics(spec: mujoco.MjSpec, sleep: bool) -> None:
     option = spec.option
     option.timestep = TIMESTEP
     option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    option.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    option.solver = mujoco.mjtSolver.mjSOL_CG
     option.iterations = SOLVER_ITERATIONS
     option.ls_iterations = LINESEARCH_ITERATIONS
     option.sleep_tolerance = SLEEP_TOLERANCE

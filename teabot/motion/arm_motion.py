@@ -37,6 +37,7 @@ from teabot.motion.ik import DualArmIK
 from teabot.motion.path import PEAK_TO_MEAN_RATE, CartesianPath, as_rotation, min_jerk, min_jerk_rate
 
 REASONS: tuple[str, ...] = ("unreachable", "timeout", "collision")
+GAP_TOLERANCE = 1e-3  # m: a gripper command has arrived (or stalled short) beyond this
 
 
 class SteppableEnv(Protocol):
@@ -244,11 +245,13 @@ class ArmMotion:
             previous_gap = index.gripper_gap(data)
             self.env.step(self.substeps)
             current_gap = index.gripper_gap(data)
-            if abs(current_gap - gap) < 1e-3 and data.ctrl[index.gripper_actuator] == gap:
+            if abs(current_gap - gap) < GAP_TOLERANCE and data.ctrl[index.gripper_actuator] == gap:
                 return MoveResult(True, None, data.time - start_time)
             # Stalled: the fingers stopped well short of the commanded gap (they pinch something).
             # Command the final gap at once: the force limit, not the ramp, sets the squeeze.
-            lagging = abs(data.ctrl[index.gripper_actuator] - current_gap) > 0.004
+            # "Well short" is the arrival tolerance: a soft contact lets the pads sink into a
+            # small object by millimetres, so the stall may lie within a few mm of the target.
+            lagging = abs(data.ctrl[index.gripper_actuator] - current_gap) > GAP_TOLERANCE
             stalled_ticks = stalled_ticks + 1 if lagging and abs(current_gap - previous_gap) < 1e-4 else 0
             if stalled_ticks >= 3:
                 data.ctrl[index.gripper_actuator] = gap

@@ -28,6 +28,7 @@ and 5 mm from the flange and gripper to the same arm's links 1..4 (self-collisio
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Mapping
 
 import mink
@@ -73,6 +74,14 @@ def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: fl
     return spec.compile()
 
 
+@lru_cache(maxsize=8)
+def _shared_ik_model(base_pos: tuple[float, ...], base_quat: tuple[float, ...], table_height: float) -> mujoco.MjModel:
+    """:func:`build_ik_model`, compiled once per robot placement: the primitives build a
+    motion layer per action, and the IK only reads its model (each ``mink.Configuration``
+    has its own ``MjData``)."""
+    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height)
+
+
 class DualArmIK:
     """mink IK over both arms (one configuration, a FrameTask per TCP, a PostureTask).
 
@@ -92,7 +101,7 @@ class DualArmIK:
         speed_scale: float = 0.5,
         table_height: float = 0.0,
     ) -> None:
-        self.model = build_ik_model(base_pos, base_quat, table_height)
+        self.model = _shared_ik_model(tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height))
         self.configuration = mink.Configuration(self.model)
         self.control_dt = control_dt
         self.qpos_index = {

@@ -11,11 +11,13 @@ tick.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 import daqp
 import mink
+import mujoco
 import numpy as np
+from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 _INFINITY = 1e30  # daqp's "no bound"
 
@@ -51,6 +53,7 @@ class CompactIK:
         self.row_limits = list(row_limits)
         self.damping = damping
         self._bounds = np.empty((2, nv))  # lower, upper
+        self._box_bounds = [_box_bounds(limit, configuration) for limit in self.box_limits]
 
     def solve(self, configuration: mink.Configuration, tasks: Sequence[mink.Task], dt: float) -> np.ndarray:
         """The joint velocity ``dq / dt`` (nv,) that solves the QP at ``configuration``.
@@ -70,19 +73,17 @@ class CompactIK:
         lower, upper = self._bounds
         lower.fill(-_INFINITY)
         upper.fill(_INFINITY)
-        for limit in self.box_limits:
-            h = limit.compute_qp_inequalities(configuration, dt).h
-            k = len(limit.indices)
-            upper[limit.indices] = np.minimum(upper[limit.indices], h[:k])
-            lower[limit.indices] = np.maximum(lower[limit.indices], -h[k:])
+        for limit, bounds in zip(self.box_limits, self._box_bounds):
+            limit_upper, limit_lower = bounds(configuration, dt)
+            upper[limit.indices] = np.minimum(upper[limit.indices], limit_upper)
+            lower[limit.indices] = np.maximum(lower[limit.indices], limit_lower)
 
         rows, row_bounds = [], []
         for limit in self.row_limits:
-            constraint = limit.compute_qp_inequalities(configuration, dt)
-            active = np.isfinite(constraint.h)
-            if active.any():
-                rows.append(constraint.G[active])
-                row_bounds.append(constraint.h[active])
+            matrix, bound = _active_rows(limit, configuration, dt)
+            if len(bound):
+                rows.append(matrix)
+                row_bounds.append(bound)
         if rows:
             matrix = np.vstack(rows)
             bupper = np.concatenate([upper, *row_bounds])
@@ -94,3 +95,84 @@ class CompactIK:
         if exitflag <= 0:
             raise mink.NoSolutionFound("daqp")
         return dq / dt
+
+
+BoxBounds = Callable[[mink.Configuration, float], tuple[np.ndarray, np.ndarray]]
+
+
+def _box_bounds(limit: mink.Limit, configuration: mink.Configuration) -> BoxBounds:
+    """``(upper, lower)`` of ``limit``'s dofs as a function of (configuration, dt).
+
+    The generic form reads them off ``compute_qp_inequalities`` (rows ``[P; -P]``). For the
+    two limits of this IK it is computed directly, a few microseconds instead of tens, each
+    tick: a ``VelocityLimit`` is ``+-v_max dt``; a ``ConfigurationLimit`` on hinge and slide
+    joints only (``nq == nv``, qpos address = dof address) is ``gain (q_max - q)`` and
+    ``-gain (q - q_min)``, which is what ``mj_differentiatePos`` gives for such joints.
+    """
+    k = len(limit.indices)
+
+    def generic(configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        h = limit.compute_qp_inequalities(configuration, dt).h
+        return h[:k], -h[k:]
+
+    model = configuration.model
+    if isinstance(limit, mink.VelocityLimit):
+        speeds = np.asarray(limit.limit, dtype=float)
+        return lambda configuration, dt: (speeds * dt, -speeds * dt)
+    simple_joints = np.isin(model.jnt_type, (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)).all()
+    if isinstance(limit, mink.ConfigurationLimit) and model.nq == model.nv and simple_joints:
+        indices = np.asarray(limit.indices)
+        q_max, q_min, gain = limit.upper[indices], limit.lower[indices], limit.gain
+
+        def joint_range(configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+            q = configuration.data.qpos[indices]
+            return gain * (q_max - q), -(gain * (q - q_min))  # mink's operations, bit for bit
+
+        return joint_range
+    return generic
+
+
+def _active_rows(limit: mink.Limit, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of ``limit`` with a finite bound, in row order: ``(G, h)``.
+
+    For a ``mink.CollisionAvoidanceLimit`` only the geom pairs that survive mink's own
+    broadphase are evaluated, with mink's formulas (a pair within the detection distance
+    bounds ``n . (J_b - J_a) dq`` by ``gain (d - d_min) / dt`` plus the relaxation, or by the
+    relaxation alone once inside the clearance); the generic path builds a row for every
+    pair (~100 here, nearly all ``h = inf``) and filters. Same rows, same order.
+    """
+    if isinstance(limit, mink.CollisionAvoidanceLimit) and hasattr(limit, "_broadphase_survivors"):
+        return _collision_rows(limit, configuration, dt)
+    constraint = limit.compute_qp_inequalities(configuration, dt)
+    if constraint.h is None:
+        return np.zeros((0, configuration.nv)), np.zeros(0)
+    active = np.isfinite(constraint.h)
+    return constraint.G[active], constraint.h[active]
+
+
+def _collision_rows(
+    limit: mink.CollisionAvoidanceLimit, configuration: mink.Configuration, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    model, data = limit.model, configuration.data
+    if limit.broadphase and limit.max_num_contacts >= limit.broadphase_min_pairs:
+        indices = np.sort(limit._broadphase_survivors(data))
+    else:
+        indices = range(limit.max_num_contacts)
+    distmax, min_dist = limit.collision_detection_distance, limit.minimum_distance_from_collisions
+    rows, bounds = [], []
+    for idx in indices:
+        geom1, geom2 = limit.geom_id_pairs[idx]
+        dist = mujoco.mj_geomDistance(model, data, geom1, geom2, distmax, limit._fromto)
+        if abs(dist - distmax) < 1e-12:
+            continue
+        row = compute_contact_normal_jacobian(
+            model, data, geom1, geom2, limit._fromto, limit._normal, limit._jac1, limit._jac2
+        )
+        if dist > min_dist:
+            bounds.append(limit.gain * (dist - min_dist) / dt + limit.bound_relaxation)
+        else:
+            bounds.append(limit.bound_relaxation)
+        rows.append((-1.0 if dist >= 0 else 1.0) * row)
+    if not rows:
+        return np.zeros((0, model.nv)), np.zeros(0)
+    return np.array(rows), np.array(bounds)
