@@ -92,6 +92,10 @@ class CupReadout:
         self._starts = np.cumsum([0, *(len(kind) for kind in kinds[:-1])])
         # survey()'s scratch: the counted bodies' centres of mass, then the spoon tip.
         self._points = np.empty((len(self._counted) + 1, 3))
+        volumes = (self.cup, *self.kettle)
+        self._survey_sites = np.array([volume.site_id for volume in volumes])
+        self._survey_radius2 = np.array([[volume.radius**2] for volume in volumes])
+        self._survey_half_height = np.array([[volume.half_height] for volume in volumes])
 
     def contents(self, data: mujoco.MjData) -> Contents:
         """What is in the cup now."""
@@ -105,13 +109,17 @@ class CupReadout:
         points, n = self._points, len(self._counted)
         np.take(data.xipos, self._counted, axis=0, out=points[:n])
         points[n] = data.site_xpos[self.spoon_tip]
-        local = self.cup.local(data, points)
-        inside = self.cup.holds(local)
-        contents = Contents(*(int(k) for k in np.add.reduceat(inside[:n].astype(int), self._starts)))
-        tip = local[n] if inside[n] else None
-        water = points[: len(self.water)]  # water is the first kind counted
-        body, spout = self.kettle
-        return body.contains(data, water) | spout.contains(data, water), contents, tip
+        # Every point in the frames of the three volumes at once (cup, kettle, spout).
+        centres = data.site_xpos[self._survey_sites]
+        rotations = data.site_xmat[self._survey_sites].reshape(-1, 3, 3)
+        local = np.matmul(points[None] - centres[:, None], rotations)
+        radial = local[..., 0] * local[..., 0] + local[..., 1] * local[..., 1]
+        inside = (radial <= self._survey_radius2) & (np.abs(local[..., 2]) <= self._survey_half_height)
+        in_cup = inside[0]
+        contents = Contents(*(int(k) for k in np.add.reduceat(in_cup[:n].astype(int), self._starts)))
+        tip = local[0, n] if in_cup[n] else None
+        water = slice(0, len(self.water))  # water is the first kind counted
+        return inside[1, water] | inside[2, water], contents, tip
 
     def water_in_cup(self, data: mujoco.MjData) -> np.ndarray:
         """Boolean mask over the water particles: in the cup."""
