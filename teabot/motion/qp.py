@@ -54,6 +54,10 @@ class CompactIK:
         self.damping = damping
         self._bounds = np.empty((2, nv))  # lower, upper
         self._box_bounds = [_box_bounds(limit, configuration) for limit in self.box_limits]
+        mergeable = self.row_limits and all(
+            isinstance(limit, mink.CollisionAvoidanceLimit) and hasattr(limit, "_ss_g1") for limit in self.row_limits
+        )
+        self._collision_rows = _CollisionRows(self.row_limits) if mergeable else None
 
     def solve(self, configuration: mink.Configuration, tasks: Sequence[mink.Task], dt: float) -> np.ndarray:
         """The joint velocity ``dq / dt`` (nv,) that solves the QP at ``configuration``.
@@ -78,12 +82,16 @@ class CompactIK:
             upper[limit.indices] = np.minimum(upper[limit.indices], limit_upper)
             lower[limit.indices] = np.maximum(lower[limit.indices], limit_lower)
 
-        rows, row_bounds = [], []
-        for limit in self.row_limits:
-            matrix, bound = _active_rows(limit, configuration, dt)
-            if len(bound):
-                rows.append(matrix)
-                row_bounds.append(bound)
+        if self._collision_rows is not None:
+            matrix, bound = self._collision_rows(configuration, dt)
+            rows, row_bounds = ([matrix], [bound]) if len(bound) else ([], [])
+        else:
+            rows, row_bounds = [], []
+            for limit in self.row_limits:
+                matrix, bound = _active_rows(limit, configuration, dt)
+                if len(bound):
+                    rows.append(matrix)
+                    row_bounds.append(bound)
         if rows:
             matrix = np.vstack(rows)
             bupper = np.concatenate([upper, *row_bounds])
@@ -176,3 +184,69 @@ def _collision_rows(
     if not rows:
         return np.zeros((0, model.nv)), np.zeros(0)
     return np.array(rows), np.array(bounds)
+
+
+class _CollisionRows:
+    """The active rows of several ``mink.CollisionAvoidanceLimit``, limit after limit, each in
+    row order, as :func:`_collision_rows` gives them one limit at a time, with mink's
+    broadphase (bounding spheres, or a plane and a bounding sphere, within the detection
+    distance) done for all limits' pairs in one vectorised pass."""
+
+    def __init__(self, limits: Sequence[mink.CollisionAvoidanceLimit]) -> None:
+        self.limits = list(limits)
+        stride = max(limit.max_num_contacts for limit in self.limits) + 1
+        keep, ss, pg = [], [], []
+        for k, limit in enumerate(self.limits):
+            key = k * stride
+            if not (limit.broadphase and limit.max_num_contacts >= limit.broadphase_min_pairs):
+                keep.append(key + np.arange(limit.max_num_contacts))
+                continue
+            margin = limit.collision_detection_distance
+            keep.append(key + np.asarray(limit._keep_idx, dtype=int))
+            bound = limit._ss_rsum + margin
+            ss.append((key + limit._ss_idx, limit._ss_g1, limit._ss_g2, bound * bound))
+            pg.append((key + limit._pg_idx, limit._pg_plane, limit._pg_other, margin + limit._pg_rother))
+        self.stride = stride
+        self.keep = np.concatenate(keep) if keep else np.zeros(0, dtype=int)
+        self.ss = [np.concatenate(column) for column in zip(*ss)] if ss else None
+        self.pg = [np.concatenate(column) for column in zip(*pg)] if pg else None
+
+    def survivors(self, data: mujoco.MjData) -> np.ndarray:
+        """Keys ``limit * stride + pair`` of the pairs to evaluate, sorted."""
+        xpos = data.geom_xpos
+        survivors = [self.keep]
+        if self.ss is not None and len(self.ss[0]):
+            keys, g1, g2, bound2 = self.ss
+            diff = xpos[g1] - xpos[g2]
+            survivors.append(keys[np.einsum("ij,ij->i", diff, diff) <= bound2])
+        if self.pg is not None and len(self.pg[0]):
+            keys, plane, other, threshold = self.pg
+            normal = data.geom_xmat[plane][:, [2, 5, 8]]
+            diff = xpos[other] - xpos[plane]
+            survivors.append(keys[np.einsum("ij,ij->i", normal, diff) <= threshold])
+        return np.sort(np.concatenate(survivors))
+
+    def __call__(self, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        data = configuration.data
+        rows, bounds = [], []
+        for key in self.survivors(data).tolist():
+            k, pair = divmod(key, self.stride)
+            limit = self.limits[k]
+            model = limit.model
+            geom1, geom2 = limit.geom_id_pairs[pair]
+            distmax = limit.collision_detection_distance
+            dist = mujoco.mj_geomDistance(model, data, geom1, geom2, distmax, limit._fromto)
+            if abs(dist - distmax) < 1e-12:
+                continue
+            row = compute_contact_normal_jacobian(
+                model, data, geom1, geom2, limit._fromto, limit._normal, limit._jac1, limit._jac2
+            )
+            min_dist = limit.minimum_distance_from_collisions
+            if dist > min_dist:
+                bounds.append(limit.gain * (dist - min_dist) / dt + limit.bound_relaxation)
+            else:
+                bounds.append(limit.bound_relaxation)
+            rows.append((-1.0 if dist >= 0 else 1.0) * row)
+        if not rows:
+            return np.zeros((0, configuration.nv)), np.zeros(0)
+        return np.array(rows), np.array(bounds)
