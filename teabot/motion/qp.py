@@ -68,7 +68,7 @@ class CompactIK:
         when daqp reports no optimum (e.g. infeasible limits).
         """
         residuals = [task.compute_qp_residual(configuration) for task in tasks]
-        jacobian = np.vstack([r[0] for r in residuals])
+        jacobian = np.concatenate([r[0] for r in residuals])
         error = np.concatenate([r[1] for r in residuals])
         hessian = jacobian.T @ jacobian
         hessian.flat[:: configuration.nv + 1] += self.damping + sum(r[2] for r in residuals)
