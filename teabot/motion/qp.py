@@ -6,7 +6,9 @@ collision-avoidance limit one row per geom pair, ``h = inf`` for the pairs out o
 range (most of them). The solution is the same when the identity blocks are passed as daqp's
 simple bounds ``lower <= dq <= upper`` and the rows with ``h = inf`` are left out, and the QP is
 then a few rows instead of ~190: this halves the cost of an IK step, which runs every control
-tick.
+tick. The bounds are computed directly rather than read off mink's dense rows, and the collision
+rows only for the geom pairs that survive mink's broadphase (one vectorised pass over both
+limits' pairs), with mink's own operations: the same rows, bit for bit, at a fraction of the cost.
 """
 
 from __future__ import annotations
