@@ -168,23 +168,35 @@ def _collision_rows(
         indices = np.sort(limit._broadphase_survivors(data))
     else:
         indices = range(limit.max_num_contacts)
+    pairs = [_pair_row(limit, data, idx, dt) for idx in indices]
+    return _stack_rows([pair for pair in pairs if pair is not None], model.nv)
+
+
+def _pair_row(
+    limit: mink.CollisionAvoidanceLimit, data: mujoco.MjData, pair: int, dt: float
+) -> tuple[np.ndarray, float] | None:
+    """The row and bound of geom pair ``pair`` of ``limit``, as mink builds them, or ``None``
+    when the pair is beyond the detection distance (its bound would be infinite)."""
+    model = limit.model
+    geom1, geom2 = limit.geom_id_pairs[pair]
     distmax, min_dist = limit.collision_detection_distance, limit.minimum_distance_from_collisions
-    rows, bounds = [], []
-    for idx in indices:
-        geom1, geom2 = limit.geom_id_pairs[idx]
-        dist = mujoco.mj_geomDistance(model, data, geom1, geom2, distmax, limit._fromto)
-        if abs(dist - distmax) < 1e-12:
-            continue
-        row = compute_contact_normal_jacobian(
-            model, data, geom1, geom2, limit._fromto, limit._normal, limit._jac1, limit._jac2
-        )
-        if dist > min_dist:
-            bounds.append(limit.gain * (dist - min_dist) / dt + limit.bound_relaxation)
-        else:
-            bounds.append(limit.bound_relaxation)
-        rows.append((-1.0 if dist >= 0 else 1.0) * row)
-    if not rows:
-        return np.zeros((0, model.nv)), np.zeros(0)
+    dist = mujoco.mj_geomDistance(model, data, geom1, geom2, distmax, limit._fromto)
+    if abs(dist - distmax) < 1e-12:
+        return None
+    row = compute_contact_normal_jacobian(
+        model, data, geom1, geom2, limit._fromto, limit._normal, limit._jac1, limit._jac2
+    )
+    if dist > min_dist:
+        bound = limit.gain * (dist - min_dist) / dt + limit.bound_relaxation
+    else:
+        bound = limit.bound_relaxation
+    return (-1.0 if dist >= 0 else 1.0) * row, bound
+
+
+def _stack_rows(pairs: Sequence[tuple[np.ndarray, float]], nv: int) -> tuple[np.ndarray, np.ndarray]:
+    if not pairs:
+        return np.zeros((0, nv)), np.zeros(0)
+    rows, bounds = zip(*pairs)
     return np.array(rows), np.array(bounds)
 
 
@@ -230,25 +242,10 @@ class _CollisionRows:
 
     def __call__(self, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
         data = configuration.data
-        rows, bounds = [], []
+        pairs = []
         for key in self.survivors(data).tolist():
             k, pair = divmod(key, self.stride)
-            limit = self.limits[k]
-            model = limit.model
-            geom1, geom2 = limit.geom_id_pairs[pair]
-            distmax = limit.collision_detection_distance
-            dist = mujoco.mj_geomDistance(model, data, geom1, geom2, distmax, limit._fromto)
-            if abs(dist - distmax) < 1e-12:
-                continue
-            row = compute_contact_normal_jacobian(
-                model, data, geom1, geom2, limit._fromto, limit._normal, limit._jac1, limit._jac2
-            )
-            min_dist = limit.minimum_distance_from_collisions
-            if dist > min_dist:
-                bounds.append(limit.gain * (dist - min_dist) / dt + limit.bound_relaxation)
-            else:
-                bounds.append(limit.bound_relaxation)
-            rows.append((-1.0 if dist >= 0 else 1.0) * row)
-        if not rows:
-            return np.zeros((0, configuration.nv)), np.zeros(0)
-        return np.array(rows), np.array(bounds)
+            row = _pair_row(self.limits[k], data, pair, dt)
+            if row is not None:
+                pairs.append(row)
+        return _stack_rows(pairs, configuration.nv)
