@@ -89,7 +89,7 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         return _stack_checked(demos)
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
-    states, actions, lengths, next_states, has_next = [], [], [], [], []
+    checked_demos = []
     for d, demo in enumerate(demos):
         try:
             demo_states, demo_actions = demo
@@ -103,24 +103,13 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
             raise ValueError(f"demonstration {d} has {len(s)} states for {len(a)} actions "
                              f"(expected {len(a)}, or {len(a) + 1} with the final state)")
         n_state_dims = s.shape[1]
-        final_known = len(s) == len(a) + 1
-        states.append(s[:len(a)])
-        next_states.append(s[1:] if final_known else np.vstack([s[1:], s[-1:]]))
-        has_next.append(np.arange(len(a)) < len(a) - 1 + final_known)
-        actions.append(a)
-        lengths.append(len(a))
-    lengths_array = np.asarray(lengths)
-    return StackedDemos(
-        states=np.concatenate(states),
-        actions=np.concatenate(actions),
-        demo_index=np.repeat(np.arange(len(lengths_array)), lengths_array),
-        lengths=lengths_array,
-        next_states=np.concatenate(next_states),
-        has_next=np.concatenate(has_next),
-    )
+        checked_demos.append((s, a))
+    return _stack_checked(checked_demos)
 
 
 def _stack_checked(demos: Sequence[Demo]) -> StackedDemos:
+    """Stack checked demonstrations; a missing final state repeats the last one (``has_next``
+    is then false for the last step)."""
     states, actions, next_states, has_next = [], [], [], []
     lengths = np.fromiter((len(a) for _, a in demos), dtype=int, count=len(demos))
     for (s, a), n in zip(demos, lengths):
