@@ -104,8 +104,10 @@ class CupReadout:
 
     def survey(self, data: mujoco.MjData) -> tuple[np.ndarray, Contents, np.ndarray | None]:
         """What a control tick needs, in one pass: the mask of the water particles in the
-        kettle (:meth:`water_in_kettle`), the cup's contents (:meth:`contents`) and the spoon
-        tip in the cup's frame (:meth:`spoon_tip_in_cup`)."""
+        kettle (as :meth:`water_in_kettle`), the cup's contents (as :meth:`contents`) and the
+        spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` when the tip
+        is outside the cup. The volumes' containment test (:class:`CylinderVolume`) is done
+        here for all points and all three volumes in one batched transform."""
         points, n = self._points, len(self._counted)
         np.take(data.xipos, self._counted, axis=0, out=points[:n])
         points[n] = data.site_xpos[self.spoon_tip]
@@ -130,11 +132,6 @@ class CupReadout:
         body, spout = self.kettle
         points = data.xipos[self.water]
         return body.contains(data, points) | spout.contains(data, points)
-
-    def spoon_tip_in_cup(self, data: mujoco.MjData) -> np.ndarray | None:
-        """The spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` if outside."""
-        tip = self.cup.local(data, data.site_xpos[self.spoon_tip])
-        return tip[0] if self.cup.holds(tip)[0] else None
 
     def bits(self, contents: Contents, water_hot: bool, stirred: bool) -> tuple[int, int, int, int, int, int]:
         """The six task bits from the cup's contents, the kettle and the stirring tracker."""

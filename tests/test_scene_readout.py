@@ -183,3 +183,21 @@ def test_tea_made_without_the_robot_reads_all_ones(shared_env: TeaEnv, seed: int
     stir(env, turns=1.3)
     assert env.state() == (1, 1, 1, 1, 1, 1)
     assert env.water_temperature() > 95.0
+
+
+def test_the_ticks_batched_survey_agrees_with_the_volumes_one_by_one(env: TeaEnv) -> None:
+    cup = env.site_pose("cup_center")[0]
+    place(env, "teabag", cup + np.array([0.0, 0.0, 0.02]))
+    model = env.model
+    for body, offset in zip(env.readout.water, ([0.01, 0.0], [-0.01, 0.01], [0.0, -0.015])):
+        joint = model.body_jntadr[body]  # the particles' free joints are unnamed
+        adr, dof = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
+        env.data.qpos[adr : adr + 7] = np.r_[cup + np.array([*offset, 0.03]), UPRIGHT]
+        env.data.qvel[dof : dof + 6] = 0
+    env.step(seconds(env, 0.3))
+    in_kettle, contents, tip = env.readout.survey(env.data)
+    assert np.array_equal(in_kettle, env.readout.water_in_kettle(env.data))
+    assert contents == env.readout.contents(env.data)
+    assert contents.water >= 3 and contents.teabag == 1 and not in_kettle.all()
+    local = env.readout.cup.local(env.data, env.data.site_xpos[env.readout.spoon_tip])
+    assert (tip is None) == (not env.readout.cup.holds(local)[0])
