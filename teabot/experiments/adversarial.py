@@ -278,7 +278,7 @@ def run(args: argparse.Namespace) -> int:
                   spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
                   learners=_parse_list(args.learners, str, "--learners"))
     check_writable_folder(args.out)
-    rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False))
+    rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False, disable=None))
     written = write_results(args.out, rows, {"results.csv": write_csv, "adversarial.png": plot})
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")

@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
                          n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
     check_writable_folder(args.out)
     total = study.seeds * len(study.sweep) * len(study.learners)
-    rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False))
+    rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))
 
     writers = {"results.csv": _write_csv, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
     written = write_results(args.out, rows, writers)
