@@ -165,12 +165,8 @@ class TeaEnv:
 
     def execute(self, action: str, noise: Any = None) -> Outcome:
         """Perform a task action with the robot (delegates to ``teabot.primitives.execute``)."""
-        try:
-            from teabot.primitives import execute
-        except ImportError as exc:
-            if exc.name != "teabot.primitives":
-                raise
-            raise NotImplementedError("teabot.primitives.execute is not available (yet)") from exc
+        from teabot.primitives import execute  # lazily: the primitives import this module
+
         return execute(self, action, noise)
 
     # -- lookup helpers ----------------------------------------------------------------

@@ -90,25 +90,6 @@ def test_simulate_study_gives_each_trial_a_fresh_environment_seeded_by_the_trial
 # -- the real simulator --------------------------------------------------------------------
 
 
-def _simulator_missing() -> str | None:
-    """Why the real simulator cannot run a demonstration yet, or None when it can."""
-    try:
-        from teabot.env import TeaEnv
-    except ImportError as exc:
-        return f"teabot.env.TeaEnv is not available yet ({exc}); it comes with the scene issue"
-    if not callable(getattr(TeaEnv, "execute", None)):
-        return "TeaEnv.execute (the primitives issue) does not exist yet"
-    try:
-        from teabot.primitives import execute  # noqa: F401 - what TeaEnv.execute delegates to
-    except ImportError as exc:
-        return f"teabot.primitives.execute, which TeaEnv.execute delegates to, is not available yet ({exc})"
-    return None
-
-
-SIM_MISSING = _simulator_missing()
-needs_simulator = pytest.mark.skipif(SIM_MISSING is not None, reason=SIM_MISSING or "")
-
-
 class Spy:
     """Wraps a real environment and reads its state right after each primitive."""
 
@@ -140,7 +121,6 @@ def _move_body_far_away(env: Any, body: str) -> None:
     mujoco.mj_forward(env.model, env.data)
 
 
-@needs_simulator
 def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened() -> None:
     from teabot.env import TeaEnv
 
@@ -157,7 +137,6 @@ def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened(
     assert demo.label == "adversarial" and demo.source == "sim"
 
 
-@needs_simulator
 def test_a_recorded_demonstration_leaves_one_complete_rrd_per_demonstration(tmp_path: Path) -> None:
     plan = [dataclasses.replace(t, actions=("do_nothing",)) for t in plan_study(participants=1, trials=2, seed=1)]
     demos = simulate_study(plan, record_dir=tmp_path)
@@ -171,7 +150,6 @@ def test_a_recorded_demonstration_leaves_one_complete_rrd_per_demonstration(tmp_
 
 
 @pytest.mark.slow
-@needs_simulator
 def test_simulated_study_trials_make_tea_or_miss_what_was_left_out(tmp_path: Path) -> None:
     plan = plan_study(participants=3, trials=1, adversarial=1, seed=0)
     demos = simulate_study(plan)
