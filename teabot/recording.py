@@ -47,7 +47,10 @@ VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; 
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
 PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
-RENDER_SLICES, RENDER_STACKS = 12, 8  # tessellation of spheres, capsules and cylinders in the camera image
+# The camera's copy of the model is drawn coarser than MuJoCo's defaults (see Recorder._make_camera):
+RENDER_SLICES, RENDER_STACKS = 8, 6  # tessellation of spheres, capsules and cylinders (default 28, 16)
+RENDER_BOX_QUADS = 1  # quads per box face side (default 4: per-vertex lighting on a finer grid)
+RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor's 5 cm made 14 400 quads)
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
 IDLE = "idle"  # the action lane between two actions
 BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
@@ -391,14 +394,21 @@ class Recorder:
         """An offscreen renderer and the camera it looks through.
 
         The renderer draws from a copy of the model with coarser tessellation of round
-        shapes, no multisampling, an offscreen buffer of just the image's size, and no
-        shadows or reflections: on a CPU (Mesa llvmpipe) these make a frame of this scene
-        about four times cheaper (≈30 → ≈7 ms at 320×240) for a picture that shows the same.
+        shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
+        offscreen buffer of just the image's size, and no shadows (hence no shadow map to
+        allocate) or reflections. On a CPU (Mesa llvmpipe), where every vertex is lit and
+        every pixel shaded in software, a frame of this scene costs ≈4 ms of CPU at 320×240
+        instead of ≈160 ms with MuJoCo's defaults (≈8 ms with only the tessellation,
+        sampling and shadows cut), for a picture that shows the same.
         """
         height, width = size
         model = copy.copy(self.model)
-        model.vis.quality.numslices, model.vis.quality.numstacks = RENDER_SLICES, RENDER_STACKS
-        model.vis.quality.offsamples = 0
+        quality = model.vis.quality
+        quality.numslices, quality.numstacks, quality.numquads = RENDER_SLICES, RENDER_STACKS, RENDER_BOX_QUADS
+        quality.offsamples = 0
+        quality.shadowsize = 0
+        planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
         model.vis.global_.offwidth, model.vis.global_.offheight = width, height
         camera = _pick_camera(model, name)
         renderer = mujoco.Renderer(model, height, width)
