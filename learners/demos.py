@@ -84,12 +84,20 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
                 checked: bool = False) -> StackedDemos:
     """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one.
     ``checked``: the demonstrations were checked already (they came out of a checked
-    stack through :func:`drop_idle_steps` or the like); only stack them."""
+    stack through :func:`drop_idle_steps` or the like); only stack them.
+
+    Well-formed numpy input (the usual case) is checked on the stacked arrays, a few
+    whole-array tests instead of a dozen small ones per demonstration; anything else, and
+    any input those tests reject, goes through the per-demonstration checks, which name
+    the first bad demonstration."""
     if checked:
-        return _stack_checked(demos)
+        return _stack_arrays([np.asarray(s, dtype=float) for s, _ in demos], [np.asarray(a) for _, a in demos])
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
-    checked_demos = []
+    stacked = _stack_plain_arrays(demos, n_actions, n_state_dims)
+    if stacked is not None:
+        return stacked
+    checked_states, checked_actions = [], []
     for d, demo in enumerate(demos):
         try:
             demo_states, demo_actions = demo
@@ -103,29 +111,60 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
             raise ValueError(f"demonstration {d} has {len(s)} states for {len(a)} actions "
                              f"(expected {len(a)}, or {len(a) + 1} with the final state)")
         n_state_dims = s.shape[1]
-        checked_demos.append((s, a))
-    return _stack_checked(checked_demos)
+        checked_states.append(s)
+        checked_actions.append(a)
+    return _stack_arrays(checked_states, checked_actions)
 
 
-def _stack_checked(demos: Sequence[Demo]) -> StackedDemos:
-    """Stack checked demonstrations; a missing final state repeats the last one (``has_next``
-    is then false for the last step)."""
-    states, actions, next_states, has_next = [], [], [], []
-    lengths = np.fromiter((len(a) for _, a in demos), dtype=int, count=len(demos))
-    for (s, a), n in zip(demos, lengths):
-        s = np.asarray(s, dtype=float)
-        final_known = len(s) == n + 1
-        states.append(s[:n])
-        next_states.append(s[1:] if final_known else np.vstack([s[1:], s[-1:]]))
-        has_next.append(np.arange(n) < n - 1 + final_known)
-        actions.append(np.asarray(a, dtype=int))
+def _stack_plain_arrays(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None) -> StackedDemos | None:
+    """The stack of ``demos`` when every one is a pair of numpy arrays that passes the checks
+    of :func:`stack_demos` — states (T or T + 1, d) with one d for all, integer actions (T ≥ 1,)
+    in ``range(n_actions)``, every state finite —, else ``None`` (the caller then finds and
+    names the bad demonstration)."""
+    all_states, all_actions = [], []
+    for demo in demos:
+        if not (isinstance(demo, (tuple, list)) and len(demo) == 2):
+            return None
+        s, a = demo
+        if not (isinstance(s, np.ndarray) and isinstance(a, np.ndarray) and s.ndim == 2 and a.ndim == 1
+                and a.dtype.kind in "iu" and s.dtype.kind in "iuf" and len(a) > 0
+                and len(a) <= len(s) <= len(a) + 1 and s.shape[1] > 0):
+            return None
+        if n_state_dims is None:
+            n_state_dims = s.shape[1]
+        elif s.shape[1] != n_state_dims:
+            return None
+        all_states.append(s)
+        all_actions.append(a)
+    stacked = _stack_arrays(all_states, all_actions)
+    if not (np.isfinite(stacked.states).all() and np.isfinite(stacked.next_states).all()):
+        return None
+    if stacked.actions.min() < 0 or stacked.actions.max() >= n_actions:
+        return None
+    return stacked
+
+
+def _stack_arrays(states: Sequence[np.ndarray], actions: Sequence[np.ndarray]) -> StackedDemos:
+    """Stack checked demonstrations, given as their state arrays (T_d or T_d + 1, d) and action
+    arrays (T_d,); a missing final state repeats the last one (``has_next`` is then false for
+    the last step). Built by index arithmetic on the concatenated arrays: step t of
+    demonstration d is row r_d + t of the stacked states (r_d: where d's rows start), its
+    next state row r_d + t + 1, or r_d + t for a last step without a final state."""
+    lengths = np.fromiter((len(a) for a in actions), dtype=int, count=len(actions))
+    n_rows = np.fromiter((len(s) for s in states), dtype=int, count=len(states))
+    all_states = np.concatenate(states).astype(float, copy=False)
+    demo_index = np.repeat(np.arange(len(lengths)), lengths)
+    first_step = np.cumsum(lengths) - lengths
+    t = np.arange(len(demo_index)) - first_step[demo_index]  # each step's time within its demonstration
+    rows = (np.cumsum(n_rows) - n_rows)[demo_index] + t
+    has_next = t + 1 < n_rows[demo_index]
     return StackedDemos(
-        states=np.concatenate(states),
-        actions=np.concatenate(actions),
-        demo_index=np.repeat(np.arange(len(lengths)), lengths),
+        states=all_states[rows],
+        actions=np.concatenate(actions).astype(int, copy=False),
+        demo_index=demo_index,
         lengths=lengths,
-        next_states=np.concatenate(next_states),
-        has_next=np.concatenate(has_next),
+        next_states=all_states[rows + has_next],
+        has_next=has_next,
     )
 
 

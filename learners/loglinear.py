@@ -15,9 +15,16 @@ steps are aggregated: U distinct states, a sparse count matrix C (D × U·A) wit
 C[d, (u, a)] = #{t : s_dt = u, a_dt = a} / T_d, and ℓ(λ) = C · vec(log π_λ). For fixed
 w the row weights v = Cᵀw turn the λ-problem into weighted multinomial logistic
 regression over at most U·A rows, whose cost does not grow with D.
+
+The products with C that the solvers repeat (ℓ = C·x, v = Cᵀw) are sums over C's
+non-zeros by ``np.bincount``, in the order of scipy's CSR products (so with the same
+round-off: identical demonstrations get identical ℓ_d, and ties stay ties), at a fraction
+of their per-call cost on small problems.
 """
 
 from __future__ import annotations
+
+from typing import Sequence
 
 import numpy as np
 from scipy import sparse
@@ -33,19 +40,21 @@ class LogLinearProblem:
     """
 
     def __init__(self, features: np.ndarray, counts: sparse.csr_matrix,
-                 counts_t: sparse.csr_matrix | None = None) -> None:
+                 _non_zeros: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
         self.n_states, self.n_actions, self.n_features = features.shape
         self.features = features
         self._flat = features.reshape(-1, self.n_features)  # (U·A, K)
         self.counts = counts
-        self._counts_t = counts.T.tocsr() if counts_t is None else counts_t
+        if _non_zeros is None:  # C's non-zeros row by row, in CSR order: (demonstration, row (u, a), value)
+            _non_zeros = (np.repeat(np.arange(counts.shape[0]), np.diff(counts.indptr)), counts.indices, counts.data)
+        self._non_zeros = _non_zeros
 
     def with_features(self, features: np.ndarray) -> "LogLinearProblem":
         """The same demonstrations (counts) under other features of the same states and actions."""
         if features.shape[:2] != (self.n_states, self.n_actions):
             raise ValueError(f"features of shape {features.shape} do not fit {self.n_states} states "
                              f"and {self.n_actions} actions")
-        return LogLinearProblem(features, self.counts, self._counts_t)
+        return LogLinearProblem(features, self.counts, self._non_zeros)
 
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:
@@ -66,17 +75,39 @@ class LogLinearProblem:
     def from_steps(cls, features: np.ndarray, state_index: np.ndarray, stacked: StackedDemos) -> "LogLinearProblem":
         """Build the problem from the features of the distinct states and each step's state index."""
         n_states, n_actions, _ = features.shape
-        rows = state_index * n_actions + stacked.actions
-        counts = sparse.csr_matrix(
-            (1.0 / stacked.lengths[stacked.demo_index], (stacked.demo_index, rows)),
-            shape=(stacked.n_demos, n_states * n_actions),
-        )
-        counts.sum_duplicates()
+        n_rows = n_states * n_actions
+        # each step's entry (d, (u, a)); repeated entries are summed in step order, as scipy sums duplicates
+        entries, entry_of_step = np.unique(stacked.demo_index * n_rows + state_index * n_actions + stacked.actions,
+                                           return_inverse=True)
+        values = np.bincount(entry_of_step.ravel(), weights=1.0 / stacked.lengths[stacked.demo_index])
+        demo_of_entry = entries // n_rows
+        indptr = np.r_[0, np.cumsum(np.bincount(demo_of_entry, minlength=stacked.n_demos))]
+        counts = sparse.csr_matrix((values, entries % n_rows, indptr), shape=(stacked.n_demos, n_rows))
         return cls(features, counts)
 
     @property
     def n_demos(self) -> int:
         return self.counts.shape[0]
+
+    def row_weights(self, w: np.ndarray) -> np.ndarray:
+        """v = Cᵀw, the weight of every row (u, a), shape (U, A)."""
+        demo, row, value = self._non_zeros
+        return np.bincount(row, weights=value * w[demo], minlength=self.n_states * self.n_actions).reshape(
+            self.n_states, self.n_actions)
+
+    def count_rows(self, demos: Sequence[int]) -> np.ndarray:
+        """The rows of C for the demonstrations ``demos``, dense, shape (len(demos), U·A)."""
+        counts = self.counts
+        out = np.zeros((len(demos), counts.shape[1]))
+        for k, d in enumerate(demos):
+            start, end = counts.indptr[d], counts.indptr[d + 1]
+            out[k, counts.indices[start:end]] = counts.data[start:end]
+        return out
+
+    def times_counts(self, x: np.ndarray) -> np.ndarray:
+        """C·x for a vector x over the rows (u, a), shape (D,)."""
+        demo, row, value = self._non_zeros
+        return np.bincount(demo, weights=value * x[row], minlength=self.n_demos)
 
     def log_policy(self, lam: np.ndarray) -> np.ndarray:
         """log π_λ(a | s_u), shape (U, A)."""
@@ -86,7 +117,7 @@ class LogLinearProblem:
 
     def demo_loglik(self, lam: np.ndarray) -> np.ndarray:
         """ℓ_d(λ) for every demonstration, shape (D,)."""
-        return self.counts @ self.log_policy(lam).ravel()
+        return self.times_counts(self.log_policy(lam).ravel())
 
     def demo_loglik_grad(self, lam: np.ndarray) -> np.ndarray:
         """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
@@ -106,7 +137,7 @@ class LogLinearProblem:
 
         ∇_λ Λ = -(1/M) Σ_{u,a} (v_ua - v_u π_λ(a|s_u)) f(s_u, a) + αλ,  v = Cᵀw, v_u = Σ_a v_ua.
         """
-        row_weights = (self._counts_t @ w).reshape(self.n_states, self.n_actions)
+        row_weights = self.row_weights(w)
         log_pi = self.log_policy(lam)
         value = -np.sum(row_weights * log_pi) / n_trusted + 0.5 * alpha * lam @ lam
         residual = row_weights - row_weights.sum(axis=1, keepdims=True) * np.exp(log_pi)
@@ -115,7 +146,7 @@ class LogLinearProblem:
 
     def lambda_hessian(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> np.ndarray:
         """∇²_λ Λ(·, w) = (1/M) Σ_u v_u Cov_{π_λ(·|s_u)}[f(s_u, ·)] + αI (positive semi-definite)."""
-        row_weights = (self._counts_t @ w).reshape(self.n_states, self.n_actions).sum(axis=1)
+        row_weights = self.row_weights(w).sum(axis=1)
         pi = np.exp(self.log_policy(lam))
         mass = (row_weights[:, None] * pi).reshape(-1, 1)  # v_u π(a|s_u) per row (u, a)
         mean = (pi[:, :, None] * self.features).sum(axis=1)  # E_π[f(s_u, ·)], (U, K)

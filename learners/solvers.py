@@ -138,7 +138,7 @@ class _Kernel:
     ``bincount`` (:func:`_action_major`)."""
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
-        row_weights = (problem._counts_t @ w).reshape(problem.n_states, problem.n_actions)
+        row_weights = problem.row_weights(w)
         state_weights = row_weights.sum(axis=1)
         visited = state_weights > 0
         self.features, self.products = _action_major(problem, visited)  # (A, U, K)
@@ -394,9 +394,9 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     features, _ = _action_major(problem, np.ones(n_states, bool))
     flat_t = features.reshape(-1, n_features).T.copy()  # (K, A·U), rows (a, u)
     counts = problem.counts
-    out_rows = counts[[i for i, _ in pairs]].toarray()
-    in_rows = counts[[j for _, j in pairs]].toarray()
-    row_weights = (problem._counts_t @ w)[None, :] - out_rows + in_rows  # (S, U·A)
+    out_rows = problem.count_rows([i for i, _ in pairs])
+    in_rows = problem.count_rows([j for _, j in pairs])
+    row_weights = problem.row_weights(w).reshape(1, -1) - out_rows + in_rows  # (S, U·A)
     row_weights = row_weights.reshape(len(pairs), n_states, n_actions).transpose(0, 2, 1).copy()  # (S, A, U)
     state_weights = row_weights.sum(axis=1)[:, None, :]
     lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
