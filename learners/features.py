@@ -124,10 +124,10 @@ class TPGFeatures(_GraphFeatureMap):
         if not self.terms_:
             return out
         # term k is on when all of its coordinates are set: bits · (its coordinates) = their number
+        sizes = [len(coords) for _, coords in self.terms_]
         members = np.zeros((bits.shape[1], len(self.terms_)))
-        for k, (_, coords) in enumerate(self.terms_):
-            members[list(coords), k] = 1.0
-        on = (bits @ members == members.sum(axis=0)).astype(float)
+        members[[j for _, coords in self.terms_ for j in coords], np.repeat(np.arange(len(sizes)), sizes)] = 1.0
+        on = bits @ members == np.array(sizes)
         out[:, [a for a, _ in self.terms_], np.arange(len(self.terms_))] = on
         return out
 

@@ -16,14 +16,15 @@ C[d, (u, a)] = #{t : s_dt = u, a_dt = a} / T_d, and ℓ(λ) = C · vec(log π_λ
 w the row weights v = Cᵀw turn the λ-problem into weighted multinomial logistic
 regression over at most U·A rows, whose cost does not grow with D.
 
-The products with C that the solvers repeat (ℓ = C·x, v = Cᵀw) are sums over C's
-non-zeros by ``np.bincount``, in the order of scipy's CSR products (so with the same
-round-off: identical demonstrations get identical ℓ_d, and ties stay ties), at a fraction
-of their per-call cost on small problems.
+C is held as its non-zeros, row by row (:class:`CountMatrix`), and its products are sums
+over them in a fixed order, so that identical demonstrations get bit-identical ℓ_d and
+ties between them stay ties (a BLAS product of a dense C does not promise that).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -31,30 +32,82 @@ from scipy import sparse
 
 from learners.demos import StackedDemos
 
+# Up to this many products value × entry, C · X is one gather and a segmented sum
+# (np.add.reduceat); beyond it a sparse product, which needs no (non-zeros × columns) buffer.
+GATHERED_PRODUCT_MAX = 1 << 16
+
+
+@dataclass(frozen=True)
+class CountMatrix:
+    """C (D × U·A) by its non-zeros in row order: ``demo[i]``, ``row[i]`` (the row (u, a) of
+    the aggregated problem) and ``value[i]``; every demonstration has at least one.
+
+    Its products take a few numpy calls, in a fixed order per demonstration (ℓ_d of two
+    identical demonstrations are computed by the same operations on the same numbers);
+    ``scipy.sparse`` would give the same numbers at 5-40 µs more per call, which on a small
+    problem is most of the work.
+    """
+
+    demo: np.ndarray  # (nnz,)
+    row: np.ndarray  # (nnz,)
+    value: np.ndarray  # (nnz,)
+    n_demos: int
+    n_rows: int
+
+    @cached_property
+    def starts(self) -> np.ndarray:
+        """Where each demonstration's non-zeros start."""
+        return np.r_[0, np.cumsum(np.bincount(self.demo, minlength=self.n_demos))[:-1]]
+
+    @cached_property
+    def csr(self) -> sparse.csr_matrix:
+        return sparse.csr_matrix((self.value, self.row, np.r_[self.starts, len(self.value)]),
+                                 shape=(self.n_demos, self.n_rows))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.n_demos, self.n_rows
+
+    def times(self, x: np.ndarray) -> np.ndarray:
+        """C · x, for x of shape (U·A,) or (U·A, S)."""
+        if x.ndim == 1:
+            return np.bincount(self.demo, weights=self.value * x[self.row], minlength=self.n_demos)
+        if len(self.value) * x.shape[1] > GATHERED_PRODUCT_MAX:
+            return np.asarray(self.csr @ x)
+        return np.add.reduceat(self.value[:, None] * x[self.row], self.starts, axis=0)
+
+    def transposed_times(self, w: np.ndarray) -> np.ndarray:
+        """Cᵀ w, shape (U·A,)."""
+        return np.bincount(self.row, weights=self.value * w[self.demo], minlength=self.n_rows)
+
+    def rows(self, demos: Sequence[int]) -> np.ndarray:
+        """The rows ``demos`` of C, dense, shape (len(demos), U·A)."""
+        out = np.zeros((len(demos), self.n_rows))
+        ends = np.r_[self.starts[1:], len(self.value)]
+        for k, d in enumerate(demos):
+            out[k, self.row[self.starts[d]:ends[d]]] = self.value[self.starts[d]:ends[d]]
+        return out
+
 
 class LogLinearProblem:
     """Features of the distinct states and the per-demonstration counts of Fig. 2.
 
     ``features``: (U, A, K), f(s_u, a) for every distinct state ``s_u`` and action ``a``.
-    ``counts``: sparse (D, U·A), row ``d`` the empirical p̃(s, d) π̃(a|s, d).
+    ``counts``: C (D × U·A), row ``d`` the empirical p̃(s, d) π̃(a|s, d).
     """
 
-    def __init__(self, features: np.ndarray, counts: sparse.csr_matrix,
-                 _non_zeros: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
+    def __init__(self, features: np.ndarray, counts: CountMatrix) -> None:
         self.n_states, self.n_actions, self.n_features = features.shape
         self.features = features
         self._flat = features.reshape(-1, self.n_features)  # (U·A, K)
         self.counts = counts
-        if _non_zeros is None:  # C's non-zeros row by row, in CSR order: (demonstration, row (u, a), value)
-            _non_zeros = (np.repeat(np.arange(counts.shape[0]), np.diff(counts.indptr)), counts.indices, counts.data)
-        self._non_zeros = _non_zeros
 
     def with_features(self, features: np.ndarray) -> "LogLinearProblem":
         """The same demonstrations (counts) under other features of the same states and actions."""
         if features.shape[:2] != (self.n_states, self.n_actions):
             raise ValueError(f"features of shape {features.shape} do not fit {self.n_states} states "
                              f"and {self.n_actions} actions")
-        return LogLinearProblem(features, self.counts, self._non_zeros)
+        return LogLinearProblem(features, self.counts)
 
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:
@@ -76,38 +129,19 @@ class LogLinearProblem:
         """Build the problem from the features of the distinct states and each step's state index."""
         n_states, n_actions, _ = features.shape
         n_rows = n_states * n_actions
-        # each step's entry (d, (u, a)); repeated entries are summed in step order, as scipy sums duplicates
+        # each step's entry (d, (u, a)), sorted; repeated entries are summed in step order
         entries, entry_of_step = np.unique(stacked.demo_index * n_rows + state_index * n_actions + stacked.actions,
                                            return_inverse=True)
         values = np.bincount(entry_of_step.ravel(), weights=1.0 / stacked.lengths[stacked.demo_index])
-        demo_of_entry = entries // n_rows
-        indptr = np.r_[0, np.cumsum(np.bincount(demo_of_entry, minlength=stacked.n_demos))]
-        counts = sparse.csr_matrix((values, entries % n_rows, indptr), shape=(stacked.n_demos, n_rows))
-        return cls(features, counts)
+        return cls(features, CountMatrix(entries // n_rows, entries % n_rows, values, stacked.n_demos, n_rows))
 
     @property
     def n_demos(self) -> int:
-        return self.counts.shape[0]
+        return self.counts.n_demos
 
     def row_weights(self, w: np.ndarray) -> np.ndarray:
         """v = Cᵀw, the weight of every row (u, a), shape (U, A)."""
-        demo, row, value = self._non_zeros
-        return np.bincount(row, weights=value * w[demo], minlength=self.n_states * self.n_actions).reshape(
-            self.n_states, self.n_actions)
-
-    def count_rows(self, demos: Sequence[int]) -> np.ndarray:
-        """The rows of C for the demonstrations ``demos``, dense, shape (len(demos), U·A)."""
-        counts = self.counts
-        out = np.zeros((len(demos), counts.shape[1]))
-        for k, d in enumerate(demos):
-            start, end = counts.indptr[d], counts.indptr[d + 1]
-            out[k, counts.indices[start:end]] = counts.data[start:end]
-        return out
-
-    def times_counts(self, x: np.ndarray) -> np.ndarray:
-        """C·x for a vector x over the rows (u, a), shape (D,)."""
-        demo, row, value = self._non_zeros
-        return np.bincount(demo, weights=value * x[row], minlength=self.n_demos)
+        return self.counts.transposed_times(w).reshape(self.n_states, self.n_actions)
 
     def log_policy(self, lam: np.ndarray) -> np.ndarray:
         """log π_λ(a | s_u), shape (U, A)."""
@@ -117,7 +151,7 @@ class LogLinearProblem:
 
     def demo_loglik(self, lam: np.ndarray) -> np.ndarray:
         """ℓ_d(λ) for every demonstration, shape (D,)."""
-        return self.times_counts(self.log_policy(lam).ravel())
+        return self.counts.times(self.log_policy(lam).ravel())
 
     def demo_loglik_grad(self, lam: np.ndarray) -> np.ndarray:
         """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
@@ -125,7 +159,7 @@ class LogLinearProblem:
         pi = np.exp(self.log_policy(lam))
         mean = (pi[:, :, None] * self.features).sum(axis=1)  # (U, K)
         residual = (self.features - mean[:, None, :]).reshape(-1, self.n_features)
-        return np.asarray(self.counts @ residual)
+        return self.counts.times(residual)
 
     def objective(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
         """Λ(λ, w) of Fig. 2 plus (α/2)‖λ‖²."""

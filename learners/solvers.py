@@ -394,8 +394,8 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     features, _ = _action_major(problem, np.ones(n_states, bool))
     flat_t = features.reshape(-1, n_features).T.copy()  # (K, A·U), rows (a, u)
     counts = problem.counts
-    out_rows = problem.count_rows([i for i, _ in pairs])
-    in_rows = problem.count_rows([j for _, j in pairs])
+    out_rows = counts.rows([i for i, _ in pairs])
+    in_rows = counts.rows([j for _, j in pairs])
     row_weights = problem.row_weights(w).reshape(1, -1) - out_rows + in_rows  # (S, U·A)
     row_weights = row_weights.reshape(len(pairs), n_states, n_actions).transpose(0, 2, 1).copy()  # (S, A, U)
     state_weights = row_weights.sum(axis=1)[:, None, :]
@@ -418,7 +418,7 @@ def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: 
     log_pi = logits - np.log(total)
     objective = (-np.sum(row_weights * log_pi, axis=(1, 2)) / n_trusted
                  + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam))
-    scores = np.asarray(counts @ log_pi.transpose(2, 1, 0).reshape(n_states * n_actions, len(pairs))).T
+    scores = counts.times(log_pi.transpose(2, 1, 0).reshape(n_states * n_actions, len(pairs))).T
     return lam, converged, objective, scores
 
 

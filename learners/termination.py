@@ -56,6 +56,15 @@ def with_stop_stacked(stacked: StackedDemos, n_actions: int) -> StackedDemos:
                         has_next=merged(stacked.has_next, np.zeros(stacked.n_demos, bool)))
 
 
+def _without_stop_steps(stacked: StackedDemos, n_real_actions: int) -> StackedDemos:
+    """The steps of the real actions (< ``n_real_actions``): each demonstration without its stop step."""
+    real = stacked.actions < n_real_actions
+    # The stop step's state is the final state: it stays the next state of the last real step.
+    return StackedDemos(states=stacked.states[real], actions=stacked.actions[real],
+                        demo_index=stacked.demo_index[real], lengths=stacked.lengths - 1,
+                        next_states=stacked.next_states[real], has_next=stacked.has_next[real])
+
+
 class TerminationFeatures:
     """A feature map with one more action, ``stop``, whose features are ``[s, 1]`` of its own.
 
@@ -73,11 +82,8 @@ class TerminationFeatures:
 
     def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "TerminationFeatures":
         """``fit`` on checked, stacked demonstrations (each one ending in its stop step)."""
-        real = stacked.actions < self.base.n_actions
-        # The stop step's state is the final state: it stays the next state of the last real step.
-        without_stop = StackedDemos(states=stacked.states[real], actions=stacked.actions[real],
-                                    demo_index=stacked.demo_index[real], lengths=stacked.lengths - 1,
-                                    next_states=stacked.next_states[real], has_next=stacked.has_next[real])
+        without_stop = stacked.derived(("without stop steps", self.base.n_actions),
+                                       lambda: _without_stop_steps(stacked, self.base.n_actions))
         if hasattr(self.base, "fit_stacked"):
             self.base.fit_stacked(without_stop, weights)
         else:
