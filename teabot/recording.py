@@ -198,30 +198,28 @@ class PoseBuffer:
     """Body world poses sampled over time, each body kept only when it moved.
 
     Rows are appended as they are sampled; :meth:`drain` returns, per body, the times and
-    poses at which it moved by more than ``MOVED_METRES`` / ``MOVED_QUAT`` since the last
-    pose kept for it — so a resting body costs one row, not one per frame.
+    poses at which it moved by more than ``MOVED_METRES`` (any coordinate) or ``MOVED_QUAT``
+    (any quaternion component) since the last pose kept for it — so a resting body costs
+    one row, not one per frame, and a slow drift is kept once it adds up.
+
+    A pose is stored as one row ``(x, y, z, qw, qx, qy, qz)`` per body, so a sample is a
+    handful of numpy operations on one ``(bodies, 7)`` array whatever the number of bodies.
     """
 
     def __init__(self, bodies: Sequence[int]) -> None:
         self.bodies = np.asarray(bodies, dtype=int)
+        self.tolerance = np.array([MOVED_METRES] * 3 + [MOVED_QUAT] * 4)
         self.times: list[float] = []
-        self.positions: list[np.ndarray] = []
-        self.quaternions: list[np.ndarray] = []
+        self.poses: list[np.ndarray] = []
         self.moved: list[np.ndarray] = []
-        self.last_position = np.full((len(bodies), 3), np.inf)
-        self.last_quaternion = np.full((len(bodies), 4), np.inf)
+        self.last_kept = np.full((len(self.bodies), 7), np.inf)  # inf: the first sample is always kept
 
     def sample(self, t: float, xpos: np.ndarray, xquat: np.ndarray) -> None:
-        position = xpos[self.bodies]
-        quaternion = xquat[self.bodies]
-        moved = (np.abs(position - self.last_position).max(axis=1) > MOVED_METRES) | (
-            np.abs(quaternion - self.last_quaternion).max(axis=1) > MOVED_QUAT
-        )
-        self.last_position[moved] = position[moved]
-        self.last_quaternion[moved] = quaternion[moved]
+        pose = np.concatenate((xpos.take(self.bodies, axis=0), xquat.take(self.bodies, axis=0)), axis=1)
+        moved = (np.abs(pose - self.last_kept) > self.tolerance).any(axis=1)
+        self.last_kept[moved] = pose[moved]
         self.times.append(t)
-        self.positions.append(position)
-        self.quaternions.append(quaternion)
+        self.poses.append(pose)
         self.moved.append(moved)
 
     def __len__(self) -> int:
@@ -229,14 +227,17 @@ class PoseBuffer:
 
     def drain(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(times (F,), positions (F, B, 3), quaternions (F, B, 4) wxyz, moved (F, B))``; empties the buffer."""
-        arrays = (
-            np.asarray(self.times),
-            np.asarray(self.positions),
-            np.asarray(self.quaternions),
-            np.asarray(self.moved),
-        )
-        self.times, self.positions, self.quaternions, self.moved = [], [], [], []
+        poses = np.asarray(self.poses).reshape(len(self.times), len(self.bodies), 7)
+        arrays = (np.asarray(self.times), poses[..., :3], poses[..., 3:], np.asarray(self.moved))
+        self.times, self.poses, self.moved = [], [], []
         return arrays
+
+
+def send_scalars(stream: rr.RecordingStream, entity: str, times: Sequence[float], values: np.ndarray) -> None:
+    """One column batch of ``values`` (F, width) at ``times`` (F,): a row of ``width`` scalars per time."""
+    values = np.asarray(values, dtype=float).reshape(len(times), -1)
+    scalars = rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * len(times))
+    stream.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=times)], columns=scalars)
 
 
 class ScalarBuffer:
@@ -246,19 +247,48 @@ class ScalarBuffer:
         self.entity = entity
         self.width = width
         self.times: list[float] = []
-        self.values: list[np.ndarray] = []
+        self.values: list[np.ndarray | float] = []
 
     def append(self, t: float, values: np.ndarray | float) -> None:
         self.times.append(t)
-        self.values.append(np.atleast_1d(values))
+        self.values.append(values)
 
     def send(self, stream: rr.RecordingStream) -> None:
         """Send what is buffered (one row per sample, ``width`` scalars per row) and empty the buffer."""
-        if not self.times:
-            return
-        scalars = rr.Scalars.columns(scalars=np.concatenate(self.values)).partition([self.width] * len(self.times))
-        stream.send_columns(self.entity, indexes=[rr.TimeColumn(TIMELINE, duration=self.times)], columns=scalars)
+        if self.times:
+            send_scalars(stream, self.entity, self.times, np.asarray(self.values).reshape(len(self.times), self.width))
         self.times, self.values = [], []
+
+
+class JointBuffer:
+    """Joint positions of several plotted groups, sampled with one gather from ``qpos``.
+
+    ``groups`` maps an entity to qpos addresses of shape (series, k): the entity plots
+    ``series`` lines, each the sum of its ``k`` joint positions (k = 1 for an arm's joint,
+    2 for a gripper's opening, the sum of its two fingers). The sums are taken when sent.
+    """
+
+    def __init__(self, groups: dict[str, np.ndarray]) -> None:
+        self.groups = groups
+        self.addresses = np.concatenate([a.ravel() for a in groups.values()]) if groups else np.zeros(0, dtype=int)
+        self.times: list[float] = []
+        self.rows: list[np.ndarray] = []
+
+    def sample(self, t: float, qpos: np.ndarray) -> None:
+        self.times.append(t)
+        self.rows.append(qpos.take(self.addresses))
+
+    def send(self, stream: rr.RecordingStream) -> None:
+        """Send each group's buffered series as one column batch and empty the buffer."""
+        if self.times and self.groups:
+            rows = np.asarray(self.rows)
+            start = 0
+            for entity, addresses in self.groups.items():
+                series, k = addresses.shape
+                block = rows[:, start : start + series * k].reshape(len(self.times), series, k)
+                send_scalars(stream, entity, self.times, block.sum(axis=2))
+                start += series * k
+        self.times, self.rows = [], []
 
 
 class Recorder:
@@ -318,7 +348,7 @@ class Recorder:
         self.moving_bodies, self.body_paths = self._log_geometry()
         self._log_lane_styles()
         self.poses = PoseBuffer(self.moving_bodies)
-        self.joint_groups = self._joint_groups()
+        self.joints = JointBuffer(self._joint_groups())
         self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
         self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
         self.last_bits: tuple[int, ...] | None = None
@@ -365,8 +395,8 @@ class Recorder:
             static=True,
         )
 
-    def _joint_groups(self) -> list[tuple[ScalarBuffer, np.ndarray]]:
-        """``(buffer, qpos addresses (series, k))`` per plotted group; a series is the sum over k.
+    def _joint_groups(self) -> dict[str, np.ndarray]:
+        """Plotted entity -> qpos addresses (series, k) for :class:`JointBuffer`; a series is the sum over k.
 
         The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
         Groups whose joints the model lacks are left out, so any model can be recorded.
@@ -377,16 +407,16 @@ class Recorder:
             joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
             return int(model.jnt_qposadr[joint]) if joint >= 0 else None
 
-        groups = []
+        groups: dict[str, np.ndarray] = {}
         for suffix, side in SIDES.items():
             arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
             if None not in arm:
-                groups.append((ScalarBuffer(f"robot/joints/{side}", len(arm)), np.array(arm)[:, None]))
+                groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
                 names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
                 self.stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
         fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
         if all(None not in pair for pair in fingers):
-            groups.append((ScalarBuffer("robot/gripper_opening", len(fingers)), np.array(fingers)))
+            groups["robot/gripper_opening"] = np.array(fingers)
             self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
         return groups
 
@@ -433,18 +463,18 @@ class Recorder:
     def _sample_kinematics(self, t: float) -> None:
         data = self.env.data
         self.poses.sample(t, data.xpos, data.xquat)
-        for series, addresses in self.joint_groups:
-            series.append(t, data.qpos[addresses].sum(axis=1))
+        self.joints.sample(t, data.qpos)
         if len(self.poses) >= self.flush_every:
             self._flush()
 
     def _log_state(self, t: float) -> None:
-        self.stream.set_time(TIMELINE, duration=t)
         bits = tuple(self.env.state())
-        for i, (name, bit) in enumerate(zip(BITS, bits)):
-            if self.last_bits is None or self.last_bits[i] != bit:
-                self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
-        self.last_bits = bits
+        if bits != self.last_bits:  # a lane is logged on change only
+            self.stream.set_time(TIMELINE, duration=t)
+            for i, (name, bit) in enumerate(zip(BITS, bits)):
+                if self.last_bits is None or self.last_bits[i] != bit:
+                    self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
+            self.last_bits = bits
         self.kettle_temperatures.append(t, self.env.kettle.temperature_)
         temperature = self.env.water_temperature()
         if temperature is not None:
@@ -460,8 +490,7 @@ class Recorder:
         """Send the buffered poses, joint positions and temperatures as column batches."""
         if len(self.poses):
             self._send_poses()
-        for series, _ in self.joint_groups:
-            series.send(self.stream)
+        self.joints.send(self.stream)
         self.kettle_temperatures.send(self.stream)
         self.cup_temperatures.send(self.stream)
 

@@ -1,12 +1,16 @@
-"""The recorder's pieces that need no scene: geometry conversion, sampling rates, pose thinning."""
+"""The recorder's pieces that need no scene: geometry conversion, sampling rates, pose thinning,
+joint series."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
+import rerun as rr
 
-from teabot.recording import PoseBuffer, RateLimiter, geometry_archetypes, visible_geoms
+from teabot.recording import JointBuffer, PoseBuffer, RateLimiter, geometry_archetypes, visible_geoms
 
 MODEL = """
 <mujoco>
@@ -87,3 +91,26 @@ def test_slow_drift_is_logged_once_it_adds_up() -> None:
         buffer.sample(float(i), np.array([[4e-6 * i, 0, 0]]), np.array([[1.0, 0, 0, 0]]))
     moved = buffer.drain()[3][:, 0]
     assert moved.tolist() == [True, False, False, True, False, False, True, False, False, True]
+
+
+def test_joint_series_are_sent_per_group_with_fingers_summed(tmp_path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    path = tmp_path / "joints.rrd"
+    stream = rr.RecordingStream("test")
+    stream.save(path)
+    # qpos addresses: an "arm" plotting joints 0 and 2, a "gripper" whose opening is qpos[1] + qpos[3].
+    joints = JointBuffer({"arm": np.array([[0], [2]]), "gripper": np.array([[1, 3]])})
+    joints.sample(0.0, np.array([1.0, 2.0, 3.0, 4.0]))
+    joints.sample(0.04, np.array([5.0, 6.0, 7.0, 8.0]))
+    joints.send(stream)
+    stream.flush()
+    stream.disconnect()
+    sent = {}
+    for chunk in RrdReader(path).store().stream():
+        batch = chunk.to_record_batch()
+        if "Scalars:scalars" in batch.schema.names:
+            sent[chunk.entity_path] = (batch.column("sim_time").to_pylist(), batch.column("Scalars:scalars").to_pylist())
+    assert sent["/arm"][1] == [[1.0, 3.0], [5.0, 7.0]]
+    assert sent["/gripper"][1] == [[6.0], [14.0]]
+    assert len(sent["/arm"][0]) == 2 and len(joints.times) == 0
