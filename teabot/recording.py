@@ -302,12 +302,14 @@ class Recorder:
     pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
     state_hz: rate at which the six bits and the temperatures are read.
     camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
-        of recording on a CPU renderer, hence the low default.
+        of recording on a CPU renderer, hence the low default (a frame every 2 simulated s).
     camera_size: (height, width) of the camera image in pixels.
     camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
         (the whole robot and table), else the model's first camera, else a free camera.
     jpeg_quality: quality of the JPEG-compressed camera frames.
-    flush_every: number of buffered pose samples after which they are sent.
+    flush_every: number of buffered pose samples after which they are sent (the default is
+        a simulated minute at 25 Hz). Sending costs ≈0.3 ms per moving body and batch
+        whatever its length, so few long batches are cheap; what waits is ≈5 kB a sample.
     """
 
     def __init__(
@@ -317,11 +319,11 @@ class Recorder:
         *,
         pose_hz: float = 25.0,
         state_hz: float = 5.0,
-        camera_hz: float = 1.0,
+        camera_hz: float = 0.5,
         camera_size: tuple[int, int] = (240, 320),
         camera: str | None = None,
         jpeg_quality: int = 80,
-        flush_every: int = 250,
+        flush_every: int = 1500,
         application_id: str = "teabot",
     ) -> None:
         self.path = Path(path)
