@@ -70,3 +70,23 @@ def test_the_hand_cannot_fold_into_its_own_forearm() -> None:
     gap = min(mujoco.mj_geomDistance(model, data, model.geom("yumi_link_4_r").id, model.geom(g).id, 0.2, fromto)
               for g in hand)
     assert gap == pytest.approx(0.005, abs=5e-4)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_one_pass_broadphase_keeps_the_pairs_mink_keeps(seed: int) -> None:
+    """The merged broadphase of all collision limits keeps exactly the pairs each limit's own
+    broadphase keeps, at random configurations near the work pose (arms close to each other,
+    the body and the table)."""
+    rng = np.random.default_rng(seed)
+    ik = DualArmIK(np.array([0.0, 0.0, 0.1]), np.array([1.0, 0.0, 0.0, 0.0]))
+    rows = ik.qp._collision_rows
+    for _ in range(20):
+        work = {arm: robot.pose("work", arm) for arm in robot.ARMS}
+        ik.set_joint_positions({arm: q + rng.normal(0, 0.6, q.shape) for arm, q in work.items()})
+        data = ik.configuration.data
+        expected = sorted(
+            k * rows.stride + int(pair)
+            for k, limit in enumerate(rows.limits)
+            for pair in limit._broadphase_survivors(data)
+        )
+        assert rows.survivors(data).tolist() == expected

@@ -56,6 +56,10 @@ class CompactIK:
         self.damping = damping
         self._bounds = np.empty((2, nv))  # lower, upper
         self._box_bounds = [_box_bounds(limit, configuration) for limit in self.box_limits]
+        # Limits on every dof in order need no scatter into the bound vectors.
+        self._on_all_dofs = all(np.array_equal(limit.indices, np.arange(nv)) for limit in self.box_limits)
+        self._no_rows = np.zeros((0, nv))
+        self._senses: dict[int, np.ndarray] = {}  # daqp's constraint kinds (all 0: inequality) by count
         mergeable = self.row_limits and all(
             isinstance(limit, mink.CollisionAvoidanceLimit) and hasattr(limit, "_ss_g1") for limit in self.row_limits
         )
@@ -76,6 +80,32 @@ class CompactIK:
         hessian.flat[:: configuration.nv + 1] += self.damping + sum(r[2] for r in residuals)
         linear = -(error @ jacobian)
 
+        lower, upper = self._box(configuration, dt)
+        if self._collision_rows is not None:
+            matrix, bound = self._collision_rows(configuration, dt)
+        else:
+            matrix, bound = self._generic_rows(configuration, dt)
+        if len(bound):
+            bupper = np.concatenate([upper, bound])
+            blower = np.concatenate([lower, np.full(len(bound), -_INFINITY)])
+        else:
+            matrix, bupper, blower = self._no_rows, upper, lower
+        sense = self._senses.get(len(bupper))
+        if sense is None:
+            sense = self._senses.setdefault(len(bupper), np.zeros(len(bupper), dtype=np.intc))
+        dq, _, exitflag, _ = daqp.solve(hessian, linear, matrix, bupper, blower, sense)
+        if exitflag <= 0:
+            raise mink.NoSolutionFound("daqp")
+        return dq / dt
+
+    def _box(self, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` on dq: the tightest of the box limits' bounds, dof by dof."""
+        if self._on_all_dofs and self._box_bounds:
+            upper, lower = self._box_bounds[0](configuration, dt)
+            for bounds in self._box_bounds[1:]:
+                limit_upper, limit_lower = bounds(configuration, dt)
+                upper, lower = np.minimum(upper, limit_upper), np.maximum(lower, limit_lower)
+            return lower, upper
         lower, upper = self._bounds
         lower.fill(-_INFINITY)
         upper.fill(_INFINITY)
@@ -83,28 +113,19 @@ class CompactIK:
             limit_upper, limit_lower = bounds(configuration, dt)
             upper[limit.indices] = np.minimum(upper[limit.indices], limit_upper)
             lower[limit.indices] = np.maximum(lower[limit.indices], limit_lower)
+        return lower, upper
 
-        if self._collision_rows is not None:
-            matrix, bound = self._collision_rows(configuration, dt)
-            rows, row_bounds = ([matrix], [bound]) if len(bound) else ([], [])
-        else:
-            rows, row_bounds = [], []
-            for limit in self.row_limits:
-                matrix, bound = _active_rows(limit, configuration, dt)
-                if len(bound):
-                    rows.append(matrix)
-                    row_bounds.append(bound)
-        if rows:
-            matrix = np.vstack(rows)
-            bupper = np.concatenate([upper, *row_bounds])
-            blower = np.concatenate([lower, np.full(len(matrix), -_INFINITY)])
-        else:
-            matrix, bupper, blower = np.zeros((0, configuration.nv)), upper, lower
-        sense = np.zeros(len(bupper), dtype=np.intc)
-        dq, _, exitflag, _ = daqp.solve(hessian, linear, matrix, bupper, blower, sense)
-        if exitflag <= 0:
-            raise mink.NoSolutionFound("daqp")
-        return dq / dt
+    def _generic_rows(self, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """The finite rows of the row limits, limit after limit, for limits :class:`_CollisionRows` does not merge."""
+        rows, row_bounds = [], []
+        for limit in self.row_limits:
+            matrix, bound = _active_rows(limit, configuration, dt)
+            if len(bound):
+                rows.append(matrix)
+                row_bounds.append(bound)
+        if not rows:
+            return self._no_rows, np.zeros(0)
+        return np.vstack(rows), np.concatenate(row_bounds)
 
 
 BoxBounds = Callable[[mink.Configuration, float], tuple[np.ndarray, np.ndarray]]
@@ -204,7 +225,14 @@ class _CollisionRows:
     """The active rows of several ``mink.CollisionAvoidanceLimit``, limit after limit, each in
     row order, as :func:`_collision_rows` gives them one limit at a time, with mink's
     broadphase (bounding spheres, or a plane and a bounding sphere, within the detection
-    distance) done for all limits' pairs in one vectorised pass."""
+    distance) done for all limits' pairs in one vectorised pass.
+
+    Every pair has a key ``limit * stride + pair``; the broadphase fills a boolean mask over
+    the keys (whose non-zeros come out sorted, so no sort is needed) from one gather of the
+    sphere pairs' centres. A plane on a body welded to the world (the table top) never moves:
+    its normal ``n`` and offset ``n . p`` are read once, and its test ``n . (x - p) <= r`` is one
+    product per tick.
+    """
 
     def __init__(self, limits: Sequence[mink.CollisionAvoidanceLimit]) -> None:
         self.limits = list(limits)
@@ -221,24 +249,44 @@ class _CollisionRows:
             ss.append((key + limit._ss_idx, limit._ss_g1, limit._ss_g2, bound * bound))
             pg.append((key + limit._pg_idx, limit._pg_plane, limit._pg_other, margin + limit._pg_rother))
         self.stride = stride
-        self.keep = np.concatenate(keep) if keep else np.zeros(0, dtype=int)
-        self.ss = [np.concatenate(column) for column in zip(*ss)] if ss else None
-        self.pg = [np.concatenate(column) for column in zip(*pg)] if pg else None
+        self._always = np.zeros(stride * len(self.limits), dtype=bool)
+        for keys in keep:
+            self._always[keys] = True
+        self._ss_keys, g1, g2, self._ss_bound2 = (
+            [np.concatenate(column) for column in zip(*ss)] if ss else [np.zeros(0, dtype=int)] * 3 + [np.zeros(0)]
+        )
+        self._ss_geoms = np.concatenate([g1, g2])  # first centres, then second centres
+        self._n_ss = len(g1)
+        self._pg_keys, self._pg_plane, self._pg_other, self._pg_threshold = (
+            [np.concatenate(column) for column in zip(*pg)] if pg else [np.zeros(0, dtype=int)] * 3 + [np.zeros(0)]
+        )
+        model = self.limits[0].model
+        self._static_planes = bool(np.all(model.body_weldid[model.geom_bodyid[self._pg_plane]] == 0))
+        self._plane_normal: np.ndarray | None = None  # (P, 3) and (P,), read at the first call
+        self._plane_offset: np.ndarray | None = None
+
+    def _planes(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """Each plane pair's plane normal (the z-axis of the plane's frame) and ``n . p``."""
+        if self._plane_normal is not None:
+            return self._plane_normal, self._plane_offset
+        normal = data.geom_xmat[self._pg_plane][:, [2, 5, 8]]
+        offset = np.einsum("ij,ij->i", normal, data.geom_xpos[self._pg_plane])
+        if self._static_planes:
+            self._plane_normal, self._plane_offset = normal, offset
+        return normal, offset
 
     def survivors(self, data: mujoco.MjData) -> np.ndarray:
         """Keys ``limit * stride + pair`` of the pairs to evaluate, sorted."""
         xpos = data.geom_xpos
-        survivors = [self.keep]
-        if self.ss is not None and len(self.ss[0]):
-            keys, g1, g2, bound2 = self.ss
-            diff = xpos[g1] - xpos[g2]
-            survivors.append(keys[np.einsum("ij,ij->i", diff, diff) <= bound2])
-        if self.pg is not None and len(self.pg[0]):
-            keys, plane, other, threshold = self.pg
-            normal = data.geom_xmat[plane][:, [2, 5, 8]]
-            diff = xpos[other] - xpos[plane]
-            survivors.append(keys[np.einsum("ij,ij->i", normal, diff) <= threshold])
-        return np.sort(np.concatenate(survivors))
+        mask = self._always.copy()
+        if self._n_ss:
+            centres = xpos[self._ss_geoms]
+            diff = centres[: self._n_ss] - centres[self._n_ss :]
+            mask[self._ss_keys] = np.einsum("ij,ij->i", diff, diff) <= self._ss_bound2
+        if len(self._pg_keys):
+            normal, offset = self._planes(data)
+            mask[self._pg_keys] = np.einsum("ij,ij->i", normal, xpos[self._pg_other]) - offset <= self._pg_threshold
+        return np.flatnonzero(mask)
 
     def __call__(self, configuration: mink.Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
         data = configuration.data
