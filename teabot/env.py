@@ -63,6 +63,8 @@ class TeaEnv:
     ``model`` and ``data`` are the MuJoCo objects; ``rng`` is a ``numpy.random.Generator``
     seeded from ``seed`` (the layout jitter draws from it first, then whoever acts in the
     scene). ``kettle`` is the heating model and ``control_dt`` the tick of observers.
+    ``motion_layer`` is the motion layer the primitives drive the arms with
+    (:func:`teabot.primitives.motion_for`).
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
@@ -87,6 +89,7 @@ class TeaEnv:
         self.stir = StirTracker()
         self._button_qpos = self.joint_qpos_address(KETTLE_BUTTON_JOINT)
         self._observers: list[Callable[[TeaEnv], None]] = []
+        self.motion_layer: Any = None  # the primitives' arm motion, built on their first action
         self.reset(seed)
 
     # -- episode -----------------------------------------------------------------------

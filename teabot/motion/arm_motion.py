@@ -1,10 +1,15 @@
 """Physics-in-the-loop arm motion: mink IK sets joint targets, MuJoCo moves the arms.
 
-Every control tick (``control_dt``, 20 ms by default) the IK advances its reference
-configuration one speed-limited step toward the TCP targets on the path and writes it to the
-joint-position servos, ``tau = kp (q_ref - q) - kv qdot`` (clipped to the joint's torque
-limit; gravity of the links is compensated by ``gravcomp``). Then the environment steps the
-physics for ``control_dt / timestep`` steps. The IK never reads the measured joints during a
+Every control tick (``control_dt``, 20 ms by default) the joint-position servos get a new
+reference, ``tau = kp (q_ref - q) - kv qdot`` (clipped to the joint's torque limit; gravity of
+the links is compensated by ``gravcomp``), and the environment steps the physics for
+``control_dt / timestep`` steps. The reference comes from the IK, which runs every
+``ik_period`` ticks (2 by default: 25 Hz): each IK step advances the reference configuration one
+speed-limited step toward the TCP target of the path *at the end of its period*, and the ticks
+in between hand the servos the straight line from the previous IK solution to the new one,
+``q_ref = q_from + (i / ik_period) (q_to - q_from)`` at the i-th tick. The servo target thus
+still moves every tick (the same reference, within the curvature of the joint path over 40 ms,
+as an IK step every tick), while the QP, the costliest part of the control, runs half as often. The IK never reads the measured joints during a
 move: between commands the servo targets in ``data.ctrl`` *are* the reference, so a payload
 that makes the arm sag a little does not accumulate into the next move.
 
@@ -86,6 +91,7 @@ class ArmMotion:
     Args:
         env: anything with ``model``, ``data`` and ``step(n)`` (all stepping goes through it).
         control_dt: control period (s); must be a multiple of the physics time step.
+        ik_period: control ticks per IK step (the servo reference is interpolated in between).
         speed_scale: fraction of the fact-sheet joint speeds the IK may command.
         table_height: world z of the table top (a plane the IK keeps the links above).
         max_speed: default TCP speed limit (m/s) of Cartesian moves.
@@ -97,6 +103,7 @@ class ArmMotion:
         env: SteppableEnv,
         *,
         control_dt: float = 0.02,
+        ik_period: int = 2,
         speed_scale: float = 0.5,
         table_height: float = 0.0,
         max_speed: float = 0.25,
@@ -106,8 +113,11 @@ class ArmMotion:
         substeps = control_dt / model.opt.timestep
         if substeps < 1 or abs(substeps - round(substeps)) > 1e-6:
             raise ValueError(f"control_dt={control_dt} is not a multiple of the time step {model.opt.timestep}")
+        if not (isinstance(ik_period, int) and ik_period >= 1):
+            raise ValueError(f"ik_period must be a whole number of control ticks >= 1, got {ik_period!r}")
         self.env = env
         self.control_dt = control_dt
+        self.ik_period = ik_period
         self.substeps = round(substeps)
         self.speed_scale = speed_scale
         self.max_speed = max_speed
@@ -121,7 +131,7 @@ class ArmMotion:
         self.ik = DualArmIK(
             scratch.xpos[base].copy(),
             scratch.xquat[base].copy(),
-            control_dt=control_dt,
+            control_dt=ik_period * control_dt,
             speed_scale=speed_scale,
             table_height=table_height,
         )
@@ -129,13 +139,23 @@ class ArmMotion:
         self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
         self._ik_dofs = np.concatenate([self.ik.dof_index[arm] for arm in robot.ARMS])
         self._ik_q = np.empty(len(self._ik_ids))
+        # The IK step in flight: the reference moves from _segment[0] to _segment[1] (IK qpos order).
+        self._segment = np.empty((2, len(self._ik_ids)))
         self._reference_velocity = np.zeros(len(self._ik_ids))  # qdot_ref of the servo targets
         n = robot.N_ARM_JOINTS
         self._arm_slots = {arm: slice(i * n, (i + 1) * n) for i, arm in enumerate(robot.ARMS)}  # in the 14-vectors
         # kv / kp of each arm servo (position actuator: gain kp, bias (0, -kp, -kv)).
         self._lead = -model.actuator_biasprm[self._ctrl_ids, 2] / model.actuator_gainprm[self._ctrl_ids, 0]
         self.collisions = CollisionMonitor(model)
+        self._led = np.empty(len(self._ctrl_ids))  # scratch: the reference plus the lead
+        self.resume()
+
+    def resume(self) -> None:
+        """Start from the servo targets now in ``data.ctrl`` (at rest), e.g. after the
+        environment was reset or the arms were commanded by something else."""
         self._adopt_measured_if_unset()
+        self._reference = self.env.data.ctrl[self._ctrl_ids]  # the servo targets without the lead (a copy)
+        self._reference_velocity[:] = 0.0
 
     # --- public API -------------------------------------------------------------------
 
@@ -317,16 +337,20 @@ class ArmMotion:
         goal_positions = {arm: goal.translation() for arm, goal in goals.items()}
         goal_rotations = {arm: goal.rotation().as_matrix() for arm, goal in goals.items()}
         for tick in range(1, max(math.ceil(timeout / self.control_dt), 1) + 1):
-            if tick <= path_ticks:
-                for arm, path in paths.items():
-                    self.ik.set_target(arm, path.pose_at(tick * self.control_dt))
-                np.take(self.ik.step(), self._ik_dofs, out=self._reference_velocity)
-            elif not all(self.ik.within(arm, 0.1 * tolerance, 0.1 * angle_tolerance) for arm in goals):
-                # The reference still closes in on the goal; once there it stays.
-                np.take(self.ik.step(), self._ik_dofs, out=self._reference_velocity)
-            else:
-                self._reference_velocity[:] = 0.0
-            self._command_and_step()
+            phase = (tick - 1) % self.ik_period  # 0: this tick starts an IK step
+            if phase == 0:
+                if tick <= path_ticks:
+                    lands = (tick - 1 + self.ik_period) * self.control_dt  # where this IK step ends
+                    for arm, path in paths.items():
+                        self.ik.set_target(arm, path.pose_at(lands))
+                    self._advance_ik()
+                elif not all(self.ik.within(arm, 0.1 * tolerance, 0.1 * angle_tolerance) for arm in goals):
+                    # The reference still closes in on the goal; once there it stays.
+                    self._advance_ik()
+                else:
+                    self._hold_ik()
+            self._write_interpolated((phase + 1) / self.ik_period)
+            self.env.step(self.substeps)
             if self.collisions.in_collision(data):
                 self._stop_here()
                 return MoveResult(False, "collision", data.time - start_time)
@@ -340,10 +364,31 @@ class ArmMotion:
         return self._end(False, "unreachable" if path_done and not ik_arrived else "timeout", start_time)
 
     def _end(self, ok: bool, reason: str | None, start_time: float) -> MoveResult:
-        """Finish a command: the reference comes to rest, the servo targets are the reference."""
+        """Finish a command: the reference comes to rest where it is, the servo targets are the
+        reference (the IK, which may be ahead within its step, is synced from them next time)."""
         self._reference_velocity[:] = 0.0
-        self._write_reference()
+        self.env.data.ctrl[self._ctrl_ids] = self._reference
         return MoveResult(ok, reason, self.env.data.time - start_time)
+
+    def _advance_ik(self) -> None:
+        """One IK step of ``ik_period`` ticks: the reference's next segment and its velocity."""
+        np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._segment[0])
+        np.take(self.ik.step(), self._ik_dofs, out=self._reference_velocity)
+        np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._segment[1])
+
+    def _hold_ik(self) -> None:
+        """No IK step: the reference rests at the IK configuration."""
+        np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._segment[0])
+        self._segment[1] = self._segment[0]
+        self._reference_velocity[:] = 0.0
+
+    def _write_interpolated(self, fraction: float) -> None:
+        """Servo targets := the point ``fraction`` of the way along the IK segment, plus the lead."""
+        start, end = self._segment
+        np.subtract(end, start, out=self._ik_q)
+        self._ik_q *= fraction
+        self._ik_q += start
+        self._send(self._ik_q)
 
     def _command_and_step(self) -> None:
         self._write_reference()
@@ -395,10 +440,16 @@ class ArmMotion:
         self._write_reference()
 
     def _write_reference(self) -> None:
-        """Servo targets := the IK reference plus the velocity lead (both arms)."""
+        """Servo targets := the IK configuration plus the velocity lead (both arms)."""
         np.take(self.ik.configuration.data.qpos, self._ik_ids, out=self._ik_q)
-        self._ik_q += self._lead * self._reference_velocity
-        self.env.data.ctrl[self._ctrl_ids] = self._ik_q
+        self._send(self._ik_q)
+
+    def _send(self, reference: np.ndarray) -> None:
+        """Servo targets := ``reference`` (kept as :attr:`_reference`) plus the velocity lead."""
+        self._reference[:] = reference
+        np.multiply(self._lead, self._reference_velocity, out=self._led)
+        self._led += reference
+        self.env.data.ctrl[self._ctrl_ids] = self._led
 
     def _index(self, arm: str) -> robot.ArmIndex:
         if arm not in self.arms:

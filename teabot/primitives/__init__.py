@@ -61,10 +61,17 @@ BIT_NOT_SET: dict[str, str] = {
 
 
 def motion_for(env: Any) -> ArmMotion:
-    """The motion layer the primitives drive ``env`` with. Built per action (about 8 ms, the
-    robot-only IK model compiles; an action takes seconds): it keeps no state between
-    actions, since every move starts from the servo targets in ``env.data.ctrl``."""
-    return ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
+    """The motion layer the primitives drive ``env`` with: built on first use (about 8 ms:
+    the IK's configuration, tasks and limits) and kept on the environment as
+    ``env.motion_layer``. Each action resumes it from the servo targets in ``env.data.ctrl``
+    (every move starts from them), so nothing of one action's motion carries into the next."""
+    motion = getattr(env, "motion_layer", None)
+    if isinstance(motion, ArmMotion) and motion.env is env:
+        motion.resume()
+        return motion
+    motion = ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
+    env.motion_layer = motion
+    return motion
 
 
 def as_noise(noise: float | MotionNoise | None, rng: np.random.Generator) -> MotionNoise:
