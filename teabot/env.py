@@ -27,6 +27,11 @@ if TYPE_CHECKING:
     from teabot.primitives.outcome import Outcome
 
 CONTROL_DT = 0.02  # s of simulated time per control tick
+# The survey of where things are (cup contents, water in the kettle, the spoon tip), which the
+# particle temperatures and the stirring tracker follow, runs every this many ticks (25 Hz):
+# the water's temperature changes over seconds and a stirring spoon turns a few degrees in
+# 40 ms. The task state itself (state(), contents()) is always read afresh.
+SURVEY_PERIOD_TICKS = 2
 
 
 @dataclass(frozen=True)
@@ -105,6 +110,7 @@ class TeaEnv:
                 self.data.qpos[adr : adr + 2] += (dx, dy)
         mujoco.mj_forward(self.model, self.data)
         self._steps_into_tick = 0
+        self._ticks_since_survey = 0
         self.kettle.reset()
         self.water_temperatures.reset()
         self.stir.reset(self.readout.contents(self.data))
@@ -131,10 +137,13 @@ class TeaEnv:
         # mj_step leaves frames at the configuration before its integration: refresh them.
         mujoco.mj_kinematics(self.model, self.data)
         self.kettle.update(button_depth=-float(self.data.qpos[self._button_qpos]), dt=self.control_dt)
-        in_kettle, contents, spoon_tip = self.readout.survey(self.data)
-        self.water_temperatures.update(in_kettle, self.kettle.temperature_, self.control_dt)
-        self.stir.note_contents(contents)
-        self.stir.update(spoon_tip)
+        self._ticks_since_survey += 1
+        if self._ticks_since_survey == SURVEY_PERIOD_TICKS:
+            self._ticks_since_survey = 0
+            in_kettle, contents, spoon_tip = self.readout.survey(self.data)
+            self.water_temperatures.update(in_kettle, self.kettle.temperature_, SURVEY_PERIOD_TICKS * self.control_dt)
+            self.stir.note_contents(contents)
+            self.stir.update(spoon_tip)
         for observer in self._observers:
             observer(self)
 

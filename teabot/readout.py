@@ -118,7 +118,7 @@ class CupReadout:
         radial = local[..., 0] * local[..., 0] + local[..., 1] * local[..., 1]
         inside = (radial <= self._survey_radius2) & (np.abs(local[..., 2]) <= self._survey_half_height)
         in_cup = inside[0]
-        contents = Contents(*(int(k) for k in np.add.reduceat(in_cup[:n].astype(int), self._starts)))
+        contents = Contents(*np.add.reduceat(in_cup[:n].astype(int), self._starts).tolist())
         tip = local[0, n] if in_cup[n] else None
         water = slice(0, len(self.water))  # water is the first kind counted
         return inside[1, water] | inside[2, water], contents, tip

@@ -36,6 +36,8 @@ class StirTracker:
         """Clear the stir if some kind of thing in the cup outnumbers its previous maximum."""
         if len(self._most_contents) != len(contents):
             self._most_contents = [0] * len(contents)
+        if list(contents) == self._most_contents:  # the usual tick: nothing new (this runs every tick)
+            return
         if any(now > most for now, most in zip(contents, self._most_contents)):
             self.angle_, self.stirred_ = 0.0, False
         self._most_contents = [max(now, most) for now, most in zip(contents, self._most_contents)]
