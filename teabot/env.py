@@ -27,6 +27,11 @@ if TYPE_CHECKING:
     from teabot.primitives.outcome import Outcome
 
 CONTROL_DT = 0.02  # s of simulated time per control tick
+# The survey of where things are (cup contents, water in the kettle, the spoon tip), which the
+# particle temperatures and the stirring tracker follow, runs every this many ticks (25 Hz):
+# the water's temperature changes over seconds and a stirring spoon turns a few degrees in
+# 40 ms. The task state itself (state(), contents()) is always read afresh.
+SURVEY_PERIOD_TICKS = 2
 
 
 @dataclass(frozen=True)
@@ -63,6 +68,8 @@ class TeaEnv:
     ``model`` and ``data`` are the MuJoCo objects; ``rng`` is a ``numpy.random.Generator``
     seeded from ``seed`` (the layout jitter draws from it first, then whoever acts in the
     scene). ``kettle`` is the heating model and ``control_dt`` the tick of observers.
+    ``motion_layer`` is the motion layer the primitives drive the arms with
+    (:func:`teabot.primitives.motion_for`).
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
@@ -87,6 +94,7 @@ class TeaEnv:
         self.stir = StirTracker()
         self._button_qpos = self.joint_qpos_address(KETTLE_BUTTON_JOINT)
         self._observers: list[Callable[[TeaEnv], None]] = []
+        self.motion_layer: Any = None  # the primitives' arm motion, built on their first action
         self.reset(seed)
 
     # -- episode -----------------------------------------------------------------------
@@ -102,6 +110,7 @@ class TeaEnv:
                 self.data.qpos[adr : adr + 2] += (dx, dy)
         mujoco.mj_forward(self.model, self.data)
         self._steps_into_tick = 0
+        self._ticks_since_survey = 0
         self.kettle.reset()
         self.water_temperatures.reset()
         self.stir.reset(self.readout.contents(self.data))
@@ -128,10 +137,13 @@ class TeaEnv:
         # mj_step leaves frames at the configuration before its integration: refresh them.
         mujoco.mj_kinematics(self.model, self.data)
         self.kettle.update(button_depth=-float(self.data.qpos[self._button_qpos]), dt=self.control_dt)
-        in_kettle, contents, spoon_tip = self.readout.survey(self.data)
-        self.water_temperatures.update(in_kettle, self.kettle.temperature_, self.control_dt)
-        self.stir.note_contents(contents)
-        self.stir.update(spoon_tip)
+        self._ticks_since_survey += 1
+        if self._ticks_since_survey == SURVEY_PERIOD_TICKS:
+            self._ticks_since_survey = 0
+            in_kettle, contents, spoon_tip = self.readout.survey(self.data)
+            self.water_temperatures.update(in_kettle, self.kettle.temperature_, SURVEY_PERIOD_TICKS * self.control_dt)
+            self.stir.note_contents(contents)
+            self.stir.update(spoon_tip)
         for observer in self._observers:
             observer(self)
 
