@@ -1,5 +1,5 @@
 """The recorder's pieces that need no scene: geometry conversion, sampling rates, pose thinning,
-joint series."""
+joint series, camera frames."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from teabot.recording import JointBuffer, PoseBuffer, RateLimiter, geometry_archetypes, visible_geoms
+from teabot.recording import JointBuffer, PoseBuffer, RateLimiter, geometry_archetypes, jpeg_image, visible_geoms
 
 MODEL = """
 <mujoco>
@@ -114,3 +114,18 @@ def test_joint_series_are_sent_per_group_with_fingers_summed(tmp_path: Path) -> 
     assert sent["/arm"][1] == [[1.0, 3.0], [5.0, 7.0]]
     assert sent["/gripper"][1] == [[6.0], [14.0]]
     assert len(sent["/arm"][0]) == 2 and len(joints.times) == 0
+
+
+def test_a_camera_frame_is_a_jpeg_that_decodes_to_the_picture() -> None:
+    import io
+
+    from PIL import Image
+
+    pixels = np.zeros((24, 32, 3), dtype=np.uint8)
+    pixels[:, 16:] = (200, 40, 40)  # a red right half
+    image = jpeg_image(pixels, quality=90)
+    assert component(image, "media_type").tolist() == ["image/jpeg"]
+    blob = bytes(image.blob.as_arrow_array().to_pylist()[0])
+    decoded = np.asarray(Image.open(io.BytesIO(blob)))
+    assert decoded.shape == pixels.shape
+    assert np.abs(decoded.astype(int) - pixels).mean() < 3
