@@ -32,7 +32,7 @@ import os
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Protocol, Sequence
+from typing import Any, Iterator, Protocol, Sequence
 
 import mujoco
 import numpy as np
@@ -49,7 +49,7 @@ VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; 
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
 PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
-# The camera's copy of the model is drawn coarser than MuJoCo's defaults (see Recorder._make_camera):
+# The camera's copy of the model is drawn coarser than MuJoCo's defaults (see make_renderer):
 RENDER_SLICES, RENDER_STACKS = 8, 6  # tessellation of spheres, capsules and cylinders (default 28, 16)
 RENDER_BOX_QUADS = 1  # quads per box face side (default 4: per-vertex lighting on a finer grid)
 RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor's 5 cm made 14 400 quads)
@@ -207,6 +207,85 @@ def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCam
     return free
 
 
+def make_renderer(
+    model: mujoco.MjModel, name: str | None, size: tuple[int, int]
+) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
+    """An offscreen renderer of ``model`` and the camera it looks through (see :func:`_pick_camera`).
+
+    The renderer draws from a copy of the model with coarser tessellation of round
+    shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
+    offscreen buffer of just the image's size, and no shadows (hence no shadow map to
+    allocate) or reflections. On a CPU (Mesa llvmpipe), where every vertex is lit and
+    every pixel shaded in software, a frame of this scene costs ≈4 ms of CPU at 320×240
+    instead of ≈160 ms with MuJoCo's defaults (≈8 ms with only the tessellation,
+    sampling and shadows cut), for a picture that shows the same.
+    """
+    height, width = size
+    model = copy.copy(model)
+    quality = model.vis.quality
+    quality.numslices, quality.numstacks, quality.numquads = RENDER_SLICES, RENDER_STACKS, RENDER_BOX_QUADS
+    quality.offsamples = 0
+    quality.shadowsize = 0
+    planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+    model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
+    model.vis.global_.offwidth, model.vis.global_.offheight = width, height
+    camera = _pick_camera(model, name)
+    renderer = mujoco.Renderer(model, height, width)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+    return renderer, camera
+
+
+class DeferredCamera:
+    """Camera frames taken during the episode and drawn when the recording closes.
+
+    :meth:`take` keeps only what the picture depends on, the joint positions (and mocap
+    poses); :meth:`pictures` restores each into a scratch ``MjData``, recomputes what the
+    renderer reads (body, geom, camera and light frames, tendon paths) and renders it —
+    the same picture as rendering the live data at that tick. Drawn back to back, a frame
+    costs the CPU renderer (Mesa llvmpipe) ≈3.5 ms instead of ≈5.5 ms between physics
+    steps, where its caches and threads have gone cold, and the physics runs with no
+    renderer beside it. The renderer itself is made at once, so a bad camera or a broken
+    EGL fails before the episode, not after it.
+    """
+
+    def __init__(self, model: mujoco.MjModel, name: str | None, size: tuple[int, int], jpeg_quality: int) -> None:
+        self.model = model
+        self.renderer, self.camera = make_renderer(model, name, size)
+        self.jpeg_quality = jpeg_quality
+        self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def take(self, t: float, data: mujoco.MjData) -> None:
+        """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
+        self.frames.append((t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy()))
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """The camera's picture of ``data`` now, (H, W, 3) uint8."""
+        self.renderer.update_scene(data, camera=self.camera)
+        return self.renderer.render()
+
+    def pictures(self) -> Iterator[tuple[float, np.ndarray]]:
+        """``(t, picture)`` for every frame taken, in order; forgets them."""
+        frames, self.frames = self.frames, []
+        scratch = mujoco.MjData(self.model)
+        for t, qpos, mocap_pos, mocap_quat in frames:
+            scratch.qpos[:], scratch.mocap_pos[:], scratch.mocap_quat[:] = qpos, mocap_pos, mocap_quat
+            mujoco.mj_kinematics(self.model, scratch)
+            mujoco.mj_comPos(self.model, scratch)  # subtree centres, which tracking cameras follow
+            mujoco.mj_camlight(self.model, scratch)
+            mujoco.mj_tendon(self.model, scratch)
+            yield t, self.render(scratch)
+
+    def draw(self, stream: rr.RecordingStream) -> None:
+        """Render every frame taken and log it, JPEG-compressed, at its time to ``camera``."""
+        for t, picture in self.pictures():
+            stream.set_time(TIMELINE, duration=t)
+            stream.log("camera", jpeg_image(picture, self.jpeg_quality))
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
 class PoseBuffer:
     """Body world poses sampled over time, each body kept only when it moved.
 
@@ -348,13 +427,12 @@ class Recorder:
         self.pose_rate = RateLimiter(pose_hz)
         self.state_rate = RateLimiter(state_hz)
         self.camera_rate = RateLimiter(camera_hz)
-        self.jpeg_quality = jpeg_quality
         self.flush_every = flush_every
         self.closed = False
         started = time.perf_counter()
 
         # The camera first: an unknown camera name fails before any file is opened.
-        self.renderer, self.camera = self._make_camera(camera, camera_size) if camera_hz > 0 else (None, None)
+        self.camera = DeferredCamera(self.model, camera, camera_size, jpeg_quality) if camera_hz > 0 else None
         self.stream = rr.RecordingStream(application_id)
         # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
         self.stream.set_log_time_enabled(False)
@@ -435,33 +513,6 @@ class Recorder:
             self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
         return groups
 
-    def _make_camera(self, name: str | None, size: tuple[int, int]) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
-        """An offscreen renderer and the camera it looks through.
-
-        The renderer draws from a copy of the model with coarser tessellation of round
-        shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
-        offscreen buffer of just the image's size, and no shadows (hence no shadow map to
-        allocate) or reflections. On a CPU (Mesa llvmpipe), where every vertex is lit and
-        every pixel shaded in software, a frame of this scene costs ≈4 ms of CPU at 320×240
-        instead of ≈160 ms with MuJoCo's defaults (≈8 ms with only the tessellation,
-        sampling and shadows cut), for a picture that shows the same.
-        """
-        height, width = size
-        model = copy.copy(self.model)
-        quality = model.vis.quality
-        quality.numslices, quality.numstacks, quality.numquads = RENDER_SLICES, RENDER_STACKS, RENDER_BOX_QUADS
-        quality.offsamples = 0
-        quality.shadowsize = 0
-        planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
-        model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
-        model.vis.global_.offwidth, model.vis.global_.offheight = width, height
-        camera = _pick_camera(model, name)
-        renderer = mujoco.Renderer(model, height, width)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        return renderer, camera
-
-
     # -- per tick ---------------------------------------------------------------------
     def observe(self, env: RecordableEnv) -> None:
         """The observer callback: sample what is due at the current simulated time."""
@@ -471,8 +522,8 @@ class Recorder:
             self._sample_kinematics(t)
         if self.state_rate.due(t):
             self._log_state(t)
-        if self.renderer is not None and self.camera_rate.due(t):
-            self._log_camera(t)
+        if self.camera is not None and self.camera_rate.due(t):
+            self.camera.take(t, env.data)
         self.wall_seconds += time.perf_counter() - started
 
     def _sample_kinematics(self, t: float) -> None:
@@ -494,12 +545,6 @@ class Recorder:
         temperature = self.env.water_temperature()
         if temperature is not None:
             self.cup_temperatures.append(t, temperature)
-
-    def _log_camera(self, t: float) -> None:
-        self.renderer.update_scene(self.env.data, camera=self.camera)
-        image = jpeg_image(self.renderer.render(), self.jpeg_quality)
-        self.stream.set_time(TIMELINE, duration=t)
-        self.stream.log("camera", image)
 
     def _flush(self) -> None:
         """Send the buffered poses, joint positions and temperatures as column batches."""
@@ -578,9 +623,10 @@ class Recorder:
         t = float(self.env.sim_time)
         self._sample_kinematics(t)
         self._log_state(t)
-        if self.renderer is not None:
-            self._log_camera(t)
-            self.renderer.close()
+        if self.camera is not None:
+            self.camera.take(t, self.env.data)
+            self.camera.draw(self.stream)
+            self.camera.close()
         self._flush()
         self.closed = True
         self.stream.flush()
