@@ -32,9 +32,6 @@ from scipy import sparse
 
 from learners.demos import StackedDemos
 
-# Up to this many products value × entry, C · X is one gather and a segmented sum
-# (np.add.reduceat); beyond it a sparse product, which needs no (non-zeros × columns) buffer.
-GATHERED_PRODUCT_MAX = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -57,35 +54,63 @@ class CountMatrix:
     @cached_property
     def starts(self) -> np.ndarray:
         """Where each demonstration's non-zeros start."""
-        return np.r_[0, np.cumsum(np.bincount(self.demo, minlength=self.n_demos))[:-1]]
+        counts = np.bincount(self.demo, minlength=self.n_demos)
+        return np.cumsum(counts) - counts
 
     @cached_property
     def csr(self) -> sparse.csr_matrix:
-        return sparse.csr_matrix((self.value, self.row, np.r_[self.starts, len(self.value)]),
+        return sparse.csr_matrix((self.value, self.row, np.append(self.starts, len(self.value))),
                                  shape=(self.n_demos, self.n_rows))
 
     @property
     def shape(self) -> tuple[int, int]:
         return self.n_demos, self.n_rows
 
-    def times(self, x: np.ndarray) -> np.ndarray:
-        """C · x, for x of shape (U·A,) or (U·A, S)."""
+    @cached_property
+    def ends(self) -> np.ndarray:
+        """Where each demonstration's non-zeros end."""
+        return np.append(self.starts[1:], len(self.value))
+
+    def times(self, x: np.ndarray, demos: np.ndarray | None = None) -> np.ndarray:
+        """C · x, for x of shape (U·A,) or (U·A, S); with ``demos``, only those rows of C (from
+        the whole product when they are many, else from their own non-zeros)."""
+        if demos is not None:
+            if 2 * len(demos) >= self.n_demos:
+                return self.times(x)[demos]
+            entries, position = self._entries(demos)
+            if x.ndim == 1:
+                return np.bincount(position, weights=self.value[entries] * x[self.row[entries]],
+                                   minlength=len(demos))
+            return np.add.reduceat(self.value[entries, None] * x[self.row[entries]],
+                                   np.cumsum(np.bincount(position)) - np.bincount(position), axis=0)
         if x.ndim == 1:
             return np.bincount(self.demo, weights=self.value * x[self.row], minlength=self.n_demos)
-        if len(self.value) * x.shape[1] > GATHERED_PRODUCT_MAX:
-            return np.asarray(self.csr @ x)
-        return np.add.reduceat(self.value[:, None] * x[self.row], self.starts, axis=0)
+        return np.asarray(self.csr @ x)
 
     def transposed_times(self, w: np.ndarray) -> np.ndarray:
         """Cᵀ w, shape (U·A,)."""
         return np.bincount(self.row, weights=self.value * w[self.demo], minlength=self.n_rows)
 
+    def _entries(self, demos: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+        """The non-zeros of the rows ``demos``, in order, and the position in ``demos`` of each."""
+        demos = np.asarray(demos, dtype=int)
+        lengths = self.ends[demos] - self.starts[demos]
+        offsets = np.cumsum(lengths) - lengths
+        entries = np.repeat(self.starts[demos] - offsets, lengths) + np.arange(int(lengths.sum()))
+        return entries, np.repeat(np.arange(len(demos)), lengths)
+
     def rows(self, demos: Sequence[int]) -> np.ndarray:
         """The rows ``demos`` of C, dense, shape (len(demos), U·A)."""
+        entries, position = self._entries(demos)
         out = np.zeros((len(demos), self.n_rows))
-        ends = np.r_[self.starts[1:], len(self.value)]
-        for k, d in enumerate(demos):
-            out[k, self.row[self.starts[d]:ends[d]]] = self.value[self.starts[d]:ends[d]]
+        out[position, self.row[entries]] = self.value[entries]
+        return out
+
+    def rows_difference(self, plus: Sequence[int], minus: Sequence[int]) -> np.ndarray:
+        """C[plus[k]] − C[minus[k]] for every k, dense, shape (len(plus), U·A)."""
+        out = self.rows(plus)
+        entries, position = self._entries(minus)
+        out[position, self.row[entries]] -= self.value[entries]  # a row's non-zeros are in distinct columns
         return out
 
 
@@ -119,7 +144,7 @@ class LogLinearProblem:
         # np.unique(axis=0)'s order (rows compared column by column), by lexsort: far faster
         order = np.lexsort(states.T[::-1])
         ordered = states[order]
-        starts = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+        starts = np.concatenate(([True], np.any(ordered[1:] != ordered[:-1], axis=1)))
         inverse = np.empty(len(states), dtype=np.intp)
         inverse[order] = np.cumsum(starts) - 1
         return ordered[starts], inverse
@@ -153,13 +178,13 @@ class LogLinearProblem:
         """ℓ_d(λ) for every demonstration, shape (D,)."""
         return self.counts.times(self.log_policy(lam).ravel())
 
-    def demo_loglik_grad(self, lam: np.ndarray) -> np.ndarray:
-        """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
+    def demo_loglik_grad(self, lam: np.ndarray, demos: np.ndarray | None = None) -> np.ndarray:
+        """∇_λ ℓ_d(λ) for every demonstration (or those in ``demos``), shape (D, K):
         C · (f(s_u, a) − E_π[f(s_u, ·)]) row by row."""
         pi = np.exp(self.log_policy(lam))
         mean = (pi[:, :, None] * self.features).sum(axis=1)  # (U, K)
         residual = (self.features - mean[:, None, :]).reshape(-1, self.n_features)
-        return self.counts.times(residual)
+        return self.counts.times(residual, demos)
 
     def objective(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
         """Λ(λ, w) of Fig. 2 plus (α/2)‖λ‖²."""

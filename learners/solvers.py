@@ -29,11 +29,12 @@ one that does not returns the same problem every time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from typing import Any, Callable, Sequence
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.linalg.lapack import dposv
+from scipy.linalg.lapack import dposv, dpotrf, dpotri
 from scipy.optimize import minimize
 
 from learners.loglinear import LogLinearProblem
@@ -70,50 +71,66 @@ def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
 NEWTON_MAX_FEATURES = 64
 
 
+@dataclass(frozen=True)
+class _LambdaFit:
+    """λ = argmin Λ(·, w) as a λ-step found it: iterations, and (Newton) its kernel and π_λ,
+    from which the Hessian at λ costs one more product."""
+
+    lam: np.ndarray
+    n_iter: int
+    kernel: "_Kernel | None" = None
+    pi: np.ndarray | None = None
+
+    def hessian(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> np.ndarray:
+        """∇²_λ Λ(λ, w)."""
+        if self.kernel is not None:
+            return self.kernel.hessian(self.pi)
+        return problem.lambda_hessian(self.lam, w, n_trusted, alpha)
+
+
 def fit_lambda(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
                lam0: np.ndarray | None = None, tol: float = 1e-8, max_iter: int = 2000) -> tuple[np.ndarray, int]:
     """argmin_λ Λ(λ, w) (convex; strictly when α > 0): Newton for small K, else L-BFGS."""
+    fit = _fit_lambda(problem, w, n_trusted, alpha, lam0, tol, max_iter)
+    return fit.lam, fit.n_iter
+
+
+def _fit_lambda(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
+                lam0: np.ndarray | None = None, tol: float = 1e-8, max_iter: int = 2000) -> _LambdaFit:
     x0 = np.zeros(problem.n_features) if lam0 is None else lam0
     if problem.n_features <= NEWTON_MAX_FEATURES:
         return _newton(problem, w, n_trusted, alpha, x0, tol, max_iter)
     result = minimize(problem.lambda_objective, x0, args=(w, n_trusted, alpha), jac=True, method="L-BFGS-B",
                       options={"maxiter": max_iter, "gtol": tol, "ftol": tol * 1e-4})
-    return result.x, int(result.nit)
+    return _LambdaFit(result.x, int(result.nit))
 
 
 def _newton_step(hessian: np.ndarray, grad: np.ndarray) -> np.ndarray:
     """H⁻¹g by Cholesky (H is positive definite when α > 0), else by least squares."""
-    try:
-        return cho_solve(cho_factor(hessian), grad)
-    except np.linalg.LinAlgError:
-        return np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
+    _, step, info = dposv(hessian, grad)  # Cholesky solve in one LAPACK call
+    if info == 0:
+        return step
+    return np.linalg.lstsq(hessian, grad, rcond=1e-12)[0]
 
 
 def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float, lam: np.ndarray,
-            tol: float, max_iter: int) -> tuple[np.ndarray, int]:
+            tol: float, max_iter: int) -> _LambdaFit:
     """Newton's method with backtracking (Armijo) line search until ‖∇Λ‖∞ < tol.
 
     The Hessian is singular along directions the policy ignores (a constant added to every
     action's logit) when α = 0; the least-squares step leaves those directions alone.
     With α > 0 the Hessian is positive definite and the step is a plain linear solve.
-    Works on the states the trusted demonstrations visit only (v_u > 0: the others add
-    nothing to Λ(·, w)), with the row weights v = Cᵀw computed once per call.
+    The row weights v = Cᵀw are computed once per call (:class:`_Kernel`).
     """
     kernel = _Kernel(problem, w, n_trusted, alpha)
     value, grad, pi = kernel.evaluate(lam)
     for iteration in range(max_iter):
         if np.max(np.abs(grad)) < tol:
-            return lam, iteration
-        hessian = kernel.hessian(pi)
-        if alpha > 0:
-            _, step, info = dposv(hessian, grad)  # Cholesky solve in one LAPACK call
-            if info != 0:
-                step = _newton_step(hessian, grad)
-        else:
-            step = _newton_step(hessian, grad)
+            return _LambdaFit(lam, iteration, kernel, pi)
+        step = _newton_step(kernel.hessian(pi), grad)
         slope = grad @ step  # the squared Newton decrement: about twice the gain still possible
         if slope <= 1e-15 * (1.0 + abs(value)):  # below round-off: nothing left to gain
-            return lam, iteration
+            return _LambdaFit(lam, iteration, kernel, pi)
         t = 1.0
         while True:
             candidate = lam - t * step
@@ -122,33 +139,28 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
                 break
             t *= 0.5
         if t < 1e-10:
-            return lam, iteration
+            return _LambdaFit(lam, iteration, kernel, pi)
         lam, value, grad, pi = candidate, new_value, new_grad, new_pi
-    return lam, max_iter
+    return _LambdaFit(lam, max_iter, kernel, pi)
 
 
 class _Kernel:
-    """Λ(·, w), its gradient and Hessian for one fixed w, on the visited states only
-    (the same numbers as :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``,
-    without their per-call set-up). Rows are held action-major, (A, U): the per-state max
-    and sum over the few actions are then reductions over the first axis, which numpy
-    vectorises along the states (over a short last axis it is several times slower).
-    Sparse features (a precedence graph's: a few non-zeros per row) get the Hessian's
-    second moment Σ_r m_r f_r f_rᵀ from the products of each row's non-zeros, summed by
-    ``bincount`` (:func:`_action_major`)."""
+    """Λ(·, w), its gradient and Hessian for one fixed w (the same numbers as
+    :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``, without their per-call
+    set-up), on the problem's rows held action-major (:class:`_ActionMajor`): the per-state
+    max and sum over the few actions are then reductions over the first axis, which numpy
+    vectorises along the states (over a short last axis it is several times slower)."""
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
         row_weights = problem.row_weights(w)
         state_weights = row_weights.sum(axis=1)
-        visited = state_weights > 0
-        self.features, self.products = _action_major(problem, visited)  # (A, U, K)
-        self.n_actions, self.n_states, self.n_features = self.features.shape
-        self.flat = self.features.reshape(-1, self.n_features)
-        if not visited.all():
-            row_weights, state_weights = row_weights[visited], state_weights[visited]
+        self.layout = layout = _action_major(problem, state_weights > 0)
+        if layout.states is not None:
+            row_weights, state_weights = row_weights[layout.states], state_weights[layout.states]
+        self.n_actions, self.n_states, self.n_features = layout.features.shape
+        self.flat = layout.flat
         self.row_weights, self.state_weights = np.ascontiguousarray(row_weights.T), state_weights
         self.n_trusted, self.alpha = n_trusted, alpha
-        self.identity_alpha = alpha * np.eye(self.n_features)
 
     def evaluate(self, lam: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Λ(λ, w), ∇_λ Λ and π_λ (A, U)."""
@@ -164,47 +176,89 @@ class _Kernel:
         return float(value), grad, pi
 
     def hessian(self, pi: np.ndarray) -> np.ndarray:
+        """(1/M) Σ_u v_u Cov_{π(·|s_u)}[f(s_u, ·)] + αI: the second moment Σ_r m_r f_r f_rᵀ
+        (m_(a,u) = v_u π(a|s_u)) less Σ_u v_u μ_u μ_uᵀ (μ_u = E_π[f(s_u, ·)])."""
+        layout, k = self.layout, self.n_features
         mass = (self.state_weights * pi).reshape(-1)
-        k = self.n_features
-        if self.products is None:
+        if layout.pairs is None:
             second = (self.flat * mass[:, None]).T @ self.flat
+            mean = (pi[:, :, None] * layout.features).sum(axis=0)  # (U, K)
         else:
-            rows, index, values = self.products
+            rows, index, values = layout.pairs
             second = np.bincount(index, weights=mass[rows] * values, minlength=k * k).reshape(k, k)
-        mean = (pi[:, :, None] * self.features).sum(axis=0)  # E_π[f(s_u, ·)], (U, K)
-        hessian = (second - (mean * self.state_weights[:, None]).T @ mean) / self.n_trusted
-        return hessian + self.identity_alpha
+            rows, index, values = layout.entries
+            mean = np.bincount(index, weights=pi.reshape(-1)[rows] * values,
+                               minlength=self.n_states * k).reshape(self.n_states, k)
+        hessian = second - (mean * self.state_weights[:, None]).T @ mean
+        hessian /= self.n_trusted
+        hessian.flat[::k + 1] += self.alpha
+        return hessian
 
 
 # The sparse second moment is used while the rows' non-zero products number at most this
 # fraction of the dense product's R·K² (beyond it BLAS is faster).
 SPARSE_PRODUCTS_MAX = 0.125
+# The kernel leaves out the states no trusted demonstration visits (v_u = 0: they add
+# nothing to Λ(·, w)) when they are at least this fraction of all; for fewer, working on
+# all states saves building (and caching) the layout of another subset.
+UNVISITED_SUBSET_MIN = 0.25
 
 
-def _action_major(problem: LogLinearProblem, visited: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-    """The visited states' features action-major, (A, U_visited, K), and for their rows
-    (a, u) every pair of non-zeros f_rp, f_rq of a row as (r, p·K + q, f_rp f_rq), or
-    ``None`` for the pairs when the features are too dense for them. Cached on the problem
-    per visited set."""
+@dataclass(frozen=True)
+class _ActionMajor:
+    """A problem's features laid out for the kernel: ``features`` (A, U', K) over the
+    states ``states`` (indices; ``None``: all U), ``flat`` its rows (a, u) as (A·U', K);
+    for sparse features (a precedence graph's: a few non-zeros per row) also ``entries``,
+    each non-zero f_rk of a row r = (a, u) as (r, u·K + k, f_rk), and ``pairs``, each pair
+    of non-zeros f_rp, f_rq of a row as (r, p·K + q, f_rp f_rq): the Hessian's sums over
+    rows are then ``bincount``s over these (``None`` when the features are too dense)."""
+
+    features: np.ndarray
+    flat: np.ndarray
+    states: np.ndarray | None
+    entries: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    pairs: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+
+    @cached_property
+    def gradient_bound(self) -> float:
+        """G = max over states u and actions a, a' of ‖f(s_u, a) − f(s_u, a')‖: a bound on
+        ‖∇ℓ_d(λ)‖ = ‖Σ_(u,a) C_d,(u,a) (f(s_u, a) − E_π[f(s_u, ·)])‖ for every d and λ
+        (C's rows sum to 1, and E_π[f(s_u, ·)] is a mean of the f(s_u, a'))."""
+        norms = np.einsum("auk,auk->au", self.features, self.features)  # ‖f_(a,u)‖²
+        gram = np.einsum("auk,buk->uab", self.features, self.features)
+        squared = norms.T[:, :, None] + norms.T[:, None, :] - 2.0 * gram
+        return float(np.sqrt(max(float(squared.max()), 0.0))) * (1 + 1e-9)  # (1 + 1e-9): for round-off
+
+    @cached_property
+    def flat_t(self) -> np.ndarray:
+        """``flat`` transposed, contiguous (K, A·U'): λ's of several fits times it give their logits."""
+        return np.ascontiguousarray(self.flat.T)
+
+
+def _action_major(problem: LogLinearProblem, visited: np.ndarray) -> _ActionMajor:
+    """The layout of ``problem``'s features on all states, or on the ``visited`` ones when
+    many are not (:data:`UNVISITED_SUBSET_MIN`); cached on the problem."""
     cache = problem.__dict__.setdefault("_action_major", {})
-    key = visited.tobytes()
+    subset = np.count_nonzero(~visited) >= UNVISITED_SUBSET_MIN * len(visited)
+    key = visited.tobytes() if subset else None
     if key not in cache:
-        features = problem.features if visited.all() else problem.features[visited]
-        features = np.ascontiguousarray(features.transpose(1, 0, 2))
-        flat = features.reshape(-1, problem.n_features)
+        states = np.flatnonzero(visited) if subset else None
+        features = np.ascontiguousarray((problem.features if states is None else problem.features[states])
+                                        .transpose(1, 0, 2))
+        n_actions, n_states, k = features.shape
+        flat = features.reshape(-1, k)
         rows, cols = np.nonzero(flat)
         per_row = np.bincount(rows, minlength=len(flat))
-        n_products = int(per_row @ per_row)
-        if n_products > SPARSE_PRODUCTS_MAX * flat.size * problem.n_features:
-            cache[key] = features, None
+        if int(per_row @ per_row) > SPARSE_PRODUCTS_MAX * flat.size * k:
+            cache[key] = _ActionMajor(features, flat, states, None, None)
         else:
+            values = flat[rows, cols]
             row_start = np.cumsum(per_row) - per_row
             reach = per_row[rows]  # each non-zero pairs with every non-zero of its row
             left = np.repeat(np.arange(len(rows)), reach)
             right = row_start[rows[left]] + (np.arange(len(left)) - np.repeat(np.cumsum(reach) - reach, reach))
-            values = flat[rows, cols]
-            cache[key] = features, (rows[left], cols[left] * problem.n_features + cols[right],
-                                    values[left] * values[right])
+            cache[key] = _ActionMajor(features, flat, states, (rows, (rows % n_states) * k + cols, values),
+                                      (rows[left], cols[left] * k + cols[right], values[left] * values[right]))
     return cache[key]
 
 
@@ -215,28 +269,53 @@ def random_starts(n_demos: int, n_trusted: float, n_random: int, rng: np.random.
     return starts
 
 
+@dataclass(frozen=True)
+class _Step:
+    """One λ-step and the w-step after it: λ = argmin Λ(·, w), ℓ(λ), top_weights(ℓ(λ))."""
+
+    problem: LogLinearProblem
+    fit: _LambdaFit
+    scores: np.ndarray
+    w_next: np.ndarray
+
+    @property
+    def lam(self) -> np.ndarray:
+        return self.fit.lam
+
+
 class _Fits:
     """The λ-steps solved so far, by (problem, w): with α > 0 each has a unique answer, so a
     start whose path meets another's (the same w on the same map) reuses its λ and w-step
-    instead of solving them again. With α = 0 nothing is kept (where Newton starts may
-    decide which minimiser it finds)."""
+    instead of solving them again. With α = 0 none is reused (where Newton starts may
+    decide which minimiser it finds); the last one per key is kept all the same, for the
+    Hessian at a solution (:meth:`hessian`)."""
 
     def __init__(self, alpha: float) -> None:
         self.enabled = alpha > 0
-        self.known: dict[tuple[int, bytes], tuple[LogLinearProblem, np.ndarray, np.ndarray]] = {}
+        self.known: dict[tuple[int, bytes], _Step] = {}
 
     def fit(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
-            lam0: np.ndarray | None, tol: float) -> tuple[np.ndarray, np.ndarray]:
+            lam0: np.ndarray | None, tol: float) -> _Step:
         """λ = argmin Λ(·, w) and the w-step after it, top_weights(ℓ(λ))."""
         key = (id(problem), w.tobytes())
         hit = self.known.get(key) if self.enabled else None
-        if hit is not None and hit[0] is problem:
-            return hit[1], hit[2]
-        lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
-        w_next = top_weights(problem.demo_loglik(lam), n_trusted)
-        if self.enabled:
-            self.known[key] = (problem, lam, w_next)
-        return lam, w_next
+        if hit is not None and hit.problem is problem:
+            return hit
+        fit = _fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
+        scores = problem.demo_loglik(fit.lam)
+        step = _Step(problem, fit, scores, top_weights(scores, n_trusted))
+        self.known[key] = step
+        return step
+
+    def step_of(self, solution: Solution) -> _Step | None:
+        """The step that gave ``solution`` (its λ, on its problem, at its w), if kept."""
+        step = self.known.get((id(solution.problem), solution.weights.tobytes()))
+        return step if step is not None and step.problem is solution.problem and step.lam is solution.lam else None
+
+
+def _objective(scores: np.ndarray, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
+    """Λ(λ, w) from ℓ(λ) (:meth:`LogLinearProblem.objective`, without computing ℓ again)."""
+    return float(-(w @ scores) / n_trusted + 0.5 * alpha * lam @ lam)
 
 
 def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
@@ -256,20 +335,21 @@ def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, ma
     if lam0 is None and warm_from is not None and _can_warm(warm_from.problem, problem, alpha):
         lam0 = warm_from.lam
     fits = _Fits(alpha) if fits is None else fits
-    lam, w_next = fits.fit(problem, w, n_trusted, alpha, lam0, tol)
+    step = fits.fit(problem, w, n_trusted, alpha, lam0, tol)
     seen = {w.tobytes()}
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        if w_next.tobytes() in seen:
+        if step.w_next.tobytes() in seen:
             break
-        w = w_next
+        w = step.w_next
         seen.add(w.tobytes())
         next_problem, feature_map = build(w)
-        warm = lam if next_problem is problem or _can_warm(problem, next_problem, alpha) else None
+        warm = step.lam if next_problem is problem or _can_warm(problem, next_problem, alpha) else None
         problem = next_problem
-        lam, w_next = fits.fit(problem, w, n_trusted, alpha, warm, tol)
-    return Solution(lam, w, problem.objective(lam, w, n_trusted, alpha), n_iter, problem, feature_map)
+        step = fits.fit(problem, w, n_trusted, alpha, warm, tol)
+    return Solution(step.lam, w, _objective(step.scores, step.lam, w, n_trusted, alpha), n_iter, problem,
+                    feature_map)
 
 
 def _can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float) -> bool:
@@ -292,7 +372,7 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
-    return _swap_search(best, n_trusted, alpha, max_iter, tol, n_swap_tries)
+    return _swap_search(best, n_trusted, alpha, max_iter, tol, n_swap_tries, fits)
 
 
 # The 1-swap screen looks at this many worst-explained trusted and best-explained untrusted
@@ -300,33 +380,37 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
 SWAP_SCREEN = 64
 
 
-def _predicted_swap_changes(solution: Solution, n_trusted: float, alpha: float, hessian: np.ndarray | None = None,
+def _predicted_swap_changes(solution: Solution, scores: np.ndarray, n_trusted: float, hessian: np.ndarray,
                             inverse: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring);
-    ``hessian``: ∇²_λ Λ at the solution, and ``inverse`` its inverse, when the caller has them."""
+    """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring),
+    from ``scores`` = ℓ(λ) and ``hessian`` = ∇²_λ Λ at the solution (``inverse``: its inverse, when known).
+
+    With g_ij = (a_i − b_j)/M (a_i = ∇ℓ_i, b_j = ∇ℓ_j), gᵀH⁻¹g = (a_iᵀH⁻¹a_i − 2 a_iᵀH⁻¹b_j + b_jᵀH⁻¹b_j)/M²:
+    one solve per demonstration rather than per pair."""
     problem, lam, w = solution.problem, solution.lam, solution.weights
-    scores = problem.demo_loglik(lam)
     trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
     trusted = trusted[np.argsort(scores[trusted], kind="stable")][:SWAP_SCREEN]
     untrusted = untrusted[np.argsort(-scores[untrusted], kind="stable")][:SWAP_SCREEN]
-    grads = problem.demo_loglik_grad(lam)
-    g = (grads[trusted][:, None, :] - grads[untrusted][None, :, :]) / n_trusted  # (I, J, K)
-    if hessian is None:
-        hessian = problem.lambda_hessian(lam, w, n_trusted, alpha)
-    rhs = g.reshape(-1, problem.n_features).T
+    if len(trusted) == 0 or len(untrusted) == 0:
+        return trusted, untrusted, np.zeros((len(trusted), len(untrusted)))
+    grads = problem.demo_loglik_grad(lam, np.concatenate((trusted, untrusted)))  # (I + J, K)
     if inverse is not None:
-        h_inv_g = (inverse @ rhs).T.reshape(g.shape)
+        h_inv_grads = grads @ inverse
     else:
         try:
-            h_inv_g = cho_solve(cho_factor(hessian), rhs).T.reshape(g.shape)
+            h_inv_grads = cho_solve(cho_factor(hessian), grads.T).T
         except np.linalg.LinAlgError:
-            h_inv_g = np.linalg.lstsq(hessian, rhs, rcond=1e-12)[0].T.reshape(g.shape)
-    change = (scores[trusted][:, None] - scores[untrusted][None, :]) / n_trusted - 0.5 * np.sum(g * h_inv_g, axis=2)
+            h_inv_grads = np.linalg.lstsq(hessian, grads.T, rcond=1e-12)[0].T
+    quadratic = np.einsum("dk,dk->d", grads, h_inv_grads)
+    n_out = len(trusted)
+    cross = h_inv_grads[:n_out] @ grads[n_out:].T  # a_iᵀH⁻¹b_j, (I, J)
+    gain = (quadratic[:n_out, None] - 2.0 * cross + quadratic[None, n_out:]) / n_trusted ** 2
+    change = (scores[trusted][:, None] - scores[untrusted][None, :]) / n_trusted - 0.5 * gain
     return trusted, untrusted, change
 
 
 def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: int, tol: float,
-                 n_tries: int) -> Solution:
+                 n_tries: int, fits: _Fits | None = None) -> Solution:
     """First-improvement 1-swap search over the screened pairs, while Λ falls.
 
     The λ-steps of one round's ``n_tries`` candidates are solved together
@@ -337,36 +421,38 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
     """
     frozen: Builder = lambda w: (solution.problem, solution.feature_map)  # noqa: E731 - the best map, fixed
     problem = solution.problem
+    fits = _Fits(alpha) if fits is None else fits
     total_iter = solution.n_iter
     improved = True
     while improved and n_tries > 0:
         improved = False
-        hessian = problem.lambda_hessian(solution.lam, solution.weights, n_trusted, alpha)
+        step = fits.step_of(solution)
+        if step is not None:
+            scores, hessian = step.scores, step.fit.hessian(problem, solution.weights, n_trusted, alpha)
+        else:
+            scores = problem.demo_loglik(solution.lam)
+            hessian = problem.lambda_hessian(solution.lam, solution.weights, n_trusted, alpha)
         inverse = _inverse(hessian) if alpha > 0 else None
-        trusted, untrusted, change = _predicted_swap_changes(solution, n_trusted, alpha, hessian, inverse)
+        trusted, untrusted, change = _predicted_swap_changes(solution, scores, n_trusted, hessian, inverse)
         if change.size == 0:
             break
         order = np.argsort(change, axis=None, kind="stable")[:n_tries]
         pairs = [(trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]) for flat in order]
-        fitted = _fit_swaps(solution, pairs, n_trusted, alpha, tol, inverse) if inverse is not None else None
-        at_fixed_point = fitted is not None and np.array_equal(
-            top_weights(problem.demo_loglik(solution.lam), n_trusted), solution.weights)
+        at_fixed_point = np.array_equal(top_weights(scores, n_trusted), solution.weights)
+        if inverse is not None:
+            starts, outcomes = _fit_swaps(solution, scores, pairs, n_trusted, alpha, tol, inverse, at_fixed_point)
+        else:
+            starts, outcomes = np.repeat(solution.lam[None, :], len(pairs), axis=0), np.full(len(pairs), UNDECIDED)
         for k, (i, j) in enumerate(pairs):
+            if outcomes[k] == STAYS:  # the alternation would stop at the swap, no better
+                total_iter += 1
+                continue
+            if outcomes[k] == GOES_BACK:  # ... or go back to the current solution
+                total_iter += 2
+                continue
             swapped = solution.weights.copy()
             swapped[i], swapped[j] = 0.0, 1.0
-            lam0 = solution.lam
-            if fitted is not None and fitted[1][k]:
-                lam_k, objective_k = fitted[0][k], fitted[2][k]
-                lam0 = lam_k
-                if objective_k >= solution.objective - 1e-12:
-                    w_next = top_weights(fitted[3][k], n_trusted)
-                    if np.array_equal(w_next, swapped):  # the alternation stops here, no better
-                        total_iter += 1
-                        continue
-                    if at_fixed_point and np.array_equal(w_next, solution.weights):  # back to the current one
-                        total_iter += 2
-                        continue
-            candidate = _alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, lam0)
+            candidate = _alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, starts[k], fits=fits)
             total_iter += candidate.n_iter
             if candidate.objective < solution.objective - 1e-12:
                 solution, improved = candidate, True
@@ -376,50 +462,134 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
 
 
 def _inverse(hessian: np.ndarray) -> np.ndarray | None:
-    """H⁻¹ by Cholesky, or ``None`` when H is not positive definite."""
-    try:
-        return cho_solve(cho_factor(hessian), np.eye(len(hessian)))
-    except np.linalg.LinAlgError:
+    """H⁻¹ by Cholesky (LAPACK potrf, potri), or ``None`` when H is not positive definite."""
+    factor, info = dpotrf(hessian)  # (a NaN pivot fails too)
+    if info != 0:
         return None
+    inverse, info = dpotri(factor)  # H⁻¹ in the upper triangle, the factor still below it
+    if info != 0:
+        return None
+    lower = _strictly_lower(len(inverse))
+    inverse[lower] = inverse.T[lower]
+    return inverse
 
 
-def _fit_swaps(solution: Solution, pairs: Sequence[tuple[int, int]], n_trusted: float, alpha: float, tol: float,
-               inverse: np.ndarray, max_steps: int = 40) -> tuple[np.ndarray, ...]:
-    """argmin_λ Λ(λ, w_ij) for every swap (i out, j in) at once: chord-Newton iterations
-    λ ← λ − H⁻¹∇Λ(λ, w_ij) with the Hessian H of the current solution, inverted once
-    (``inverse``; a swap changes two of the M trusted demonstrations, so H barely changes),
-    until ‖∇Λ‖∞ < tol. Returns λ (S, K), which converged (S,), Λ at them (S,) and ℓ_d at them (S, D)."""
+@lru_cache(maxsize=8)
+def _strictly_lower(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The indices of an n × n matrix's strictly lower triangle (``np.tril_indices``, kept)."""
+    return np.tril_indices(n, -1)
+
+
+# What the batched fits of :func:`_fit_swaps` establish about a swap candidate: nothing
+# (alternate it from the current λ), that its alternation stops at the swap or goes back
+# to the current solution with no lower Λ (drop it), or neither (alternate it from its λ).
+UNDECIDED, STAYS, GOES_BACK, ALTERNATE = range(4)
+
+
+def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int, int]], n_trusted: float,
+               alpha: float, tol: float, inverse: np.ndarray, at_fixed_point: bool,
+               max_steps: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    """What each swap (i out, j in) of the current solution (``scores``: its ℓ) does at its
+    λ-step, for all at once: returns the λ reached (S, K) and the outcome (S,)
+    (:data:`UNDECIDED` ... :data:`ALTERNATE`).
+
+    λ_ij = argmin_λ Λ(λ, w_ij) by chord-Newton iterations λ ← λ − H⁻¹∇Λ(λ, w_ij) with the
+    Hessian H of the current solution, inverted once (``inverse``; a swap changes two of
+    the M trusted demonstrations, so H barely changes). A candidate is decided as soon as
+    its outcome is certain, which the α-strong convexity of Λ(·, w_ij) bounds: at λ with
+    g = ∇Λ(λ, w_ij), ‖λ − λ_ij‖ ≤ ‖g‖/α, so Λ(λ_ij, w_ij) ≥ Λ(λ, w_ij) − ‖g‖²/(2α), and
+    |ℓ_d(λ) − ℓ_d(λ_ij)| ≤ ε = G‖g‖/α, with G ≥ ‖∇ℓ_d‖ everywhere
+    (:attr:`_ActionMajor.gradient_bound`). Certain: Λ(λ_ij, w_ij) < Λ now (it improves:
+    alternate), or Λ(λ_ij, w_ij) ≥ Λ now and the w-step top_weights(ℓ(λ_ij)) known — the
+    M-th and (M+1)-th largest ℓ_d(λ) more than 2ε apart (integer M) —: it stays at w_ij,
+    goes back to the current w (a fixed point when ``at_fixed_point``), or goes elsewhere
+    (alternate). A candidate whose ‖∇Λ‖ falls below ``tol`` is decided on its numbers as
+    they are, as the λ-steps are. The tests cost as much as a step; they are made when
+    some candidate's ε has fallen below half its gap between the M-th and (M+1)-th ℓ_d
+    (at first: the current solution's gap), where its w-step can be decided, and at the end.
+    """
     problem, w = solution.problem, solution.weights
     n_states, n_actions, n_features = problem.features.shape
-    features, _ = _action_major(problem, np.ones(n_states, bool))
-    flat_t = features.reshape(-1, n_features).T.copy()  # (K, A·U), rows (a, u)
+    n_pairs = len(pairs)
+    layout = _action_major(problem, np.ones(n_states, bool))  # rows (a, u) of all states
     counts = problem.counts
-    out_rows = counts.rows([i for i, _ in pairs])
-    in_rows = counts.rows([j for _, j in pairs])
-    row_weights = problem.row_weights(w).reshape(1, -1) - out_rows + in_rows  # (S, U·A)
-    row_weights = row_weights.reshape(len(pairs), n_states, n_actions).transpose(0, 2, 1).copy()  # (S, A, U)
-    state_weights = row_weights.sum(axis=1)[:, None, :]
-    lam = np.repeat(solution.lam[None, :], len(pairs), axis=0)
-    converged = np.zeros(len(pairs), bool)
-    for _ in range(max_steps + 1):
-        logits = (lam @ flat_t).reshape(len(pairs), n_actions, n_states)
-        logits -= logits.max(axis=1, keepdims=True)
+    out, into = [i for i, _ in pairs], [j for _, j in pairs]
+    row_weights = (problem.row_weights(w).reshape(1, -1) + counts.rows_difference(into, out)).reshape(
+        n_pairs, n_states, n_actions).transpose(0, 2, 1) / n_trusted  # v/M of each w_ij, (S, A, U)
+    state_weights = row_weights.sum(axis=1, keepdims=True)  # (S, 1, U)
+    row_pull = row_weights.reshape(n_pairs, -1) @ layout.flat  # Σ_r v_r f_r / M: the gradient's constant part
+    trusted_after = np.repeat(w[None, :] == 1.0, n_pairs, axis=0)  # the 0/1 part of w_ij, (S, D)
+    trusted_after[np.arange(n_pairs), out], trusted_after[np.arange(n_pairs), into] = False, True
+    trusted_now = w == 1.0
+    # C's non-zeros as positions in the action-major rows (a, u): ℓ(λ) of every candidate at once
+    entry_rows = (counts.row % n_actions) * n_states + counts.row // n_actions
+    # logits are taken relative to the current solution's largest per state (no overflow near it:
+    # a fixed shift instead of a max per step; a candidate that runs away is caught as non-finite)
+    shift = np.tile((layout.flat @ solution.lam).reshape(n_actions, n_states).max(axis=0), n_actions)
+    whole = int(np.floor(n_trusted + 1e-12))
+    integral = n_trusted == whole and 0 < whole < problem.n_demos
+    error_per_gradient = layout.gradient_bound / alpha
+    # test a candidate once its ℓ error bound is below half its gap (first: the current solution's)
+    ranked_now = np.sort(scores)
+    test_below = np.full(n_pairs, 0.5 * (ranked_now[-whole] - ranked_now[-whole - 1]) if integral else np.inf)
+    threshold = solution.objective - 1e-12  # a λ-step below it improves on the current solution
+    lam = np.repeat(solution.lam[None, :], n_pairs, axis=0)
+    outcome = np.full(n_pairs, UNDECIDED)
+    open_ = np.ones(n_pairs, bool)
+    for step in range(max_steps + 1):
+        logits = (lam @ layout.flat_t - shift).reshape(n_pairs, n_actions, n_states)
         exp = np.exp(logits)
         total = exp.sum(axis=1, keepdims=True)
-        residual = row_weights - state_weights * (exp / total)
-        grad = -(residual.reshape(len(pairs), -1) @ flat_t.T) / n_trusted + alpha * lam
-        converged = np.max(np.abs(grad), axis=1) < tol
-        if converged.all():
-            break
-        if not np.all(np.isfinite(grad)):
-            break
-        grad[converged] = 0.0
+        grad = (exp * (state_weights / total)).reshape(n_pairs, -1) @ layout.flat - row_pull + alpha * lam
+        grad_norm = np.sqrt(np.einsum("sk,sk->s", grad, grad))
+        if step == max_steps or not np.all(error_per_gradient * grad_norm[open_] >= test_below[open_]):
+            if not np.all(np.isfinite(grad_norm)):
+                break
+            log_pi = logits - np.log(total)
+            value = -np.einsum("sau,sau->s", row_weights, log_pi) + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam)
+            exact = grad_norm < tol
+            error = np.where(exact, 0.0, error_per_gradient * grad_norm)  # bound on |ℓ_d(λ) − ℓ_d(λ_ij)|
+            no_better = value - np.where(exact, 0.0, grad_norm ** 2 / (2 * alpha)) >= threshold
+            outcome[open_ & (value < threshold)] = ALTERNATE
+            if np.any(open_ & no_better):
+                swap_scores = np.add.reduceat(log_pi.reshape(n_pairs, -1)[:, entry_rows] * counts.value,
+                                              counts.starts, axis=1)  # ℓ(λ), (S, D)
+                top, known, gap = _known_tops(swap_scores, error, exact, whole, n_trusted, integral)
+                stays = np.all(top == trusted_after, axis=1)
+                back = at_fixed_point & ~stays & np.all(top == trusted_now, axis=1)
+                decided = open_ & no_better & known
+                outcome[decided] = np.where(stays[decided], STAYS, np.where(back[decided], GOES_BACK, ALTERNATE))
+                test_below = 0.5 * gap
+            open_ = outcome == UNDECIDED
+            if not open_.any():
+                break
+            grad[~open_] = 0.0
         lam = lam - grad @ inverse
-    log_pi = logits - np.log(total)
-    objective = (-np.sum(row_weights * log_pi, axis=(1, 2)) / n_trusted
-                 + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam))
-    scores = counts.times(log_pi.transpose(2, 1, 0).reshape(n_states * n_actions, len(pairs))).T
-    return lam, converged, objective, scores
+    lam[outcome == UNDECIDED] = solution.lam  # not decided: alternated from the current λ, as without the fits
+    return lam, outcome
+
+
+def _known_tops(scores: np.ndarray, error: np.ndarray, exact: np.ndarray, whole: int, n_trusted: float,
+                integral: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each row of ``scores`` (S, D): which demonstrations top_weights trusts fully (S, D);
+    whether that holds for every ℓ with |ℓ_d − scores_d| ≤ ``error`` for all d (S,) — for an
+    integer M = ``whole``, the M-th and (M+1)-th largest scores more than 2·error apart;
+    rows ``exact`` are taken as they are; a fractional M is known only when exact —; and
+    that gap (S,) (infinite for a fractional M)."""
+    known = exact.copy()
+    if integral:
+        ranked = np.sort(scores, axis=1)
+        kth, next_ = ranked[:, -whole], ranked[:, -whole - 1]
+        gap = kth - next_
+        # (a bound below the scores' round-off decides nothing)
+        known |= gap > 2.0 * error + 1e-12 * (1.0 + np.abs(kth))
+        top = scores >= kth[:, None]
+        ties = known & (gap <= 0)  # exact rows tied at the boundary: top_weights decides
+    else:
+        top, gap, ties = np.zeros(scores.shape, bool), np.full(len(scores), np.inf), known
+    for s in np.flatnonzero(ties):
+        top[s] = top_weights(scores[s], n_trusted) == 1.0
+    return top, known, gap
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,

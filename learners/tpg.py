@@ -80,12 +80,12 @@ def step_counts(stacked: StackedDemos, n_actions: int) -> StepCounts:
     # the steps grouped by key, in time order within a group (a stable sort), and where each group starts
     order = np.argsort(key, kind="stable")
     sorted_keys = key[order]
-    starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
+    starts = np.flatnonzero(np.concatenate(([True], sorted_keys[1:] != sorted_keys[:-1])))
     group_keys = sorted_keys[starts]
     steps = ours[order]
     known = stacked.has_next[steps]
     rises = known[:, None] & (stacked.states[steps] <= 0.5) & (stacked.next_states[steps] > 0.5)
-    last = steps[np.r_[starts[1:], len(steps)] - 1]  # each group's last step
+    last = steps[np.append(starts[1:], len(steps)) - 1]  # each group's last step
 
     def by_key(per_group: np.ndarray) -> np.ndarray:
         out = np.zeros((n_demos * n_actions, *per_group.shape[1:]))

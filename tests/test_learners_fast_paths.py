@@ -72,10 +72,9 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
 def test_batched_swap_fits_change_nothing(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
     demos = random_problem(seed, n_demos=10)
     fast = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
-    # every candidate unfitted: each is alternated exactly, as without the batched fits
-    monkeypatch.setattr(solvers, "_fit_swaps", lambda solution, pairs, *args: (
-        np.zeros((len(pairs), solution.problem.n_features)), np.zeros(len(pairs), bool), np.zeros(len(pairs)),
-        np.zeros((len(pairs), solution.problem.n_demos))))
+    # every candidate undecided: each is alternated exactly, as without the batched fits
+    monkeypatch.setattr(solvers, "_fit_swaps", lambda solution, scores, pairs, *args: (
+        np.repeat(solution.lam[None, :], len(pairs), axis=0), np.full(len(pairs), solvers.UNDECIDED)))
     plain = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
     assert fast.objective_ == pytest.approx(plain.objective_, abs=1e-10)
     assert np.array_equal(fast.weights_, plain.weights_)
