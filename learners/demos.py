@@ -185,7 +185,7 @@ def check_demo_weights(weights: np.ndarray | Sequence | None, n_demos: int) -> n
     w = np.asarray(weights, dtype=float)
     if w.shape != (n_demos,):
         raise ValueError(f"weights must have one entry per demonstration ({n_demos}), got shape {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
+    if w.size and not (w.min() >= 0 and np.isfinite(w.max())):  # (a NaN fails both)
         raise ValueError("weights must be finite and >= 0")
     return w
 

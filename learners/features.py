@@ -181,13 +181,10 @@ class PrecedenceFeatures(_GraphFeatureMap):
         active = np.flatnonzero(effects >= 0)
         if active.size:
             # needs[j, a]: how many of a's predecessors have effect j; blocks[j, a]: some successor of a has it
-            needs = np.zeros((bits.shape[1], self.n_actions))
-            blocks = np.zeros((bits.shape[1], self.n_actions))
-            for a in active:
-                for b in graph.predecessors[a]:
-                    needs[graph.effects[b], a] += 1.0
-                for c in graph.successors[a]:
-                    blocks[graph.effects[c], a] = 1.0
+            effect_of = np.zeros((bits.shape[1], self.n_actions))  # [j, b] = 1: b's effect is j
+            effect_of[effects[active], active] = 1.0
+            needs = effect_of @ graph.adjacency.T
+            blocks = effect_of @ graph.adjacency
             progress = 1.0 - bits[:, effects[active]]
             enabled = (bits @ needs[:, active] == needs[:, active].sum(axis=0)).astype(float)
             out[:, active, 0] = progress

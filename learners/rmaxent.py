@@ -26,7 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from learners.features import PrecedenceFeatures, TPGFeatures
+from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
                             stack_demos)
 from learners.loglinear import LogLinearProblem
@@ -85,7 +85,7 @@ class _LogLinearPolicy(PolicyMixin):
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
             key = w.tobytes() if self.refit_features else b""
             if key not in by_weights:
-                feature_map = copy.deepcopy(self._feature_prototype())
+                feature_map = _unfitted_copy(self._feature_prototype())
                 if hasattr(feature_map, "fit_stacked"):  # skips checking the demonstrations again
                     feature_map.fit_stacked(stacked, w)
                 else:
@@ -260,6 +260,17 @@ class RMaxEnt(_LogLinearPolicy):
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
         return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
                                  n_swap_tries=self.n_swap_tries)
+
+
+def _unfitted_copy(feature_map: Any) -> Any:
+    """A copy of ``feature_map`` to fit, sharing nothing that a fit changes: the maps of this
+    package assign their fitted attributes afresh (a shallow copy will do, the wrapped map
+    of :class:`TerminationFeatures` copied too); any other map is deep-copied."""
+    if type(feature_map) is TerminationFeatures:
+        return TerminationFeatures(_unfitted_copy(feature_map.base))
+    if type(feature_map) in (PrecedenceFeatures, TPGFeatures, StateActionFeatures):
+        return copy.copy(feature_map)
+    return copy.deepcopy(feature_map)
 
 
 def _graph_key(feature_map: Any) -> Any:

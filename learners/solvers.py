@@ -196,8 +196,11 @@ class _Kernel:
 
 
 # The sparse second moment is used while the rows' non-zero products number at most this
-# fraction of the dense product's R·K² (beyond it BLAS is faster).
+# fraction of the dense product's R·K² (beyond it BLAS is faster), and only for more than
+# SPARSE_MIN_FEATURES features (for fewer the dense one costs next to nothing, and the pairs
+# cost more to list than they save).
 SPARSE_PRODUCTS_MAX = 0.125
+SPARSE_MIN_FEATURES = 16
 # The kernel leaves out the states no trusted demonstration visits (v_u = 0: they add
 # nothing to Λ(·, w)) when they are at least this fraction of all; for fewer, working on
 # all states saves building (and caching) the layout of another subset.
@@ -224,9 +227,10 @@ class _ActionMajor:
         """G = max over states u and actions a, a' of ‖f(s_u, a) − f(s_u, a')‖: a bound on
         ‖∇ℓ_d(λ)‖ = ‖Σ_(u,a) C_d,(u,a) (f(s_u, a) − E_π[f(s_u, ·)])‖ for every d and λ
         (C's rows sum to 1, and E_π[f(s_u, ·)] is a mean of the f(s_u, a'))."""
-        norms = np.einsum("auk,auk->au", self.features, self.features)  # ‖f_(a,u)‖²
-        gram = np.einsum("auk,buk->uab", self.features, self.features)
-        squared = norms.T[:, :, None] + norms.T[:, None, :] - 2.0 * gram
+        by_state = self.features.transpose(1, 0, 2)  # (U', A, K)
+        gram = by_state @ by_state.transpose(0, 2, 1)  # f(s_u, a)·f(s_u, a'), (U', A, A)
+        norms = np.diagonal(gram, axis1=1, axis2=2)
+        squared = norms[:, :, None] + norms[:, None, :] - 2.0 * gram
         return float(np.sqrt(max(float(squared.max()), 0.0))) * (1 + 1e-9)  # (1 + 1e-9): for round-off
 
     @cached_property
@@ -247,9 +251,9 @@ def _action_major(problem: LogLinearProblem, visited: np.ndarray) -> _ActionMajo
                                         .transpose(1, 0, 2))
         n_actions, n_states, k = features.shape
         flat = features.reshape(-1, k)
-        rows, cols = np.nonzero(flat)
-        per_row = np.bincount(rows, minlength=len(flat))
-        if int(per_row @ per_row) > SPARSE_PRODUCTS_MAX * flat.size * k:
+        rows, cols = np.nonzero(flat) if k > SPARSE_MIN_FEATURES else (None, None)
+        per_row = None if rows is None else np.bincount(rows, minlength=len(flat))
+        if per_row is None or int(per_row @ per_row) > SPARSE_PRODUCTS_MAX * flat.size * k:
             cache[key] = _ActionMajor(features, flat, states, None, None)
         else:
             values = flat[rows, cols]

@@ -103,5 +103,6 @@ class TerminationFeatures:
         s = check_states(states, self.n_state_dims_)
         out = np.zeros((len(s), self.n_actions, self.n_features_))
         out[:, :-1, : self.base.n_features_] = self.base.transform(s)
-        out[:, -1, self.base.n_features_:] = np.hstack([s, np.ones((len(s), 1))])
+        out[:, -1, self.base.n_features_:-1] = s
+        out[:, -1, -1] = 1.0
         return out

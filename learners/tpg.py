@@ -41,6 +41,15 @@ class PrecedenceGraph:
         n = len(self.effects)
         return tuple(tuple(a for a in range(n) if b in self.predecessors[a]) for b in range(n))
 
+    @cached_property
+    def adjacency(self) -> np.ndarray:
+        """(A, A) 0/1: ``[a, b]`` = 1 when b precedes a (b in ``predecessors[a]``)."""
+        n = len(self.effects)
+        adjacency = np.zeros((n, n))
+        for a, preds in enumerate(self.predecessors):
+            adjacency[a, list(preds)] = 1.0
+        return adjacency
+
     @property
     def edges(self) -> list[tuple[int, int]]:
         """``(b, a)`` for every "a happens after b"."""
