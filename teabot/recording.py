@@ -326,9 +326,14 @@ class PoseBuffer:
 
 
 def send_scalars(stream: rr.RecordingStream, entity: str, times: Sequence[float], values: np.ndarray) -> None:
-    """One column batch of ``values`` (F, width) at ``times`` (F,): a row of ``width`` scalars per time."""
+    """One column batch of ``values`` (F, width) at ``times`` (F,): a row of ``width`` scalars per time.
+
+    Times and row lengths go to the SDK as numpy arrays: from Python lists it converts them
+    element by element, ten times slower (≈4 ms for a minute of joint samples).
+    """
+    times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float).reshape(len(times), -1)
-    scalars = rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * len(times))
+    scalars = rr.Scalars.columns(scalars=values.ravel()).partition(np.full(len(times), values.shape[1]))
     stream.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=times)], columns=scalars)
 
 
