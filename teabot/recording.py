@@ -399,7 +399,7 @@ class Recorder:
     pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
     state_hz: rate at which the six bits and the temperatures are read.
     camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
-        of recording on a CPU renderer, hence the low default (a frame every 2 simulated s).
+        of recording on a CPU renderer, hence the low default (a frame every 4 simulated s).
     camera_size: (height, width) of the camera image in pixels.
     camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
         (the whole robot and table), else the model's first camera, else a free camera.
@@ -416,7 +416,7 @@ class Recorder:
         *,
         pose_hz: float = 25.0,
         state_hz: float = 5.0,
-        camera_hz: float = 0.5,
+        camera_hz: float = 0.25,
         camera_size: tuple[int, int] = (240, 320),
         camera: str | None = None,
         jpeg_quality: int = 80,
