@@ -2,7 +2,9 @@
 
 Runs the whole main job in-process (generate, fit, plan, execute closed-loop, report)
 ``--repeats`` times with recording and as many without, interleaved so that a busy
-machine slows both alike, and prints
+machine slows both alike, after one untimed run of each (so that neither side's median
+holds the process's first imports, and the recording's the import of rerun-sdk and the
+software renderer's start; the import is measured on its own, last), and prints
 
 - the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
   ``record``) and of the whole run, with and without recording;
@@ -13,7 +15,9 @@ machine slows both alike, and prints
 - the same ratio in CPU seconds of the whole process (every thread: Rerun's encoder and
   the software renderer's workers too), which a busy machine distorts far less than wall
   time;
-- the median size of ``episode.rrd`` per simulated minute.
+- the median size of ``episode.rrd`` per simulated minute;
+- what the runs in one process leave out: the seconds a fresh Python process spends
+  importing rerun-sdk, which a fresh ``teabot run`` pays once and ``--no-record`` never.
 
 Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
 """
@@ -26,6 +30,7 @@ import io
 import json
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -56,6 +61,16 @@ def one_run(seed: int, record: bool, out: Path) -> dict[str, float]:
     return result
 
 
+def rerun_import_seconds(repeats: int) -> float:
+    """Median wall seconds a fresh interpreter takes to ``import rerun``, numpy and MuJoCo already loaded."""
+    code = "import time, numpy, mujoco; t = time.perf_counter(); import rerun; print(time.perf_counter() - t)"
+    seconds = [
+        float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+        for _ in range(repeats)
+    ]
+    return statistics.median(seconds)
+
+
 def median(runs: list[dict[str, float]], key: str) -> float:
     return statistics.median(run[key] for run in runs)
 
@@ -68,6 +83,8 @@ def main() -> None:
 
     runs: dict[bool, list[dict[str, float]]] = {True: [], False: []}
     with tempfile.TemporaryDirectory() as tmp:
+        for record in (False, True):
+            one_run(args.seed, record, Path(tmp) / f"warm-up-{record}")
         for repeat in range(args.repeats):
             for record in (False, True):
                 runs[record].append(one_run(args.seed, record, Path(tmp) / f"r{repeat}-{record}"))
@@ -89,6 +106,11 @@ def main() -> None:
     )
     print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
     print(f"episode.rrd: {median(runs[True], 'mb_per_sim_minute'):.2f} MB per simulated minute")
+    imported = rerun_import_seconds(args.repeats)
+    print(
+        f"not in the runs above (one process): importing rerun-sdk, {imported:.3f} s once per fresh process "
+        f"({imported / median(runs[False], 'total') * 100:.1f} % of a run without recording)"
+    )
 
 
 if __name__ == "__main__":
