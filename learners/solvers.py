@@ -490,6 +490,63 @@ def _strictly_lower(n: int) -> tuple[np.ndarray, np.ndarray]:
 UNDECIDED, STAYS, GOES_BACK, ALTERNATE = range(4)
 
 
+class _ChordFits:
+    """λ-steps of one problem for S weight vectors at once, by chord-Newton iterations
+    λ_s ← λ_s − P∇Λ(λ_s, w_s) with one fixed P = H⁻¹, the inverse Hessian of a nearby
+    λ-step: for the fits whose minimiser λ_s* is not wanted itself, only what it decides.
+
+    What each iterate tells about λ_s*: Λ(·, w_s) is α-strongly convex, so with
+    g = ∇Λ(λ_s, w_s), ‖λ_s − λ_s*‖ ≤ ‖g‖/α, Λ(λ_s*, w_s) ≥ Λ(λ_s, w_s) − ‖g‖²/(2α), and
+    |ℓ_d(λ_s) − ℓ_d(λ_s*)| ≤ ε_s = G‖g‖/α for every d, G ≥ ‖∇ℓ_d‖ everywhere
+    (:attr:`_ActionMajor.gradient_bound`). Logits are taken relative to the largest per
+    state at the first λ (a fixed shift instead of a max per step: no overflow near it,
+    and a fit that runs away shows as non-finite).
+    """
+
+    def __init__(self, problem: LogLinearProblem, row_weights: np.ndarray, lam: np.ndarray, inverse: np.ndarray,
+                 n_trusted: float, alpha: float) -> None:
+        """``row_weights``: v = Cᵀw_s of each fit, (S, U·A); ``lam``: the first λ, (K,)."""
+        n_fits = len(row_weights)
+        self.layout = layout = _action_major(problem, np.ones(problem.n_states, bool))  # rows (a, u), all states
+        self.n_actions, self.n_states, _ = layout.features.shape
+        self.row_weights = row_weights.reshape(n_fits, self.n_states, self.n_actions).transpose(0, 2, 1) / n_trusted
+        self.state_weights = self.row_weights.sum(axis=1, keepdims=True)  # (S, 1, U)
+        self.pull = self.row_weights.reshape(n_fits, -1) @ layout.flat  # Σ_r v_r f_r / M: ∇Λ's constant part
+        self.shift = np.tile((layout.flat @ lam).reshape(self.n_actions, self.n_states).max(axis=0), self.n_actions)
+        self.lam = np.repeat(lam[None, :], n_fits, axis=0)
+        self.inverse, self.alpha = inverse, alpha
+        self.error_per_gradient = layout.gradient_bound / alpha
+        counts = problem.counts
+        self._counts = counts
+        self._entry_rows = (counts.row % self.n_actions) * self.n_states + counts.row // self.n_actions
+
+    def gradient(self) -> tuple[np.ndarray, np.ndarray]:
+        """∇Λ(λ_s, w_s) (S, K) and its norms (S,), at the current iterates."""
+        logits = (self.lam @ self.layout.flat_t - self.shift).reshape(len(self.lam), self.n_actions, self.n_states)
+        exp = np.exp(logits)
+        self._logits, self._total = logits, exp.sum(axis=1, keepdims=True)
+        grad = (exp * (self.state_weights / self._total)).reshape(len(self.lam), -1) @ self.layout.flat
+        grad += self.alpha * self.lam - self.pull
+        return grad, np.sqrt(np.einsum("sk,sk->s", grad, grad))
+
+    def values(self) -> np.ndarray:
+        """Λ(λ_s, w_s) (S,), at the iterates of the last :meth:`gradient`."""
+        self._log_pi = self._logits - np.log(self._total)
+        return -np.einsum("sau,sau->s", self.row_weights, self._log_pi) + 0.5 * self.alpha * np.einsum(
+            "sk,sk->s", self.lam, self.lam)
+
+    def scores(self) -> np.ndarray:
+        """ℓ(λ_s) (S, D), at the iterates of the last :meth:`values`."""
+        counts = self._counts
+        return np.add.reduceat(self._log_pi.reshape(len(self.lam), -1)[:, self._entry_rows] * counts.value,
+                               counts.starts, axis=1)
+
+    def move(self, grad: np.ndarray, still: np.ndarray) -> None:
+        """One chord step for every fit but those ``still`` (S,)."""
+        grad[still] = 0.0
+        self.lam -= grad @ self.inverse
+
+
 def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int, int]], n_trusted: float,
                alpha: float, tol: float, inverse: np.ndarray, at_fixed_point: bool,
                max_steps: int = 40) -> tuple[np.ndarray, np.ndarray]:
@@ -497,78 +554,56 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     λ-step, for all at once: returns the λ reached (S, K) and the outcome (S,)
     (:data:`UNDECIDED` ... :data:`ALTERNATE`).
 
-    λ_ij = argmin_λ Λ(λ, w_ij) by chord-Newton iterations λ ← λ − H⁻¹∇Λ(λ, w_ij) with the
-    Hessian H of the current solution, inverted once (``inverse``; a swap changes two of
-    the M trusted demonstrations, so H barely changes). A candidate is decided as soon as
-    its outcome is certain, which the α-strong convexity of Λ(·, w_ij) bounds: at λ with
-    g = ∇Λ(λ, w_ij), ‖λ − λ_ij‖ ≤ ‖g‖/α, so Λ(λ_ij, w_ij) ≥ Λ(λ, w_ij) − ‖g‖²/(2α), and
-    |ℓ_d(λ) − ℓ_d(λ_ij)| ≤ ε = G‖g‖/α, with G ≥ ‖∇ℓ_d‖ everywhere
-    (:attr:`_ActionMajor.gradient_bound`). Certain: Λ(λ_ij, w_ij) < Λ now (it improves:
-    alternate), or Λ(λ_ij, w_ij) ≥ Λ now and the w-step top_weights(ℓ(λ_ij)) known — the
-    M-th and (M+1)-th largest ℓ_d(λ) more than 2ε apart (integer M) —: it stays at w_ij,
-    goes back to the current w (a fixed point when ``at_fixed_point``), or goes elsewhere
-    (alternate). A candidate whose ‖∇Λ‖ falls below ``tol`` is decided on its numbers as
-    they are, as the λ-steps are. The tests cost as much as a step; they are made when
-    some candidate's ε has fallen below half its gap between the M-th and (M+1)-th ℓ_d
-    (at first: the current solution's gap), where its w-step can be decided, and at the end.
+    The λ-steps λ_ij = argmin_λ Λ(λ, w_ij) are chord iterations from the current λ with the
+    current solution's inverse Hessian (``inverse``; a swap changes two of the M trusted
+    demonstrations, so H barely changes), :class:`_ChordFits`. A candidate is decided as
+    soon as its outcome is certain: Λ(λ_ij, w_ij) < Λ now (it improves: alternate), or
+    Λ(λ_ij, w_ij) ≥ Λ now and its w-step top_weights(ℓ(λ_ij)) known (:func:`_known_tops`):
+    it stays at w_ij, goes back to the current w (a fixed point when ``at_fixed_point``),
+    or goes elsewhere (alternate). A candidate whose ‖∇Λ‖ falls below ``tol`` is decided
+    on its numbers as they are, as the λ-steps are. The tests cost as much as a step;
+    they are made when some candidate's ε has fallen below half its gap between the M-th
+    and (M+1)-th ℓ_d (at first: the current solution's gap), and at the end.
     """
     problem, w = solution.problem, solution.weights
-    n_states, n_actions, n_features = problem.features.shape
     n_pairs = len(pairs)
-    layout = _action_major(problem, np.ones(n_states, bool))  # rows (a, u) of all states
-    counts = problem.counts
     out, into = [i for i, _ in pairs], [j for _, j in pairs]
-    row_weights = (problem.row_weights(w).reshape(1, -1) + counts.rows_difference(into, out)).reshape(
-        n_pairs, n_states, n_actions).transpose(0, 2, 1) / n_trusted  # v/M of each w_ij, (S, A, U)
-    state_weights = row_weights.sum(axis=1, keepdims=True)  # (S, 1, U)
-    row_pull = row_weights.reshape(n_pairs, -1) @ layout.flat  # Σ_r v_r f_r / M: the gradient's constant part
+    row_weights = problem.row_weights(w).reshape(1, -1) + problem.counts.rows_difference(into, out)  # v of each w_ij
+    fits = _ChordFits(problem, row_weights, solution.lam, inverse, n_trusted, alpha)
     trusted_after = np.repeat(w[None, :] == 1.0, n_pairs, axis=0)  # the 0/1 part of w_ij, (S, D)
     trusted_after[np.arange(n_pairs), out], trusted_after[np.arange(n_pairs), into] = False, True
     trusted_now = w == 1.0
-    # C's non-zeros as positions in the action-major rows (a, u): ℓ(λ) of every candidate at once
-    entry_rows = (counts.row % n_actions) * n_states + counts.row // n_actions
-    # logits are taken relative to the current solution's largest per state (no overflow near it:
-    # a fixed shift instead of a max per step; a candidate that runs away is caught as non-finite)
-    shift = np.tile((layout.flat @ solution.lam).reshape(n_actions, n_states).max(axis=0), n_actions)
     whole = int(np.floor(n_trusted + 1e-12))
     integral = n_trusted == whole and 0 < whole < problem.n_demos
-    error_per_gradient = layout.gradient_bound / alpha
-    # test a candidate once its ℓ error bound is below half its gap (first: the current solution's)
     ranked_now = np.sort(scores)
     test_below = np.full(n_pairs, 0.5 * (ranked_now[-whole] - ranked_now[-whole - 1]) if integral else np.inf)
     threshold = solution.objective - 1e-12  # a λ-step below it improves on the current solution
-    lam = np.repeat(solution.lam[None, :], n_pairs, axis=0)
     outcome = np.full(n_pairs, UNDECIDED)
     open_ = np.ones(n_pairs, bool)
     for step in range(max_steps + 1):
-        logits = (lam @ layout.flat_t - shift).reshape(n_pairs, n_actions, n_states)
-        exp = np.exp(logits)
-        total = exp.sum(axis=1, keepdims=True)
-        grad = (exp * (state_weights / total)).reshape(n_pairs, -1) @ layout.flat - row_pull + alpha * lam
-        grad_norm = np.sqrt(np.einsum("sk,sk->s", grad, grad))
-        if step == max_steps or not np.all(error_per_gradient * grad_norm[open_] >= test_below[open_]):
+        grad, grad_norm = fits.gradient()
+        if step == max_steps or not np.all(fits.error_per_gradient * grad_norm[open_] >= test_below[open_]):
             if not np.all(np.isfinite(grad_norm)):
                 break
-            log_pi = logits - np.log(total)
-            value = -np.einsum("sau,sau->s", row_weights, log_pi) + 0.5 * alpha * np.einsum("sk,sk->s", lam, lam)
             exact = grad_norm < tol
-            error = np.where(exact, 0.0, error_per_gradient * grad_norm)  # bound on |ℓ_d(λ) − ℓ_d(λ_ij)|
-            no_better = value - np.where(exact, 0.0, grad_norm ** 2 / (2 * alpha)) >= threshold
+            grad_norm[exact] = 0.0
+            value = fits.values()
             outcome[open_ & (value < threshold)] = ALTERNATE
-            if np.any(open_ & no_better):
-                swap_scores = np.add.reduceat(log_pi.reshape(n_pairs, -1)[:, entry_rows] * counts.value,
-                                              counts.starts, axis=1)  # ℓ(λ), (S, D)
-                top, known, gap = _known_tops(swap_scores, error, exact, whole, n_trusted, integral)
+            no_better = open_ & (value - grad_norm ** 2 / (2 * alpha) >= threshold)
+            if no_better.any():
+                swap_scores = fits.scores()
+                top, known, gap = _known_tops(swap_scores, fits.error_per_gradient * grad_norm, exact, whole,
+                                              n_trusted, integral)
                 stays = np.all(top == trusted_after, axis=1)
                 back = at_fixed_point & ~stays & np.all(top == trusted_now, axis=1)
-                decided = open_ & no_better & known
+                decided = no_better & known
                 outcome[decided] = np.where(stays[decided], STAYS, np.where(back[decided], GOES_BACK, ALTERNATE))
                 test_below = 0.5 * gap
             open_ = outcome == UNDECIDED
             if not open_.any():
                 break
-            grad[~open_] = 0.0
-        lam = lam - grad @ inverse
+        fits.move(grad, ~open_)
+    lam = fits.lam
     lam[outcome == UNDECIDED] = solution.lam  # not decided: alternated from the current λ, as without the fits
     return lam, outcome
 
