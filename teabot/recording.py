@@ -16,23 +16,27 @@ A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_obser
   and :meth:`Recorder.action_finished`;
 - ``learner/weights`` (a bar chart of the weight of each demonstration, static) and
   ``learner/summary`` (which demonstrations were flagged);
-- ``camera``: an offscreen render (``mujoco.Renderer``, EGL) at a modest rate, JPEG;
+- ``camera``: an offscreen render (``mujoco.Renderer``, EGL) at a modest rate, JPEG; a
+  frame is kept as the joint positions of its tick and drawn when the recorder closes;
 - a default blueprint laying these out.
 
 Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
-joints) is buffered and sent in column batches (``send_columns``), which is what keeps
-the cost of recording small next to the physics.
+joints) is buffered and sent in column batches (``send_columns``), a simulated minute at
+a time, and camera frames are drawn back to back at the end: that is what keeps the cost
+of recording small next to the physics (on the 2-core machine ≈0.17 s per episode, most
+of it the software renderer's start, plus ≈0.13 s per simulated minute).
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import io
 import os
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Iterator, Protocol, Sequence
+from typing import Any, Callable, Concatenate, Iterator, ParamSpec, Protocol, Sequence, TypeVar
 
 import mujoco
 import numpy as np
@@ -388,6 +392,24 @@ class JointBuffer:
         self.times, self.rows = [], []
 
 
+Params = ParamSpec("Params")
+Result = TypeVar("Result")
+
+
+def _timed(method: Callable[Concatenate[Recorder, Params], Result]) -> Callable[Concatenate[Recorder, Params], Result]:
+    """Add the wall time of a :class:`Recorder` method to its ``wall_seconds`` (the run's ``record`` stage)."""
+
+    @functools.wraps(method)
+    def timed(self: Recorder, *args: Params.args, **kwargs: Params.kwargs) -> Result:
+        started = time.perf_counter()
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self.wall_seconds += time.perf_counter() - started
+
+    return timed
+
+
 class Recorder:
     """Writes one episode of ``env`` to the Rerun file ``path`` (see the module docstring).
 
@@ -519,9 +541,9 @@ class Recorder:
         return groups
 
     # -- per tick ---------------------------------------------------------------------
+    @_timed
     def observe(self, env: RecordableEnv) -> None:
         """The observer callback: sample what is due at the current simulated time."""
-        started = time.perf_counter()
         t = float(env.sim_time)
         if self.pose_rate.due(t):
             self._sample_kinematics(t)
@@ -529,7 +551,6 @@ class Recorder:
             self._log_state(t)
         if self.camera is not None and self.camera_rate.due(t):
             self.camera.take(t, env.data)
-        self.wall_seconds += time.perf_counter() - started
 
     def _sample_kinematics(self, t: float) -> None:
         data = self.env.data
@@ -574,6 +595,7 @@ class Recorder:
                 )
 
     # -- what the executor and the learner tell it -------------------------------------
+    @_timed
     def action_started(self, action: str, attempt: int = 1) -> None:
         """Mark the start of ``action`` (its ``attempt``-th try) at the current simulated time."""
         self._at_now()
@@ -581,6 +603,7 @@ class Recorder:
         retry = f" (attempt {attempt})" if attempt > 1 else ""
         self.stream.log("action/log", rr.TextLog(f"{action}{retry} started", level=rr.TextLogLevel.INFO))
 
+    @_timed
     def action_finished(self, action: str, outcome: Any) -> None:
         """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
         self._at_now()
@@ -591,11 +614,13 @@ class Recorder:
             text, level = f"{action} FAILED ({outcome.reason}) -> {list(outcome.state_after)}", rr.TextLogLevel.WARN
         self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
 
+    @_timed
     def note(self, text: str, level: str = rr.TextLogLevel.INFO) -> None:
         """A line in the action log (e.g. the verdict of a run) at the current simulated time."""
         self._at_now()
         self.stream.log("action/log", rr.TextLog(text, level=level))
 
+    @_timed
     def log_weights(
         self,
         ids: Sequence[str],
@@ -619,11 +644,11 @@ class Recorder:
         self.stream.set_time(TIMELINE, duration=float(self.env.sim_time))
 
     # -- the end ----------------------------------------------------------------------
+    @_timed
     def close(self) -> Path:
         """Log the final frame, send everything, and move the finished file to :attr:`path`."""
         if self.closed:
             return self.path
-        started = time.perf_counter()
         self.env.remove_observer(self.observe)
         t = float(self.env.sim_time)
         self._sample_kinematics(t)
@@ -637,7 +662,6 @@ class Recorder:
         self.stream.flush()
         self.stream.disconnect()
         os.replace(self.partial_path, self.path)
-        self.wall_seconds += time.perf_counter() - started
         return self.path
 
     def __enter__(self) -> Recorder:

@@ -106,14 +106,15 @@ def test_joint_series_are_sent_per_group_with_fingers_summed(tmp_path: Path) -> 
     joints.send(stream)
     stream.flush()
     stream.disconnect()
-    sent = {}
+    sent, rows = {}, {}
     for chunk in RrdReader(path).store().stream():
         batch = chunk.to_record_batch()
         if "Scalars:scalars" in batch.schema.names:
-            sent[chunk.entity_path] = (batch.column("sim_time").to_pylist(), batch.column("Scalars:scalars").to_pylist())
-    assert sent["/arm"][1] == [[1.0, 3.0], [5.0, 7.0]]
-    assert sent["/gripper"][1] == [[6.0], [14.0]]
-    assert len(sent["/arm"][0]) == 2 and len(joints.times) == 0
+            sent[chunk.entity_path] = batch.column("Scalars:scalars").to_pylist()
+            rows[chunk.entity_path] = len(batch.column("sim_time"))
+    assert sent["/arm"] == [[1.0, 3.0], [5.0, 7.0]]
+    assert sent["/gripper"] == [[6.0], [14.0]]
+    assert rows == {"/arm": 2, "/gripper": 2} and len(joints.times) == 0
 
 
 def test_a_camera_frame_is_a_jpeg_that_decodes_to_the_picture() -> None:
