@@ -4,7 +4,7 @@ Runs the whole main job in-process (generate, fit, plan, execute closed-loop, re
 ``--repeats`` times with recording and as many without, interleaved so that a busy
 machine slows both alike, after one untimed run of each (so that neither side's median
 holds the process's first imports, and the recording's the import of rerun-sdk and the
-software renderer's start; the import is measured on its own, last), and prints
+software renderer's start; those are measured apart, last), and prints
 
 - the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
   ``record``) and of the whole run, with and without recording;
@@ -16,8 +16,11 @@ software renderer's start; the import is measured on its own, last), and prints
   the software renderer's workers too), which a busy machine distorts far less than wall
   time;
 - the median size of ``episode.rrd`` per simulated minute;
-- what the runs in one process leave out: the seconds a fresh Python process spends
-  importing rerun-sdk, which a fresh ``teabot run`` pays once and ``--no-record`` never.
+- what the runs in one process leave out, as a user running ``teabot run`` in a fresh
+  process sees it: the median wall time of ``--repeats`` fresh processes with and without
+  recording (interleaved; imports, the renderer's start and the exit included), and of
+  that the seconds an interpreter spends importing rerun-sdk, which ``--no-record`` never
+  pays.
 
 Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
 """
@@ -61,6 +64,14 @@ def one_run(seed: int, record: bool, out: Path) -> dict[str, float]:
     return result
 
 
+def fresh_process_seconds(seed: int, record: bool, out: Path) -> float:
+    """Wall seconds of one ``teabot run`` in a fresh interpreter, from start to exit."""
+    argv = [sys.executable, "-m", "teabot", "run", "--seed", str(seed), "--out", str(out)]
+    started = time.perf_counter()
+    subprocess.run(argv + ([] if record else ["--no-record"]), stdout=subprocess.DEVNULL, check=True)
+    return time.perf_counter() - started
+
+
 def rerun_import_seconds(repeats: int) -> float:
     """Median wall seconds a fresh interpreter takes to ``import rerun``, numpy and MuJoCo already loaded."""
     code = "import time, numpy, mujoco; t = time.perf_counter(); import rerun; print(time.perf_counter() - t)"
@@ -88,6 +99,10 @@ def main() -> None:
         for repeat in range(args.repeats):
             for record in (False, True):
                 runs[record].append(one_run(args.seed, record, Path(tmp) / f"r{repeat}-{record}"))
+        fresh: dict[bool, list[float]] = {True: [], False: []}
+        for repeat in range(args.repeats):
+            for record in (False, True):
+                fresh[record].append(fresh_process_seconds(args.seed, record, Path(tmp) / f"p{repeat}-{record}"))
 
     print(f"teabot run --seed {args.seed}: median of {args.repeats} runs each, wall seconds")
     print(f"{'':>16}" + "".join(f"{stage:>10}" for stage in (*STAGES, "total")))
@@ -106,10 +121,11 @@ def main() -> None:
     )
     print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
     print(f"episode.rrd: {median(runs[True], 'mb_per_sim_minute'):.2f} MB per simulated minute")
+    without, with_recording = statistics.median(fresh[False]), statistics.median(fresh[True])
     imported = rerun_import_seconds(args.repeats)
     print(
-        f"not in the runs above (one process): importing rerun-sdk, {imported:.3f} s once per fresh process "
-        f"({imported / median(runs[False], 'total') * 100:.1f} % of a run without recording)"
+        f"fresh processes (imports and exit included): {without:.3f} s without, {with_recording:.3f} s with "
+        f"recording ({(with_recording / without - 1) * 100:+.1f} %), of which importing rerun-sdk {imported:.3f} s"
     )
 
 
