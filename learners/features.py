@@ -180,9 +180,12 @@ class PrecedenceFeatures(_GraphFeatureMap):
         out[:, effects < 0, 4] = 1.0
         active = np.flatnonzero(effects >= 0)
         if active.size:
-            # needs[j, a]: how many of a's predecessors have effect j; blocks[j, a]: some successor of a has it
+            # needs[j, a]: how many of a's predecessors have effect j; blocks[j, a]: some successor of a has
+            # it. An action without effect that follows others (allowed: only predecessors need effects)
+            # stands, as a successor, for the state's last coordinate: its effect -1 indexes it, as the
+            # per-action loops this replaces did (kept so that the fitted models do not change).
             effect_of = np.zeros((bits.shape[1], self.n_actions))  # [j, b] = 1: b's effect is j
-            effect_of[effects[active], active] = 1.0
+            effect_of[effects % bits.shape[1], np.arange(self.n_actions)] = 1.0
             needs = effect_of @ graph.adjacency.T
             blocks = effect_of @ graph.adjacency
             progress = 1.0 - bits[:, effects[active]]

@@ -54,10 +54,17 @@ class Solution:
     feature_map: Any
 
 
+# Scores (ℓ_d, and the predicted changes of swaps) that agree to this many decimals are
+# ties, broken by index: demonstrations explained equally well in exact arithmetic differ
+# by round-off, which must not decide which of them is trusted (it depends on the order
+# of summation, and changed the path of the solver as its arithmetic was rearranged).
+TIE_DECIMALS = 10
+
+
 def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
     """argmax_w w·scores over {Σw = M, 0 ≤ w ≤ 1}: 1 on the ⌊M⌋ highest scores, M − ⌊M⌋
-    on the next; ties go to the lower index."""
-    order = np.argsort(-scores, kind="stable")
+    on the next; ties (:data:`TIE_DECIMALS`) go to the lower index."""
+    order = np.argsort(-np.round(scores, TIE_DECIMALS), kind="stable")
     whole = int(np.floor(n_trusted + 1e-12))
     w = np.zeros(len(scores))
     w[order[:whole]] = 1.0
@@ -73,18 +80,18 @@ NEWTON_MAX_FEATURES = 64
 
 @dataclass(frozen=True)
 class _LambdaFit:
-    """λ = argmin Λ(·, w) as a λ-step found it: iterations, and (Newton) its kernel and π_λ,
-    from which the Hessian at λ costs one more product."""
+    """λ = argmin Λ(·, w) as a λ-step found it: iterations, and (Newton) its kernel and the
+    masses at λ, from which the Hessian at λ costs one more product."""
 
     lam: np.ndarray
     n_iter: int
     kernel: "_Kernel | None" = None
-    pi: np.ndarray | None = None
+    mass: np.ndarray | None = None
 
     def hessian(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> np.ndarray:
         """∇²_λ Λ(λ, w)."""
         if self.kernel is not None:
-            return self.kernel.hessian(self.pi)
+            return self.kernel.hessian(self.mass)
         return problem.lambda_hessian(self.lam, w, n_trusted, alpha)
 
 
@@ -123,25 +130,25 @@ def _newton(problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: f
     The row weights v = Cᵀw are computed once per call (:class:`_Kernel`).
     """
     kernel = _Kernel(problem, w, n_trusted, alpha)
-    value, grad, pi = kernel.evaluate(lam)
+    value, grad, mass = kernel.evaluate(lam)
     for iteration in range(max_iter):
         if np.max(np.abs(grad)) < tol:
-            return _LambdaFit(lam, iteration, kernel, pi)
-        step = _newton_step(kernel.hessian(pi), grad)
+            return _LambdaFit(lam, iteration, kernel, mass)
+        step = _newton_step(kernel.hessian(mass), grad)
         slope = grad @ step  # the squared Newton decrement: about twice the gain still possible
         if slope <= 1e-15 * (1.0 + abs(value)):  # below round-off: nothing left to gain
-            return _LambdaFit(lam, iteration, kernel, pi)
+            return _LambdaFit(lam, iteration, kernel, mass)
         t = 1.0
         while True:
             candidate = lam - t * step
-            new_value, new_grad, new_pi = kernel.evaluate(candidate)
+            new_value, new_grad, new_mass = kernel.evaluate(candidate)
             if new_value <= value - 1e-4 * t * slope or t < 1e-10:
                 break
             t *= 0.5
         if t < 1e-10:
-            return _LambdaFit(lam, iteration, kernel, pi)
-        lam, value, grad, pi = candidate, new_value, new_grad, new_pi
-    return _LambdaFit(lam, max_iter, kernel, pi)
+            return _LambdaFit(lam, iteration, kernel, mass)
+        lam, value, grad, mass = candidate, new_value, new_grad, new_mass
+    return _LambdaFit(lam, max_iter, kernel, mass)
 
 
 class _Kernel:
@@ -149,7 +156,12 @@ class _Kernel:
     :meth:`LogLinearProblem.lambda_objective` and ``lambda_hessian``, without their per-call
     set-up), on the problem's rows held action-major (:class:`_ActionMajor`): the per-state
     max and sum over the few actions are then reductions over the first axis, which numpy
-    vectorises along the states (over a short last axis it is several times slower)."""
+    vectorises along the states (over a short last axis it is several times slower).
+
+    With θ = Fλ (the logits), log z_u = log Σ_a exp θ_(a,u), v = Cᵀw/M and v_u = Σ_a v_(a,u):
+    Λ = Σ_u v_u log z_u − pᵀλ + (α/2)‖λ‖², p = Σ_r v_r f_r fixed for the kernel, and
+    ∇Λ = Σ_r m_r f_r − p + αλ with the masses m_(a,u) = v_u π(a|s_u), all a product or two.
+    """
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
         row_weights = problem.row_weights(w)
@@ -159,38 +171,40 @@ class _Kernel:
             row_weights, state_weights = row_weights[layout.states], state_weights[layout.states]
         self.n_actions, self.n_states, self.n_features = layout.features.shape
         self.flat = layout.flat
-        self.row_weights, self.state_weights = np.ascontiguousarray(row_weights.T), state_weights
-        self.n_trusted, self.alpha = n_trusted, alpha
+        self.state_weights = state_weights / n_trusted  # v_u
+        self.pull = (row_weights.T.reshape(-1) / n_trusted) @ self.flat  # p
+        visited = self.state_weights > 0
+        self.inverse_root_weights = np.zeros(self.n_states)  # 1/√v_u (0 where v_u = 0)
+        self.inverse_root_weights[visited] = 1.0 / np.sqrt(self.state_weights[visited])
+        self.alpha = alpha
 
     def evaluate(self, lam: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Λ(λ, w), ∇_λ Λ and π_λ (A, U)."""
+        """Λ(λ, w), ∇_λ Λ and the masses m (A, U)."""
         logits = (self.flat @ lam).reshape(self.n_actions, self.n_states)
-        logits -= logits.max(axis=0)
-        exp = np.exp(logits)
+        largest = logits.max(axis=0)
+        exp = np.exp(logits - largest)
         total = exp.sum(axis=0)
-        log_pi = logits - np.log(total)
-        value = -np.vdot(self.row_weights, log_pi) / self.n_trusted + 0.5 * self.alpha * (lam @ lam)
-        pi = exp / total
-        residual = self.row_weights - self.state_weights * pi
-        grad = -(residual.reshape(-1) @ self.flat) / self.n_trusted + self.alpha * lam
-        return float(value), grad, pi
+        value = self.state_weights @ (largest + np.log(total)) - self.pull @ lam + 0.5 * self.alpha * (lam @ lam)
+        mass = exp * (self.state_weights / total)
+        grad = mass.reshape(-1) @ self.flat - self.pull + self.alpha * lam
+        return float(value), grad, mass
 
-    def hessian(self, pi: np.ndarray) -> np.ndarray:
-        """(1/M) Σ_u v_u Cov_{π(·|s_u)}[f(s_u, ·)] + αI: the second moment Σ_r m_r f_r f_rᵀ
-        (m_(a,u) = v_u π(a|s_u)) less Σ_u v_u μ_u μ_uᵀ (μ_u = E_π[f(s_u, ·)])."""
+    def hessian(self, mass: np.ndarray) -> np.ndarray:
+        """Σ_u v_u Cov_{π(·|s_u)}[f(s_u, ·)] + αI: the second moment Σ_r m_r f_r f_rᵀ less
+        Σ_u ν_u ν_uᵀ / v_u, ν_u = Σ_a m_(a,u) f(s_u, a) = v_u E_π[f(s_u, ·)]."""
         layout, k = self.layout, self.n_features
-        mass = (self.state_weights * pi).reshape(-1)
         if layout.pairs is None:
-            second = (self.flat * mass[:, None]).T @ self.flat
-            mean = (pi[:, :, None] * layout.features).sum(axis=0)  # (U, K)
+            second = (self.flat * mass.reshape(-1, 1)).T @ self.flat
+            nu = (mass[:, :, None] * layout.features).sum(axis=0)  # (U, K)
         else:
             rows, index, values = layout.pairs
-            second = np.bincount(index, weights=mass[rows] * values, minlength=k * k).reshape(k, k)
+            flat_mass = mass.reshape(-1)
+            second = np.bincount(index, weights=flat_mass[rows] * values, minlength=k * k).reshape(k, k)
             rows, index, values = layout.entries
-            mean = np.bincount(index, weights=pi.reshape(-1)[rows] * values,
-                               minlength=self.n_states * k).reshape(self.n_states, k)
-        hessian = second - (mean * self.state_weights[:, None]).T @ mean
-        hessian /= self.n_trusted
+            nu = np.bincount(index, weights=flat_mass[rows] * values, minlength=self.n_states * k).reshape(
+                self.n_states, k)
+        centred = nu * self.inverse_root_weights[:, None]
+        hessian = second - centred.T @ centred
         hessian.flat[::k + 1] += self.alpha
         return hessian
 
@@ -393,8 +407,9 @@ def _predicted_swap_changes(solution: Solution, scores: np.ndarray, n_trusted: f
     one solve per demonstration rather than per pair."""
     problem, lam, w = solution.problem, solution.lam, solution.weights
     trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
-    trusted = trusted[np.argsort(scores[trusted], kind="stable")][:SWAP_SCREEN]
-    untrusted = untrusted[np.argsort(-scores[untrusted], kind="stable")][:SWAP_SCREEN]
+    rounded = np.round(scores, TIE_DECIMALS)
+    trusted = trusted[np.argsort(rounded[trusted], kind="stable")][:SWAP_SCREEN]
+    untrusted = untrusted[np.argsort(-rounded[untrusted], kind="stable")][:SWAP_SCREEN]
     if len(trusted) == 0 or len(untrusted) == 0:
         return trusted, untrusted, np.zeros((len(trusted), len(untrusted)))
     grads = problem.demo_loglik_grad(lam, np.concatenate((trusted, untrusted)))  # (I + J, K)
@@ -440,7 +455,7 @@ def _swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: i
         trusted, untrusted, change = _predicted_swap_changes(solution, scores, n_trusted, hessian, inverse)
         if change.size == 0:
             break
-        order = np.argsort(change, axis=None, kind="stable")[:n_tries]
+        order = np.argsort(np.round(change, TIE_DECIMALS), axis=None, kind="stable")[:n_tries]
         pairs = [(trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]) for flat in order]
         at_fixed_point = np.array_equal(top_weights(scores, n_trusted), solution.weights)
         if inverse is not None:
@@ -570,9 +585,8 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     out, into = [i for i, _ in pairs], [j for _, j in pairs]
     row_weights = problem.row_weights(w).reshape(1, -1) + problem.counts.rows_difference(into, out)  # v of each w_ij
     fits = _ChordFits(problem, row_weights, solution.lam, inverse, n_trusted, alpha)
-    trusted_after = np.repeat(w[None, :] == 1.0, n_pairs, axis=0)  # the 0/1 part of w_ij, (S, D)
-    trusted_after[np.arange(n_pairs), out], trusted_after[np.arange(n_pairs), into] = False, True
-    trusted_now = w == 1.0
+    swapped = np.repeat(w[None, :], n_pairs, axis=0)  # w_ij, (S, D)
+    swapped[np.arange(n_pairs), out], swapped[np.arange(n_pairs), into] = 0.0, 1.0
     whole = int(np.floor(n_trusted + 1e-12))
     integral = n_trusted == whole and 0 < whole < problem.n_demos
     ranked_now = np.sort(scores)
@@ -592,10 +606,10 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
             no_better = open_ & (value - grad_norm ** 2 / (2 * alpha) >= threshold)
             if no_better.any():
                 swap_scores = fits.scores()
-                top, known, gap = _known_tops(swap_scores, fits.error_per_gradient * grad_norm, exact, whole,
-                                              n_trusted, integral)
-                stays = np.all(top == trusted_after, axis=1)
-                back = at_fixed_point & ~stays & np.all(top == trusted_now, axis=1)
+                w_next, known, gap = _known_tops(swap_scores, fits.error_per_gradient * grad_norm, exact, whole,
+                                                 n_trusted, integral)
+                stays = np.all(w_next == swapped, axis=1)
+                back = at_fixed_point & ~stays & np.all(w_next == w, axis=1)
                 decided = no_better & known
                 outcome[decided] = np.where(stays[decided], STAYS, np.where(back[decided], GOES_BACK, ALTERNATE))
                 test_below = 0.5 * gap
@@ -610,25 +624,27 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
 
 def _known_tops(scores: np.ndarray, error: np.ndarray, exact: np.ndarray, whole: int, n_trusted: float,
                 integral: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For each row of ``scores`` (S, D): which demonstrations top_weights trusts fully (S, D);
-    whether that holds for every ℓ with |ℓ_d − scores_d| ≤ ``error`` for all d (S,) — for an
-    integer M = ``whole``, the M-th and (M+1)-th largest scores more than 2·error apart;
-    rows ``exact`` are taken as they are; a fractional M is known only when exact —; and
-    that gap (S,) (infinite for a fractional M)."""
+    """For each row of ``scores`` (S, D): top_weights of it (S, D); whether that is also
+    top_weights of every ℓ with |ℓ_d − scores_d| ≤ ``error`` for all d (S,) — for an integer
+    M = ``whole``, the M-th and (M+1)-th largest scores more than 2·error apart, and more
+    than ties are (:data:`TIE_DECIMALS`); rows ``exact`` are taken as they are; a fractional
+    M is known only when exact —; and that gap (S,) (infinite for a fractional M). Rows
+    neither known nor exact get zeros."""
     known = exact.copy()
+    w_next = np.zeros(scores.shape)
     if integral:
         ranked = np.sort(scores, axis=1)
         kth, next_ = ranked[:, -whole], ranked[:, -whole - 1]
         gap = kth - next_
-        # (a bound below the scores' round-off decides nothing)
-        known |= gap > 2.0 * error + 1e-12 * (1.0 + np.abs(kth))
-        top = scores >= kth[:, None]
-        ties = known & (gap <= 0)  # exact rows tied at the boundary: top_weights decides
+        apart = gap > 2.0 * error + 2.0 * 10.0 ** -TIE_DECIMALS
+        known |= apart
+        w_next[apart] = scores[apart] >= kth[apart, None]  # the M apart from the rest: top_weights's
+        by_top_weights = known & ~apart  # exact rows (nearly) tied at the boundary
     else:
-        top, gap, ties = np.zeros(scores.shape, bool), np.full(len(scores), np.inf), known
-    for s in np.flatnonzero(ties):
-        top[s] = top_weights(scores[s], n_trusted) == 1.0
-    return top, known, gap
+        gap, by_top_weights = np.full(len(scores), np.inf), known
+    for s in np.flatnonzero(by_top_weights):
+        w_next[s] = top_weights(scores[s], n_trusted)
+    return w_next, known, gap
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,

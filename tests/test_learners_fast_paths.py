@@ -61,11 +61,11 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
     w = np.r_[np.ones(5), 0.5, 0.0, 0.0]  # some states unvisited, one fractional weight
     lam = rng.normal(size=problem.n_features)
     kernel = solvers._Kernel(problem, w, 5.5, 0.03)
-    value, grad, pi = kernel.evaluate(lam)
+    value, grad, mass = kernel.evaluate(lam)
     expected_value, expected_grad = problem.lambda_objective(lam, w, 5.5, 0.03)
     assert value == pytest.approx(expected_value, rel=1e-12)
     np.testing.assert_allclose(grad, expected_grad, atol=1e-12)
-    np.testing.assert_allclose(kernel.hessian(pi), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
+    np.testing.assert_allclose(kernel.hessian(mass), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
 
 
 @pytest.mark.parametrize("seed", range(8))
