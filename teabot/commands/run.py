@@ -309,9 +309,13 @@ def open_recorder(config: RunConfig, env: Any) -> Any:
     """The Rerun recorder of the episode, unless ``--no-record``."""
     if not config.record:
         return None
-    from teabot.recording import Recorder
+    started = time.perf_counter()
+    from teabot.recording import Recorder  # imports rerun-sdk: ≈0.25 s in a fresh process
 
-    return Recorder(config.out / "episode.rrd", env)
+    imported = time.perf_counter() - started
+    recorder = Recorder(config.out / "episode.rrd", env)
+    recorder.wall_seconds += imported  # stage "record" holds the import too, not "execute"
+    return recorder
 
 
 def print_summary(episode: Any, seconds: dict[str, float], config: RunConfig, recorder: Any) -> None:
