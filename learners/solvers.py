@@ -576,9 +576,10 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     Λ(λ_ij, w_ij) ≥ Λ now and its w-step top_weights(ℓ(λ_ij)) known (:func:`_known_tops`):
     it stays at w_ij, goes back to the current w (a fixed point when ``at_fixed_point``),
     or goes elsewhere (alternate). A candidate whose ‖∇Λ‖ falls below ``tol`` is decided
-    on its numbers as they are, as the λ-steps are. The tests cost as much as a step;
-    they are made when some candidate's ε has fallen below half its gap between the M-th
-    and (M+1)-th ℓ_d (at first: the current solution's gap), and at the end.
+    on its numbers as they are, as the λ-steps are; one whose ‖∇Λ‖ stalls is left
+    undecided. The tests cost as much as a step; they are made when some candidate's ε has
+    fallen below half its gap between the M-th and (M+1)-th ℓ_d (at first: the current
+    solution's gap), and at the end.
     """
     problem, w = solution.problem, solution.weights
     n_pairs = len(pairs)
@@ -593,10 +594,19 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     test_below = np.full(n_pairs, 0.5 * (ranked_now[-whole] - ranked_now[-whole - 1]) if integral else np.inf)
     threshold = solution.objective - 1e-12  # a λ-step below it improves on the current solution
     outcome = np.full(n_pairs, UNDECIDED)
-    open_ = np.ones(n_pairs, bool)
+    open_ = np.ones(n_pairs, bool)  # undecided, and converging
+    two_steps_ago, last_step = np.full(n_pairs, np.inf), np.full(n_pairs, np.inf)
     for step in range(max_steps + 1):
         grad, grad_norm = fits.gradient()
-        if step == max_steps or not np.all(fits.error_per_gradient * grad_norm[open_] >= test_below[open_]):
+        # a fit whose ‖∇Λ‖ has not fallen by a tenth in two steps is not converging (H is too far
+        # from its own, e.g. for a swap bringing in states the current trusted set never visits):
+        # it is left undecided, to an exact alternation
+        open_ &= ~((grad_norm > 0.9 * two_steps_ago) & (grad_norm >= tol))
+        two_steps_ago, last_step = last_step, grad_norm.copy()
+        if not open_.any():
+            break
+        if (step == max_steps or not np.all(fits.error_per_gradient * grad_norm[open_] >= test_below[open_])
+                or np.any(grad_norm[open_] < tol)):
             if not np.all(np.isfinite(grad_norm)):
                 break
             exact = grad_norm < tol
@@ -613,7 +623,7 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
                 decided = no_better & known
                 outcome[decided] = np.where(stays[decided], STAYS, np.where(back[decided], GOES_BACK, ALTERNATE))
                 test_below = 0.5 * gap
-            open_ = outcome == UNDECIDED
+            open_ &= outcome == UNDECIDED
             if not open_.any():
                 break
         fits.move(grad, ~open_)

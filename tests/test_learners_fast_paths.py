@@ -1,8 +1,9 @@
 """The fast solver's shortcuts give what the plain computations give.
 
-Each shortcut (stacked idle/stop steps, aggregation by lexsort, the visited-state kernel
-with its sparse Hessian, the batched 1-swap fits, the vectorised precedence transform) is
-checked against the straightforward computation it replaces.
+Each shortcut (stacking on whole arrays, stacked idle/stop steps, aggregation by lexsort,
+the count matrix's products, precedence graphs from step counts, the kernel with its
+sparse Hessian, the batched 1-swap fits and their early decisions, the vectorised
+transforms) is checked against the straightforward computation it replaces.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import learners
 import learners.solvers as solvers
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
+from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph, last_occurrences
 from learners.termination import with_stop_steps
 from test_learners_data import N_ACTIONS, chain_study
 from test_learners_rmaxent import fixed_rmaxent, random_problem
@@ -35,6 +37,85 @@ def test_stacked_idle_and_stop_steps_equal_the_list_path(skip_idle_steps: bool, 
     plain = stack_demos(expected, n_actions)
     for field in FIELDS:
         assert np.array_equal(getattr(fast, field), getattr(plain, field)), field
+
+
+def test_stacking_whole_arrays_equals_checking_each_demonstration() -> None:
+    rng = np.random.default_rng(3)
+    for trial in range(50):
+        demos = []
+        for _ in range(int(rng.integers(1, 6))):
+            n_steps = int(rng.integers(1, 6))
+            states = rng.integers(0, 2, size=(n_steps + int(rng.integers(0, 2)), 3))
+            demos.append((states.astype(float) if trial % 2 else states, rng.integers(0, 4, size=n_steps)))
+        fast = stack_demos(demos, 4)
+        # lists are not numpy arrays: they take the per-demonstration checks
+        plain = stack_demos([(s.tolist(), a.tolist()) for s, a in demos], 4)
+        for field in FIELDS:
+            assert np.array_equal(getattr(fast, field), getattr(plain, field)), field
+            assert getattr(fast, field).dtype == getattr(plain, field).dtype, field
+
+
+def test_count_matrix_products_equal_the_sparse_ones() -> None:
+    demos, _ = chain_study(6, 3, idle_rate=0.3, seed=5)
+    demos = demos + demos[:2]  # two identical pairs: their ℓ must tie exactly
+    stacked = stack_demos(demos, N_ACTIONS)
+    unique, index = LogLinearProblem.aggregate(stacked)
+    problem = LogLinearProblem.from_steps(learners.TPGFeatures(N_ACTIONS).fit(demos).transform(unique), index, stacked)
+    counts = problem.counts
+    rows = index * N_ACTIONS + stacked.actions  # the plain construction of C, by scipy
+    from scipy import sparse
+    plain = sparse.csr_matrix((1.0 / stacked.lengths[stacked.demo_index], (stacked.demo_index, rows)),
+                              shape=counts.shape)
+    plain.sum_duplicates()
+    assert np.array_equal(counts.dense if hasattr(counts, "dense") else counts.rows(range(len(demos))),
+                          plain.toarray())
+    rng = np.random.default_rng(0)
+    x, w, matrix = rng.normal(size=counts.shape[1]), rng.random(len(demos)), rng.normal(size=(counts.shape[1], 3))
+    assert np.array_equal(counts.times(x), plain @ x)  # same order of summation: bit for bit
+    assert np.array_equal(counts.transposed_times(w), plain.T.tocsr() @ w)
+    np.testing.assert_allclose(counts.times(matrix), plain @ matrix, rtol=1e-13)
+    np.testing.assert_allclose(counts.times(matrix, np.array([4, 1])), (plain @ matrix)[[4, 1]], rtol=1e-13)
+    np.testing.assert_allclose(counts.rows_difference([1, 2], [3, 0]), plain[[1, 2]].toarray() - plain[[3, 0]].toarray())
+    ell = problem.demo_loglik(rng.normal(size=problem.n_features))
+    assert ell[-2] == ell[0] and ell[-1] == ell[1]
+
+
+def _graph_by_weighted_sums(stacked, n_actions: int, w: np.ndarray, min_support: float,
+                            min_effect_rate: float) -> PrecedenceGraph:
+    """The module docstring's definition of :mod:`learners.tpg`, step by step."""
+    step_weights = w[stacked.demo_index]
+    known = stacked.has_next
+    rises = ((stacked.states <= 0.5) & (stacked.next_states > 0.5))[known]
+    effects = []
+    for a in range(n_actions):
+        taking = stacked.actions[known] == a
+        total = step_weights[known][taking].sum()
+        rate = step_weights[known][taking] @ rises[taking] / total if total > 0 else np.zeros(rises.shape[1])
+        best = int(np.argmax(rate))
+        effects.append(best if total > 0 and rate[best] >= min_effect_rate * (1 - RATE_TOLERANCE) else -1)
+    last = last_occurrences(stacked, n_actions)
+    predecessors = []
+    for a in range(n_actions):
+        at = last[stacked.actions[last] == a]
+        total = step_weights[at].sum()
+        predecessors.append(tuple(b for b in range(n_actions) if effects[b] >= 0 and effects[b] != effects[a] and total > 0
+                                  and step_weights[at] @ (stacked.states[at, effects[b]] > 0.5) / total
+                                  >= min_support * (1 - RATE_TOLERANCE)))
+    return PrecedenceGraph(effects=tuple(effects), predecessors=tuple(predecessors))
+
+
+def test_precedence_graphs_from_step_counts_equal_the_weighted_sums() -> None:
+    rng = np.random.default_rng(6)
+    for seed in range(6):
+        demos, _ = chain_study(8, 4, idle_rate=0.3, seed=seed)
+        if seed % 2:
+            demos = [(s[:-1], a) for s, a in demos]  # without final states: the last steps' effects unknown
+        stacked = stack_demos(demos, N_ACTIONS)
+        for w in (np.ones(len(demos)), rng.random(len(demos)), (rng.random(len(demos)) < 0.7).astype(float)):
+            for min_support, min_effect_rate in ((1.0, 0.5), (0.6, 0.9), (0.3, 0.5)):
+                graph = build_precedence_graph(stacked, N_ACTIONS, w, min_support, min_effect_rate)
+                expected = _graph_by_weighted_sums(stacked, N_ACTIONS, w, min_support, min_effect_rate)
+                assert (graph.effects, graph.predecessors) == (expected.effects, expected.predecessors)
 
 
 def test_aggregation_orders_states_as_np_unique() -> None:
@@ -80,6 +161,42 @@ def test_batched_swap_fits_change_nothing(seed: int, monkeypatch: pytest.MonkeyP
     assert np.array_equal(fast.weights_, plain.weights_)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_early_swap_decisions_are_those_of_converged_fits(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The bounds decide each swap candidate as its fit to the tolerance would."""
+    demos = random_problem(seed, n_demos=12) if seed % 2 else chain_study(10, 4, idle_rate=0.2, seed=seed)[0]
+    features = learners.StateActionFeatures(3) if seed % 2 else learners.TPGFeatures(N_ACTIONS)
+    model = learners.RMaxEnt(features, n_trusted=8, refit_features=False, n_swap_tries=0)
+    stacked = stack_demos(demos, features.n_actions)
+    build = model._builder(demos, stacked)
+    fits = solvers._Fits(model.alpha)
+    solution = solvers._alternate(build, np.full(len(demos), 8 / len(demos)), 8.0, model.alpha, 50, 1e-8, fits=fits)
+    step = fits.step_of(solution)
+    hessian = step.fit.hessian(solution.problem, solution.weights, 8.0, model.alpha)
+    inverse = solvers._inverse(hessian)
+    trusted, untrusted, change = solvers._predicted_swap_changes(solution, step.scores, 8.0, hessian, inverse)
+    order = np.argsort(change, axis=None, kind="stable")[:10]
+    pairs = [(trusted[k // len(untrusted)], untrusted[k % len(untrusted)]) for k in order]
+    at_fixed_point = np.array_equal(solvers.top_weights(step.scores, 8.0), solution.weights)
+    _, early = solvers._fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point)
+    # no useful bound on ℓ: a candidate is decided only when its fit meets the tolerance
+    monkeypatch.setattr(solvers._ActionMajor, "gradient_bound", property(lambda layout: 1e300))
+    _, converged = solvers._fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point,
+                                      max_steps=200)
+    decided = early != solvers.UNDECIDED
+    assert np.all(converged[decided] != solvers.UNDECIDED)
+    assert np.array_equal(early[decided], converged[decided])
+    if not seed % 2:  # (on the chain task most converge; some swaps on noisy random data stall)
+        assert decided.any()
+
+
+def test_near_ties_are_broken_by_index() -> None:
+    """Scores equal but for round-off: the lower index is trusted, whichever is larger by 1e-16."""
+    scores = np.array([-0.7, -0.3 + 1e-16, -0.3, -0.3 - 2e-16, -0.9])
+    assert list(solvers.top_weights(scores, 2)) == [0, 1, 1, 0, 0]
+    assert list(solvers.top_weights(scores[::-1], 2)) == [0, 1, 1, 0, 0]
+
+
 def _precedence_transform_by_loops(feature_map: learners.PrecedenceFeatures, states: np.ndarray) -> np.ndarray:
     bits = states > 0.5
     graph = feature_map.graph_
@@ -103,6 +220,9 @@ def test_precedence_transform_equals_the_per_action_loops() -> None:
         feature_map = learners.PrecedenceFeatures(N_ACTIONS, min_support=min_support).fit(
             demos, rng.random(len(demos)))
         assert np.array_equal(feature_map.transform(states), _precedence_transform_by_loops(feature_map, states))
+    # an action without an effect (the idle one) that follows another
+    feature_map.graph_ = PrecedenceGraph(effects=(0, 1, 2, 3, 4, -1), predecessors=((), (), (), (), (1, 2, 3), (0,)))
+    assert np.array_equal(feature_map.transform(states), _precedence_transform_by_loops(feature_map, states))
 
 
 def test_tpg_transform_equals_the_per_term_loop() -> None:
