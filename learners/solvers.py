@@ -337,7 +337,7 @@ def _objective(scores: np.ndarray, lam: np.ndarray, w: np.ndarray, n_trusted: fl
 
 
 def _alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None,
+               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | _Step | None = None,
                fits: _Fits | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
@@ -382,11 +382,20 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
                       max_iter: int = 50, tol: float = 1e-8, n_swap_tries: int = 12) -> Solution:
     """Alternate the LP in w and the logistic regression in λ from each start, keep the best,
     then polish it by screened 1-swaps, with the best start's feature map held fixed (the
-    polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round."""
+    polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round.
+
+    With α > 0 each later start's first λ-step begins at the first start's (w ≡ M/D, the
+    mean of the random vertices: on the tea study 3.0 Newton iterations a start against
+    4.5 from the best solution's λ, which is a vertex among them); with α = 0, where the
+    start may decide the minimiser, at the best solution's λ."""
     best: Solution | None = None
     fits = _Fits(alpha)
+    centre: _Step | None = None  # the first start's first λ-step
     for w0 in starts:
-        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best, fits=fits)
+        warm_from = centre if alpha > 0 and centre is not None else best
+        solution = _alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=warm_from, fits=fits)
+        if centre is None:
+            centre = fits.known.get((id(build(w0)[0]), w0.tobytes()))
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
