@@ -287,6 +287,7 @@ class DeferredCamera:
             stream.log("camera", jpeg_image(picture, self.jpeg_quality))
 
     def close(self) -> None:
+        """Free the renderer's GL context (frames not yet drawn are lost)."""
         self.renderer.close()
 
 
