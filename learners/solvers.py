@@ -24,6 +24,13 @@ one that does not returns the same problem every time.
   ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are solved exactly
   (alternating again from each accepted swap). With a map rebuilt from w, Λ of
   different starts is compared across their maps: a heuristic, not a descent.
+
+  What a candidate swap does is decided without fitting it to the tolerance: its λ-step
+  and the w-step after it are certain as soon as the α-strong convexity of Λ(·, w)
+  bounds them (:func:`_fit_swaps`); every other candidate is alternated exactly. Ties
+  in ℓ_d (and in the screen) are ties to :data:`TIE_DECIMALS` decimals, broken by index:
+  which of two equally well explained demonstrations is trusted does not depend on
+  round-off.
 """
 
 from __future__ import annotations
@@ -412,8 +419,8 @@ def _predicted_swap_changes(solution: Solution, scores: np.ndarray, n_trusted: f
     """Candidate pairs (i trusted → out, j untrusted → in) and their predicted ΔΛ (see the module docstring),
     from ``scores`` = ℓ(λ) and ``hessian`` = ∇²_λ Λ at the solution (``inverse``: its inverse, when known).
 
-    With g_ij = (a_i − b_j)/M (a_i = ∇ℓ_i, b_j = ∇ℓ_j), gᵀH⁻¹g = (a_iᵀH⁻¹a_i − 2 a_iᵀH⁻¹b_j + b_jᵀH⁻¹b_j)/M²:
-    one solve per demonstration rather than per pair."""
+    With g_ij = (a_i − b_j)/M (a_i = ∇ℓ_i, b_j = ∇ℓ_j),
+    gᵀH⁻¹g = (a_iᵀH⁻¹a_i − 2 a_iᵀH⁻¹b_j + b_jᵀH⁻¹b_j)/M²: one solve per demonstration, not per pair."""
     problem, lam, w = solution.problem, solution.lam, solution.weights
     trusted, untrusted = np.flatnonzero(w == 1.0), np.flatnonzero(w == 0.0)
     rounded = np.round(scores, TIE_DECIMALS)
@@ -582,8 +589,8 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     current solution's inverse Hessian (``inverse``; a swap changes two of the M trusted
     demonstrations, so H barely changes), :class:`_ChordFits`. A candidate is decided as
     soon as its outcome is certain: Λ(λ_ij, w_ij) < Λ now (it improves: alternate), or
-    Λ(λ_ij, w_ij) ≥ Λ now and its w-step top_weights(ℓ(λ_ij)) known (:func:`_known_tops`):
-    it stays at w_ij, goes back to the current w (a fixed point when ``at_fixed_point``),
+    Λ(λ_ij, w_ij) ≥ Λ now and its w-step top_weights(ℓ(λ_ij)) known
+    (:func:`_certain_w_steps`): it stays at w_ij, goes back to the current w (a fixed point when ``at_fixed_point``),
     or goes elsewhere (alternate). A candidate whose ‖∇Λ‖ falls below ``tol`` is decided
     on its numbers as they are, as the λ-steps are; one whose ‖∇Λ‖ stalls is left
     undecided. The tests cost as much as a step; they are made when some candidate's ε has
@@ -625,8 +632,8 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
             no_better = open_ & (value - grad_norm ** 2 / (2 * alpha) >= threshold)
             if no_better.any():
                 swap_scores = fits.scores()
-                w_next, known, gap = _known_tops(swap_scores, fits.error_per_gradient * grad_norm, exact, whole,
-                                                 n_trusted, integral)
+                w_next, known, gap = _certain_w_steps(swap_scores, fits.error_per_gradient * grad_norm, exact,
+                                                      whole, n_trusted, integral)
                 stays = np.all(w_next == swapped, axis=1)
                 back = at_fixed_point & ~stays & np.all(w_next == w, axis=1)
                 decided = no_better & known
@@ -641,8 +648,8 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     return lam, outcome
 
 
-def _known_tops(scores: np.ndarray, error: np.ndarray, exact: np.ndarray, whole: int, n_trusted: float,
-                integral: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _certain_w_steps(scores: np.ndarray, error: np.ndarray, exact: np.ndarray, whole: int, n_trusted: float,
+                     integral: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For each row of ``scores`` (S, D): top_weights of it (S, D); whether that is also
     top_weights of every ℓ with |ℓ_d − scores_d| ≤ ``error`` for all d (S,) — for an integer
     M = ``whole``, the M-th and (M+1)-th largest scores more than 2·error apart, and more

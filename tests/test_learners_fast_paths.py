@@ -67,15 +67,15 @@ def test_count_matrix_products_equal_the_sparse_ones() -> None:
     plain = sparse.csr_matrix((1.0 / stacked.lengths[stacked.demo_index], (stacked.demo_index, rows)),
                               shape=counts.shape)
     plain.sum_duplicates()
-    assert np.array_equal(counts.dense if hasattr(counts, "dense") else counts.rows(range(len(demos))),
-                          plain.toarray())
+    assert np.array_equal(counts.rows(range(len(demos))), plain.toarray())
     rng = np.random.default_rng(0)
     x, w, matrix = rng.normal(size=counts.shape[1]), rng.random(len(demos)), rng.normal(size=(counts.shape[1], 3))
     assert np.array_equal(counts.times(x), plain @ x)  # same order of summation: bit for bit
     assert np.array_equal(counts.transposed_times(w), plain.T.tocsr() @ w)
     np.testing.assert_allclose(counts.times(matrix), plain @ matrix, rtol=1e-13)
     np.testing.assert_allclose(counts.times(matrix, np.array([4, 1])), (plain @ matrix)[[4, 1]], rtol=1e-13)
-    np.testing.assert_allclose(counts.rows_difference([1, 2], [3, 0]), plain[[1, 2]].toarray() - plain[[3, 0]].toarray())
+    np.testing.assert_allclose(counts.rows_difference([1, 2], [3, 0]),
+                               plain[[1, 2]].toarray() - plain[[3, 0]].toarray())
     ell = problem.demo_loglik(rng.normal(size=problem.n_features))
     assert ell[-2] == ell[0] and ell[-1] == ell[1]
 
@@ -98,9 +98,10 @@ def _graph_by_weighted_sums(stacked, n_actions: int, w: np.ndarray, min_support:
     for a in range(n_actions):
         at = last[stacked.actions[last] == a]
         total = step_weights[at].sum()
-        predecessors.append(tuple(b for b in range(n_actions) if effects[b] >= 0 and effects[b] != effects[a] and total > 0
-                                  and step_weights[at] @ (stacked.states[at, effects[b]] > 0.5) / total
-                                  >= min_support * (1 - RATE_TOLERANCE)))
+        predecessors.append(tuple(
+            b for b in range(n_actions) if effects[b] >= 0 and effects[b] != effects[a] and total > 0
+            and step_weights[at] @ (stacked.states[at, effects[b]] > 0.5) / total
+            >= min_support * (1 - RATE_TOLERANCE)))
     return PrecedenceGraph(effects=tuple(effects), predecessors=tuple(predecessors))
 
 
