@@ -8,8 +8,9 @@ rows to every QP. Joints are mapped between the two models by name, so the confi
 here is exactly the 14 arm joints. The fingers are rigid in this copy (their joints, tendon,
 equality and actuators are removed): the IK moves arms, the gripper actuator moves fingers.
 
-Each control tick solves one QP over the joint displacement ``dq`` (daqp, given the problem in
-the compact form of :mod:`teabot.motion.qp`)::
+Each IK step (every ``ik_period`` control ticks of :class:`teabot.motion.ArmMotion`) solves one QP
+over the joint displacement ``dq`` (daqp, given the problem in the compact form of
+:mod:`teabot.motion.qp`)::
 
     min  sum_i || W_i (J_i dq - e_i) ||^2 + damping ||dq||^2
     s.t. q_min <= q + dq <= q_max                 (ConfigurationLimit, gain 0.95)
@@ -87,7 +88,8 @@ class DualArmIK:
 
     Args:
         base_pos, base_quat: world pose of ``yumi_body`` in the scene.
-        control_dt: the control period (s) one :meth:`step` integrates over.
+        control_dt: the period (s) one :meth:`step` integrates over (``ArmMotion`` passes its
+            IK period, ``ik_period * control_dt``).
         speed_scale: fraction of the fact-sheet joint speeds the IK may use (smoothness).
         table_height: world z of the table top.
     """
