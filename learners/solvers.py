@@ -554,11 +554,12 @@ class _ChordFits:
     def gradient(self) -> tuple[np.ndarray, np.ndarray]:
         """∇Λ(λ_s, w_s) (S, K) and its norms (S,), at the current iterates."""
         logits = (self.lam @ self.layout.flat_t - self.shift).reshape(len(self.lam), self.n_actions, self.n_states)
-        exp = np.exp(logits)
-        self._logits, self._total = logits, exp.sum(axis=1, keepdims=True)
-        grad = (exp * (self.state_weights / self._total)).reshape(len(self.lam), -1) @ self.layout.flat
-        grad += self.alpha * self.lam - self.pull
-        return grad, np.sqrt(np.einsum("sk,sk->s", grad, grad))
+        with np.errstate(over="ignore", invalid="ignore"):  # a runaway fit overflows: its norm is not finite
+            exp = np.exp(logits)
+            self._logits, self._total = logits, exp.sum(axis=1, keepdims=True)
+            grad = (exp * (self.state_weights / self._total)).reshape(len(self.lam), -1) @ self.layout.flat
+            grad += self.alpha * self.lam - self.pull
+            return grad, np.sqrt(np.einsum("sk,sk->s", grad, grad))
 
     def values(self) -> np.ndarray:
         """Λ(λ_s, w_s) (S,), at the iterates of the last :meth:`gradient`."""
@@ -614,6 +615,7 @@ def _fit_swaps(solution: Solution, scores: np.ndarray, pairs: Sequence[tuple[int
     two_steps_ago, last_step = np.full(n_pairs, np.inf), np.full(n_pairs, np.inf)
     for step in range(max_steps + 1):
         grad, grad_norm = fits.gradient()
+        open_ &= np.isfinite(grad_norm)  # a fit that ran away is left undecided, to an exact alternation
         # a fit whose ‖∇Λ‖ has not fallen by a tenth in two steps is not converging (H is too far
         # from its own, e.g. for a swap bringing in states the current trusted set never visits):
         # it is left undecided, to an exact alternation
