@@ -9,9 +9,10 @@ speed-limited step toward the TCP target of the path *at the end of its period*,
 in between hand the servos the straight line from the previous IK solution to the new one,
 ``q_ref = q_from + (i / ik_period) (q_to - q_from)`` at the i-th tick. The servo target thus
 still moves every tick (the same reference, within the curvature of the joint path over 40 ms,
-as an IK step every tick), while the QP, the costliest part of the control, runs half as often. The IK never reads the measured joints during a
-move: between commands the servo targets in ``data.ctrl`` *are* the reference, so a payload
-that makes the arm sag a little does not accumulate into the next move.
+as an IK step every tick), while the QP, the costliest part of the control, runs half as often.
+The IK never reads the measured joints during a move: between commands the servo targets in
+``data.ctrl`` *are* the reference, so a payload that makes the arm sag a little does not
+accumulate into the next move.
 
 Velocity feed-forward. A position servo ``kp (u - q) - kv qdot`` that is handed ``u = q_ref``
 trails a moving reference by ``(kv / kp) qdot`` (60 ms on the big joints: 15 mm of TCP at
