@@ -158,7 +158,37 @@ def test_driving_one_arm_into_the_other_reports_a_collision() -> None:
     assert (result.ok, result.reason) == (False, "collision")
 
 
+def _servo_targets_of_a_move(ik_period: int) -> np.ndarray:
+    """The right arm's servo targets at every control tick of one 15 cm move, (ticks, 7)."""
+    bench = Bench()
+    motion = ArmMotion(bench, ik_period=ik_period)
+    actuators = motion.arms["r"].actuators
+    targets = []
+    step = bench.step
+
+    def recording_step(n: int = 1) -> None:
+        targets.append(bench.data.ctrl[actuators].copy())
+        step(n)
+
+    bench.step = recording_step
+    start = motion.tcp_pose("r")[0]
+    assert motion.move_tcp("r", start + np.array([0.0, 0.15, 0.0])).ok
+    return np.array(targets)
+
+
+def test_the_servo_reference_moves_every_tick_between_ik_steps() -> None:
+    """With the IK every second tick, the servos still get a new target every tick, and the
+    targets stay within a fraction of a degree of those of an IK step every tick."""
+    every_tick, every_second = _servo_targets_of_a_move(1), _servo_targets_of_a_move(2)
+    moving = np.linalg.norm(np.diff(every_second, axis=0), axis=1) > 1e-4
+    assert moving[2:-10].all()  # no staircase while the path runs (it ends at rest)
+    ticks = min(len(every_tick), len(every_second))
+    assert np.max(np.abs(every_tick[:ticks] - every_second[:ticks])) < 0.006  # rad (measured 0.003)
+
+
 def test_bad_commands_are_rejected() -> None:
+    with pytest.raises(ValueError, match="ik_period"):
+        ArmMotion(Bench(), ik_period=0)
     motion = ArmMotion(Bench())
     with pytest.raises(ValueError, match="arm"):
         motion.move_tcp("x", np.zeros(3))
