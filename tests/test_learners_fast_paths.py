@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 import learners
-import learners.solvers as solvers
+import learners.alternation as alternation
+import learners.newton as newton
+import learners.swaps as swaps
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
 from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph, last_occurrences
@@ -142,7 +144,7 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
     rng = np.random.default_rng(2)
     w = np.r_[np.ones(5), 0.5, 0.0, 0.0]  # some states unvisited, one fractional weight
     lam = rng.normal(size=problem.n_features)
-    kernel = solvers._Kernel(problem, w, 5.5, 0.03)
+    kernel = newton.Kernel(problem, w, 5.5, 0.03)
     value, grad, mass = kernel.evaluate(lam)
     expected_value, expected_grad = problem.lambda_objective(lam, w, 5.5, 0.03)
     assert value == pytest.approx(expected_value, rel=1e-12)
@@ -155,8 +157,8 @@ def test_batched_swap_fits_change_nothing(seed: int, monkeypatch: pytest.MonkeyP
     demos = random_problem(seed, n_demos=10)
     fast = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
     # every candidate undecided: each is alternated exactly, as without the batched fits
-    monkeypatch.setattr(solvers, "_fit_swaps", lambda solution, scores, pairs, *args: (
-        np.repeat(solution.lam[None, :], len(pairs), axis=0), np.full(len(pairs), solvers.UNDECIDED)))
+    monkeypatch.setattr(swaps, "fit_swaps", lambda solution, scores, pairs, *args: (
+        np.repeat(solution.lam[None, :], len(pairs), axis=0), np.full(len(pairs), swaps.UNDECIDED)))
     plain = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
     assert fast.objective_ == pytest.approx(plain.objective_, abs=1e-10)
     assert np.array_equal(fast.weights_, plain.weights_)
@@ -170,22 +172,22 @@ def test_early_swap_decisions_are_those_of_converged_fits(seed: int, monkeypatch
     model = learners.RMaxEnt(features, n_trusted=8, refit_features=False, n_swap_tries=0)
     stacked = stack_demos(demos, features.n_actions)
     build = model._builder(demos, stacked)
-    fits = solvers._Fits(model.alpha)
-    solution = solvers._alternate(build, np.full(len(demos), 8 / len(demos)), 8.0, model.alpha, 50, 1e-8, fits=fits)
+    fits = alternation.Fits(model.alpha)
+    solution = alternation.alternate(build, np.full(len(demos), 8 / len(demos)), 8.0, model.alpha, 50, 1e-8, fits=fits)
     step = fits.step_of(solution)
     hessian = step.fit.hessian(solution.problem, solution.weights, 8.0, model.alpha)
-    inverse = solvers._inverse(hessian)
-    trusted, untrusted, change = solvers._predicted_swap_changes(solution, step.scores, 8.0, hessian, inverse)
+    inverse = swaps.cholesky_inverse(hessian)
+    trusted, untrusted, change = swaps.predicted_swap_changes(solution, step.scores, 8.0, hessian, inverse)
     order = np.argsort(change, axis=None, kind="stable")[:10]
     pairs = [(trusted[k // len(untrusted)], untrusted[k % len(untrusted)]) for k in order]
-    at_fixed_point = np.array_equal(solvers.top_weights(step.scores, 8.0), solution.weights)
-    _, early = solvers._fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point)
+    at_fixed_point = np.array_equal(alternation.top_weights(step.scores, 8.0), solution.weights)
+    _, early = swaps.fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point)
     # no useful bound on ℓ: a candidate is decided only when its fit meets the tolerance
-    monkeypatch.setattr(solvers._ActionMajor, "gradient_bound", property(lambda layout: 1e300))
-    _, converged = solvers._fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point,
+    monkeypatch.setattr(newton.ActionMajor, "gradient_bound", property(lambda layout: 1e300))
+    _, converged = swaps.fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point,
                                       max_steps=200)
-    decided = early != solvers.UNDECIDED
-    assert np.all(converged[decided] != solvers.UNDECIDED)
+    decided = early != swaps.UNDECIDED
+    assert np.all(converged[decided] != swaps.UNDECIDED)
     assert np.array_equal(early[decided], converged[decided])
     if not seed % 2:  # (on the chain task most converge; some swaps on noisy random data stall)
         assert decided.any()
@@ -194,8 +196,8 @@ def test_early_swap_decisions_are_those_of_converged_fits(seed: int, monkeypatch
 def test_near_ties_are_broken_by_index() -> None:
     """Scores equal but for round-off: the lower index is trusted, whichever is larger by 1e-16."""
     scores = np.array([-0.7, -0.3 + 1e-16, -0.3, -0.3 - 2e-16, -0.9])
-    assert list(solvers.top_weights(scores, 2)) == [0, 1, 1, 0, 0]
-    assert list(solvers.top_weights(scores[::-1], 2)) == [0, 1, 1, 0, 0]
+    assert list(alternation.top_weights(scores, 2)) == [0, 1, 1, 0, 0]
+    assert list(alternation.top_weights(scores[::-1], 2)) == [0, 1, 1, 0, 0]
 
 
 def _precedence_transform_by_loops(feature_map: learners.PrecedenceFeatures, states: np.ndarray) -> np.ndarray:

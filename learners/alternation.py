@@ -1,0 +1,143 @@
+"""Block-coordinate descent on Fig. 2: the λ-step and the w-step in turn (see :mod:`learners.solvers`).
+
+For fixed λ the best w keeps the M best-explained demonstrations (:func:`top_weights`); for
+fixed w the best λ is the convex λ-step (:mod:`learners.newton`). :func:`alternate` takes the
+two in turn until w repeats; :class:`Fits` keeps the λ-steps solved so far, so that starts
+whose paths meet do not solve them again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from learners.loglinear import LogLinearProblem
+from learners.newton import LambdaFit, solve_lambda
+
+Builder = Callable[[np.ndarray], tuple[LogLinearProblem, Any]]
+
+
+@dataclass(frozen=True)
+class Solution:
+    """A solver's answer: λ, w, Λ(λ, w), iterations, and the problem it was evaluated on."""
+
+    lam: np.ndarray
+    weights: np.ndarray
+    objective: float
+    n_iter: int
+    problem: LogLinearProblem
+    feature_map: Any
+
+
+# Scores (ℓ_d, and the predicted changes of swaps) that agree to this many decimals are
+# ties, broken by index: demonstrations explained equally well in exact arithmetic differ
+# by round-off, which must not decide which of them is trusted (it depends on the order
+# of summation, and changed the path of the solver as its arithmetic was rearranged).
+TIE_DECIMALS = 10
+
+
+def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
+    """argmax_w w·scores over {Σw = M, 0 ≤ w ≤ 1}: 1 on the ⌊M⌋ highest scores, M − ⌊M⌋
+    on the next; ties (:data:`TIE_DECIMALS`) go to the lower index."""
+    order = np.argsort(-np.round(scores, TIE_DECIMALS), kind="stable")
+    whole = int(np.floor(n_trusted + 1e-12))
+    w = np.zeros(len(scores))
+    w[order[:whole]] = 1.0
+    if whole < len(scores):
+        w[order[whole]] = n_trusted - whole
+    return w
+
+
+
+@dataclass(frozen=True)
+class Step:
+    """One λ-step and the w-step after it: λ = argmin Λ(·, w), ℓ(λ), top_weights(ℓ(λ))."""
+
+    problem: LogLinearProblem
+    fit: LambdaFit
+    scores: np.ndarray
+    w_next: np.ndarray
+
+    @property
+    def lam(self) -> np.ndarray:
+        return self.fit.lam
+
+
+class Fits:
+    """The λ-steps solved so far, by (problem, w): with α > 0 each has a unique answer, so a
+    start whose path meets another's (the same w on the same map) reuses its λ and w-step
+    instead of solving them again. With α = 0 none is reused (where Newton starts may
+    decide which minimiser it finds); the last one per key is kept all the same, for the
+    Hessian at a solution (:meth:`hessian`)."""
+
+    def __init__(self, alpha: float) -> None:
+        self.enabled = alpha > 0
+        self.known: dict[tuple[int, bytes], Step] = {}
+
+    def fit(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
+            lam0: np.ndarray | None, tol: float) -> Step:
+        """λ = argmin Λ(·, w) and the w-step after it, top_weights(ℓ(λ))."""
+        key = (id(problem), w.tobytes())
+        hit = self.known.get(key) if self.enabled else None
+        if hit is not None and hit.problem is problem:
+            return hit
+        fit = solve_lambda(problem, w, n_trusted, alpha, lam0, tol)
+        scores = problem.demo_loglik(fit.lam)
+        step = Step(problem, fit, scores, top_weights(scores, n_trusted))
+        self.known[key] = step
+        return step
+
+    def step_of(self, solution: Solution) -> Step | None:
+        """The step that gave ``solution`` (its λ, on its problem, at its w), if kept."""
+        step = self.known.get((id(solution.problem), solution.weights.tobytes()))
+        return step if step is not None and step.problem is solution.problem and step.lam is solution.lam else None
+
+
+def objective_from_scores(scores: np.ndarray, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
+    """Λ(λ, w) from ℓ(λ) (:meth:`LogLinearProblem.objective`, without computing ℓ again)."""
+    return float(-(w @ scores) / n_trusted + 0.5 * alpha * lam @ lam)
+
+
+def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
+               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | Step | None = None,
+               fits: Fits | None = None) -> Solution:
+    """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
+
+    With a fixed feature map Λ falls at every step and the loop ends at a fixed point
+    (w is the best response to λ and λ to w). A map rebuilt from w can make the path
+    cycle (the graph changes w, w changes the graph back); a w seen before ends it there.
+    ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features); so does
+    ``warm_from``'s λ where :func:`can_warm` allows (where Newton starts then only changes
+    how fast it gets to the unique minimiser); a rebuilt map's λ-step starts from the
+    previous λ likewise.
+    """
+    problem, feature_map = build(w)
+    if lam0 is None and warm_from is not None and can_warm(warm_from.problem, problem, alpha):
+        lam0 = warm_from.lam
+    fits = Fits(alpha) if fits is None else fits
+    step = fits.fit(problem, w, n_trusted, alpha, lam0, tol)
+    seen = {w.tobytes()}
+    n_iter = 0
+    while n_iter < max_iter:
+        n_iter += 1
+        if step.w_next.tobytes() in seen:
+            break
+        w = step.w_next
+        seen.add(w.tobytes())
+        next_problem, feature_map = build(w)
+        warm = step.lam if next_problem is problem or can_warm(problem, next_problem, alpha) else None
+        problem = next_problem
+        step = fits.fit(problem, w, n_trusted, alpha, warm, tol)
+    return Solution(step.lam, w, objective_from_scores(step.scores, step.lam, w, n_trusted, alpha), n_iter, problem,
+                    feature_map)
+
+
+def can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float) -> bool:
+    """Whether λ of ``previous`` may start Newton on ``problem``: the same problem, or (α > 0:
+    a strictly convex λ-problem whose unique minimiser Newton finds from anywhere) features
+    of the same length, whose λ is a better guess than 0 (a graph rebuilt from nearby
+    weights gives nearly the same features)."""
+    return previous is problem or (alpha > 0 and previous.n_features == problem.n_features)
+
