@@ -3,8 +3,8 @@
 All stepping goes through :meth:`TeaEnv.step`. It advances MuJoCo in physics steps of
 4 ms and, once every control tick (``control_dt`` = 20 ms of simulated time, 50 Hz), also
 advances what MuJoCo does not model: the kettle's switch latch and heater
-(:mod:`teabot.kettle`), the temperature of every water particle, the stirring tracker
-(:mod:`teabot.stirring`), and then calls the observers. The six task bits are read off
+(:mod:`teabot.kettle`), every second tick the temperature of every water particle and the
+stirring tracker (:mod:`teabot.stirring`), and then calls the observers. The six task bits are read off
 the physics by :meth:`TeaEnv.state` (:mod:`teabot.readout`).
 """
 

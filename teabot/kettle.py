@@ -9,7 +9,7 @@ the water loses heat to the room by Newton's law,
 
     dT/dt = heating_rate · [on] − (T − ambient) / cooling_time,
 
-integrated exactly over each control tick for the cooling part (cooling_time is real: a
+integrated exactly over each step it is given for the cooling part (cooling_time is real: a
 kettle of boiled water stays above 90 °C for about ten simulated minutes).
 """
 
@@ -96,7 +96,7 @@ class ParticleTemperatures:
     def update(self, in_kettle: np.ndarray, kettle_temperature: float, dt: float) -> None:
         """Advance by ``dt`` seconds; ``in_kettle`` is a boolean mask over the particles."""
         decay = math.exp(-dt / self.cooling_time)
-        temperatures = self.temperatures_  # in place: this runs every control tick
+        temperatures = self.temperatures_  # in place: this runs at every survey (25 Hz)
         temperatures -= self.ambient
         temperatures *= decay
         temperatures += self.ambient

@@ -103,11 +103,12 @@ class CupReadout:
         return Contents(*(int(n) for n in np.add.reduceat(inside.astype(int), self._starts)))
 
     def survey(self, data: mujoco.MjData) -> tuple[np.ndarray, Contents, np.ndarray | None]:
-        """What a control tick needs, in one pass: the mask of the water particles in the
-        kettle (as :meth:`water_in_kettle`), the cup's contents (as :meth:`contents`) and the
-        spoon tip in the cup's frame (origin mid-height on the axis), or ``None`` when the tip
-        is outside the cup. The volumes' containment test (:class:`CylinderVolume`) is done
-        here for all points and all three volumes in one batched transform."""
+        """What the env's survey needs (every second control tick), in one pass: the mask of
+        the water particles in the kettle (as :meth:`water_in_kettle`), the cup's contents
+        (as :meth:`contents`) and the spoon tip in the cup's frame (origin mid-height on the
+        axis), or ``None`` when the tip is outside the cup. The volumes' containment test
+        (:class:`CylinderVolume`) is done here for all points and all three volumes in one
+        batched transform."""
         points, n = self._points, len(self._counted)
         np.take(data.xipos, self._counted, axis=0, out=points[:n])
         points[n] = data.site_xpos[self.spoon_tip]

@@ -1,7 +1,7 @@
 """The stirring tracker: how far the spoon tip has gone around the cup's axis.
 
-Each control tick it is given the spoon tip in the cup's frame (or ``None`` when the tip is
-outside the cup's inner volume). While the tip is inside and at least ``min_radius`` off
+At each survey of the scene (every second control tick) it is given the spoon tip in the
+cup's frame (or ``None`` when the tip is outside the cup's inner volume). While the tip is inside and at least ``min_radius`` off
 the axis, the tracker adds the change of its polar angle θ = atan2(y, x), wrapped to
 (−π, π], to an accumulator A. The cup counts as stirred once |A| ≥ ``full_turn`` (2π: one
 turn, either way round), and stays stirred until an ingredient goes in: whenever the count
@@ -36,7 +36,7 @@ class StirTracker:
         """Clear the stir if some kind of thing in the cup outnumbers its previous maximum."""
         if len(self._most_contents) != len(contents):
             self._most_contents = [0] * len(contents)
-        if list(contents) == self._most_contents:  # the usual tick: nothing new (this runs every tick)
+        if list(contents) == self._most_contents:  # the usual case: nothing new (this runs at every survey)
             return
         if any(now > most for now, most in zip(contents, self._most_contents)):
             self.angle_, self.stirred_ = 0.0, False

@@ -92,7 +92,7 @@ class CompactIK:
             matrix, bupper, blower = self._no_rows, upper, lower
         sense = self._senses.get(len(bupper))
         if sense is None:
-            sense = self._senses.setdefault(len(bupper), np.zeros(len(bupper), dtype=np.intc))
+            sense = self._senses[len(bupper)] = np.zeros(len(bupper), dtype=np.intc)
         dq, _, exitflag, _ = daqp.solve(hessian, linear, matrix, bupper, blower, sense)
         if exitflag <= 0:
             raise mink.NoSolutionFound("daqp")
