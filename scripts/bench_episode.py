@@ -28,7 +28,7 @@ import numpy as np
 
 from tasks.task import TEA_MADE
 from teabot import TeaEnv
-from teabot.noise import DEFAULT_NOISE_SCALE
+from teabot.primitives.noise import DEFAULT_NOISE_SCALE
 
 EPISODE = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir")
 

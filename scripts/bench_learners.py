@@ -22,7 +22,7 @@ import statistics
 import time
 
 from tasks import generate_study
-from teabot.learning import demo_arrays, make_learner
+from teabot.run.learning import demo_arrays, make_learner
 
 SQP_BUDGET_S = 60.0
 SQP_ALWAYS_UP_TO = 360

@@ -69,7 +69,7 @@ def run_pipeline(seed: int) -> dict[str, Any]:
             import contextlib
             import io
 
-            from teabot.commands import run as run_command
+            from teabot.cli.commands import run as run_command
 
             args = _argparse.Namespace(
                 seed=seed, participants=3, trials=12, adversarial=12, kind="missing", spread="random",

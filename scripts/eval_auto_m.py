@@ -29,7 +29,7 @@ import learners
 from learners.rmaxent import count_within_tolerance
 from learners.solvers import fit_lambda
 from tasks import generate_study
-from teabot.learning import demo_arrays, make_learner
+from teabot.run.learning import demo_arrays, make_learner
 
 N_DEMOS = 36
 ADVERSARY_COUNTS = (3, 6, 9, 12, 15)

@@ -1,20 +1,31 @@
-"""teabot: the embodiment — a simulated ABB YuMi that makes tea in MuJoCo."""
+"""teabot: the embodiment — a simulated ABB YuMi that makes tea in MuJoCo.
+
+One folder per concept: ``world`` (the scene, its props and ``TeaEnv``), ``state`` (the
+six task bits read off the physics: readout, kettle, stirring), ``robot`` (the YuMi's
+model, the grasp assist and the motion layer), ``primitives`` (one motion primitive per
+action), ``run`` (closed-loop execution, demonstrations performed by the robot, the
+learning glue and the ``teabot run`` pipeline), ``recording`` (Rerun), ``cli`` (the
+``teabot`` command) and ``experiments`` (the paper's studies).
+"""
 
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 from typing import Any
+
+ASSETS: Path = Path(__file__).resolve().parent.parent / "assets"  # the MJCF files
 
 # Public name -> the module that defines it. Imported on first use, so that MuJoCo and
 # Rerun load only when needed and `teabot learn` and friends start fast.
 _LAZY: dict[str, str] = {
-    "TeaEnv": "teabot.env",
-    "Recorder": "teabot.recording",
-    "ClosedLoopExecutor": "teabot.closed_loop",
-    "Episode": "teabot.closed_loop",
+    "TeaEnv": "teabot.world.env",
+    "Recorder": "teabot.recording.recorder",
+    "ClosedLoopExecutor": "teabot.run.closed_loop",
+    "ClosedLoopEpisode": "teabot.run.closed_loop",
 }
 
-__all__ = list(_LAZY)
+__all__ = ["ASSETS", *_LAZY]
 
 
 def __getattr__(name: str) -> Any:

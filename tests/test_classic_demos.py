@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from teabot.classic import (
+from teabot.experiments.classic import (
     TASKS,
     accuracy,
     adversarial_demos,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from learners import MaxEnt, StateActionFeatures
-from teabot.classic import adversarial_demos, expert_demos, get_task
-from teabot.classic.study import COLUMNS, DEFAULT_ALPHA, ClassicStudy, n_trusted, run_study
+from teabot.experiments.classic import adversarial_demos, expert_demos, get_task
+from teabot.experiments.classic.study import COLUMNS, DEFAULT_ALPHA, ClassicStudy, n_trusted, run_study
 from teabot.cli import main
 
 

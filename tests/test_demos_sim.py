@@ -12,7 +12,7 @@ import pytest
 
 from tasks import TEA_MADE, Trial, plan_study, read_demos, transition, write_demos
 from teabot.primitives.outcome import UNCHANGED, Outcome
-from teabot.sim_demos import failed_actions, record_demonstration, simulate_study
+from teabot.run.sim_demonstrations import failed_actions, record_demonstration, simulate_study
 
 
 class ScriptedPhysics:
@@ -122,7 +122,7 @@ def _move_body_far_away(env: Any, body: str) -> None:
 
 
 def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened() -> None:
-    from teabot.env import TeaEnv
+    from teabot.world.env import TeaEnv
 
     trial = dataclasses.replace(first_trial(), actions=("switch_kettle", "add_teabag"), label="adversarial")
     env = TeaEnv(seed=trial.seed)

@@ -1,4 +1,4 @@
-"""``teabot learn``, the tea glue (teabot.learning) and the correct-action oracle."""
+"""``teabot learn``, the tea glue (teabot.run.learning) and the correct-action oracle."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from tasks import ACTIONS, EMPTY_CUP, TEA_MADE, generate_study, write_demos
 from tasks.oracle import correct_actions
 from teabot.cli import main
-from teabot.learning import make_learner, plan_makes_tea, plan_tea, fit_learner
+from teabot.run.learning import make_learner, plan_makes_tea, plan_tea, fit_learner
 
 
 @pytest.fixture(scope="module")

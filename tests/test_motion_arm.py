@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from teabot import robot
-from teabot.motion import ArmMotion, DualArmIK
+from teabot.robot.motion import ArmMotion, DualArmIK
 
 DOWN_RIGHT = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # TCP z down, fingers along y
 BOX_HALF = (0.02, 0.02, 0.03)

@@ -6,7 +6,7 @@ import mujoco
 import pytest
 
 from teabot import robot
-from teabot.motion import collisions as c
+from teabot.robot.motion import collisions as c
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from teabot import robot
-from teabot.motion import DualArmIK
+from teabot.robot.motion import DualArmIK
 
 
 def _assert_matches_mink(ik: DualArmIK) -> None:

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from tasks.task import INGREDIENT_ACTIONS, TEA_MADE, transition
-from teabot.env import TeaEnv
-from teabot.noise import DEFAULT_NOISE_SCALE
-from teabot.readout import particle_bodies
+from teabot.world.env import TeaEnv
+from teabot.primitives.noise import DEFAULT_NOISE_SCALE
+from teabot.state.readout import particle_bodies
 
 HOT_C = 90.0
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from teabot import grasp
-from teabot.env import TeaEnv
-from teabot.noise import CLIP_SIGMAS, MotionNoise, clean
+from teabot.robot import grasp
+from teabot.world.env import TeaEnv
+from teabot.primitives.noise import CLIP_SIGMAS, MotionNoise, clean
 
 
 def test_scale_zero_is_the_clean_script() -> None:

@@ -35,7 +35,7 @@ def verify(path: Path) -> subprocess.CompletedProcess[str]:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Recorder, object]:
     """Two seconds of settling, then the kettle switched on and boiled, recorded."""
-    from teabot.env import TeaEnv
+    from teabot.world.env import TeaEnv
 
     path = tmp_path_factory.mktemp("recording") / "kettle.rrd"
     env = TeaEnv(seed=0)
@@ -104,7 +104,7 @@ def test_a_frame_drawn_at_close_is_the_picture_of_the_live_scene() -> None:
     # must be exactly what rendering the live data at that moment would have shown.
     import mujoco
 
-    from teabot.env import TeaEnv
+    from teabot.world.env import TeaEnv
 
     env = TeaEnv(seed=1)
     camera = DeferredCamera(env.model, None, (120, 160), jpeg_quality=80)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import pytest
 
 from tasks.task import ACTION_BIT, BIT_INDEX, EMPTY_CUP, TEA_MADE, transition
-from teabot.closed_loop import HOT_WATER_C, TEA_MADE_REASON, ClosedLoopExecutor, Policy
+from teabot.run.closed_loop import HOT_WATER_C, TEA_MADE_REASON, ClosedLoopExecutor, Policy
 from teabot.primitives.outcome import Outcome
 
 CORRECT_ORDER = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir")

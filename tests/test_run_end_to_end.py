@@ -126,8 +126,8 @@ def teabag_moved_once(base: type) -> type:
 
 
 def test_the_closed_loop_retries_a_grasp_whose_object_was_taken_away() -> None:
-    from teabot.closed_loop import ClosedLoopExecutor
-    from teabot.env import TeaEnv
+    from teabot.run.closed_loop import ClosedLoopExecutor
+    from teabot.world.env import TeaEnv
 
     env = teabag_moved_once(TeaEnv)(seed=0)
     episode = ClosedLoopExecutor(lambda state: "add_teabag", max_steps=2).run(env)
@@ -141,9 +141,9 @@ def test_the_closed_loop_retries_a_grasp_whose_object_was_taken_away() -> None:
 def test_a_teabag_out_of_reach_once_is_retried_and_the_tea_still_made(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import teabot.env
+    import teabot.world.env
 
-    monkeypatch.setattr(teabot.env, "TeaEnv", teabag_moved_once(teabot.env.TeaEnv))
+    monkeypatch.setattr(teabot.world.env, "TeaEnv", teabag_moved_once(teabot.world.env.TeaEnv))
     code, printed, report = teabot_run(["--seed", "0", "--no-record", "--out", str(tmp_path / "retry")], capsys)
     teabag = [step for step in report["executed"] if step["action"] == "add_teabag"]
     assert teabag[0]["attempt"] == 1 and not teabag[0]["ok"], printed
@@ -158,9 +158,9 @@ def test_a_teabag_out_of_reach_once_is_retried_and_the_tea_still_made(
 def test_milk_that_is_gone_ends_in_a_clear_failure_with_report_and_recording(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import teabot.env
+    import teabot.world.env
 
-    class EmptyMilkJug(teabot.env.TeaEnv):
+    class EmptyMilkJug(teabot.world.env.TeaEnv):
         """The milk was tipped out before the episode: its particles lie on the floor."""
 
         def reset(self, seed: int | None = None) -> None:
@@ -168,7 +168,7 @@ def test_milk_that_is_gone_ends_in_a_clear_failure_with_report_and_recording(
             for i, body in enumerate(self.readout.milk):
                 place(self, self.model.body(int(body)).name, on_the_floor(self, i))
 
-    monkeypatch.setattr(teabot.env, "TeaEnv", EmptyMilkJug)
+    monkeypatch.setattr(teabot.world.env, "TeaEnv", EmptyMilkJug)
     out = tmp_path / "no-milk"
     code, printed, report = teabot_run(["--seed", "0", "--max-attempts", "2", "--out", str(out)], capsys)
     assert code == EXIT_FAILED

@@ -18,7 +18,7 @@ import pytest
 from tasks import generate_study, rollout
 from tasks.task import BIT_INDEX
 from teabot.cli import EXIT_FAILED, EXIT_OK, main
-from teabot.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
+from teabot.run.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
 
 SEED = 1
 STUDY = dict(participants=3, trials=12, adversarial=12, spread="systematic", seed=SEED)

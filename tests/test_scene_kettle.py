@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from teabot.kettle import KettleHeater, ParticleTemperatures
+from teabot.state.kettle import KettleHeater, ParticleTemperatures
 
 DT = 0.02
 

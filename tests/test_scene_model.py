@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from teabot import TeaEnv
-from teabot import props
-from teabot.layout import NOMINAL_POSITIONS
-from teabot.readout import CylinderVolume
+from teabot.world import props
+from teabot.world.layout import NOMINAL_POSITIONS
+from teabot.state.readout import CylinderVolume
 
 STANDING = ("cup", "kettle", "milk_jug", "sugar_bowl", "saucer", "spoon_holder", "spoon", "teabag", *props.SUGAR_CUBES)
 

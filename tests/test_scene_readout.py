@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from teabot import TeaEnv
-from teabot import props
-from teabot.kinematic import UPRIGHT, Pose, drive, place, pour
+from teabot.world import props
+from kinematic import UPRIGHT, Pose, drive, place, pour
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from teabot.stirring import StirTracker
+from teabot.state.stirring import StirTracker
 
 
 def circle(tracker: StirTracker, turns: float, radius: float = 0.015, steps_per_turn: int = 50, sign: int = 1) -> None:

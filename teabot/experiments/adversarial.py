@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from teabot.cli import EXIT_OK, UsageError
-from teabot.output import check_writable_folder, write_results
+from teabot.cli.output import check_writable_folder, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
@@ -109,7 +109,7 @@ class Sweep:
 
 def learner_factory(name: str) -> Callable[[int, int], Any]:
     """``make(k, seed)`` for a learner name of :data:`LEARNERS` (k: adversarial among :data:`N_DEMOS`)."""
-    from teabot.learning import make_learner
+    from teabot.run.learning import make_learner
 
     known = lambda k: max(N_DEMOS - k, 1)  # noqa: E731 - M = 0 is no problem to solve
     factories: dict[str, Callable[[int, int], Any]] = {
@@ -129,7 +129,7 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
 
     from tasks import ACTIONS
     from tasks.oracle import correct_actions
-    from teabot.learning import plan_makes_tea, plan_tea
+    from teabot.run.learning import plan_makes_tea, plan_tea
 
     adversarial = np.array([demo.label == "adversarial" for demo in demos])
     flagged = np.asarray(learner.weights_) < FLAG_BELOW
@@ -159,7 +159,7 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
 def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:
     """One row per (spread, hesitation, seed, k, learner), in that order."""
     from tasks import generate_study
-    from teabot.learning import fit_learner
+    from teabot.run.learning import fit_learner
 
     factories = {name: learner_factory(name) for name in sweep.learners}
     for spread in sweep.spreads:

@@ -17,8 +17,8 @@ from typing import Any, Callable
 import numpy as np
 
 from tasks.task import ACTION_BIT, validate_action
-from teabot.motion.arm_motion import ArmMotion
-from teabot.noise import MotionNoise
+from teabot.robot.motion.arm_motion import ArmMotion
+from teabot.primitives.noise import MotionNoise
 from teabot.primitives.drop import add_sugar, add_teabag
 from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, TIMEOUT, Outcome
 from teabot.primitives.pour import add_milk, add_water
@@ -85,7 +85,7 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     """Perform ``action`` in ``env`` with the robot and report what the physics did.
 
     ``noise``: ``None`` or 0 runs the clean script; a scale (>= 0) perturbs waypoints, speeds
-    and pour angles (:class:`teabot.noise.MotionNoise`, drawing from ``env.rng``).
+    and pour angles (:class:`teabot.primitives.noise.MotionNoise`, drawing from ``env.rng``).
     Raises ``ValueError`` for an unknown action or a negative noise scale, never for a
     physical failure.
     """

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from teabot.primitives.outcome import GRASP_FAILED
-from teabot.props import SUGAR_CUBES
+from teabot.world.props import SUGAR_CUBES
 from teabot.primitives.segments import (
     FAST,
     TRANSIT_Z,

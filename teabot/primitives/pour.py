@@ -43,8 +43,8 @@ from teabot.primitives.segments import (
     upright_tilt,
     with_translation,
 )
-from teabot.props import MILK_PREFIX, WATER_PREFIX
-from teabot.readout import CylinderVolume, particle_bodies
+from teabot.world.props import MILK_PREFIX, WATER_PREFIX
+from teabot.state.readout import CylinderVolume, particle_bodies
 
 LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
 POUR_HEIGHT = 0.025  # m of the pour point above the cup's rim

@@ -23,9 +23,10 @@ from typing import Any, Sequence
 import mink
 import numpy as np
 
-from teabot import grasp, robot
-from teabot.motion.arm_motion import ArmMotion
-from teabot.noise import MotionNoise
+from teabot import robot
+from teabot.robot import grasp
+from teabot.robot.motion.arm_motion import ArmMotion
+from teabot.primitives.noise import MotionNoise
 from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
 
 # TCP height (world z, m) for moving between props with an empty hand: the pads' tips clear

@@ -1,0 +1,96 @@
+"""``teabot learn FILE.jsonl``: fit a learner to a demonstration file, show its trust and its plan.
+
+Prints each demonstration's weight (flagged ``*`` when below 0.5: the learner distrusts
+it) and the plan from the empty cup through the symbolic task model. ``--json`` prints
+one JSON object instead: ``weights`` (id → weight), ``flagged`` (ids), ``plan`` (action
+names), ``plan_makes_tea``, ``objective``, ``fit_seconds``, ``n_trusted``. The labels in
+the file are never shown to the learner.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from teabot.cli import EXIT_OK, UsageError
+
+LEARNERS = ("rmaxent", "maxent", "bc")  # teabot.run.learning.LEARNERS; not imported, so --help stays instant
+SOLVERS = ("fast", "sqp")
+FEATURES = ("precedence", "tpg")
+FLAG_BELOW = 0.5
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("learn", help="fit a learner to a demonstration file; print weights, flags and the plan",
+                            description=__doc__.splitlines()[0])
+    parser.add_argument("file", type=Path, metavar="FILE.jsonl", help="demonstrations in the teabot-demo/1 format")
+    parser.add_argument("--learner", choices=LEARNERS, default="rmaxent", help="the learner (default rmaxent)")
+    parser.add_argument("--trusted", default="auto", metavar="M|auto",
+                        help="R-MaxEnt's number of trusted demonstrations M (0 < M <= D), or 'auto' (default)")
+    parser.add_argument("--solver", choices=SOLVERS, default="fast",
+                        help="R-MaxEnt's solver: fast (alternating, default) or sqp (SLSQP, the paper's)")
+    parser.add_argument("--features", choices=FEATURES, default="precedence",
+                        help="log-linear features: precedence (shared-weight strict TPG, hesitations skipped; "
+                             "default) or tpg (the paper's per-action TPG features)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the learner's random restarts / network (default 0)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    parser.set_defaults(func=run)
+
+
+def parse_trusted(text: str) -> float | str:
+    """``"auto"`` or a positive finite number (checked against D once the file is read)."""
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"--trusted must be a number or 'auto', got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise UsageError(f"--trusted must be > 0, got {text!r}")
+    return int(value) if value.is_integer() else value
+
+
+def run(args: argparse.Namespace) -> int:
+    from learners.rmaxent import check_n_trusted
+    from tasks import read_demos
+    from teabot.run.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
+
+    trusted = parse_trusted(args.trusted)
+    if not args.file.is_file():
+        raise UsageError(f"no such demonstration file: {args.file}")
+    demos = read_demos(args.file)
+    if not demos:
+        raise UsageError(f"{args.file} holds no demonstrations")
+    if args.learner == "rmaxent":
+        check_n_trusted(trusted, len(demos))
+    learner = fit_learner(make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
+                                       features=args.features), demos)
+    plan = plan_tea(learner)
+    weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
+    flagged = [demo_id for demo_id, w in weights.items() if w < FLAG_BELOW]
+    report = {
+        "learner": args.learner,
+        "n_trusted": getattr(learner, "n_trusted_", float(len(demos))),
+        "weights": weights,
+        "flagged": flagged,
+        "plan": plan,
+        "plan_makes_tea": plan_makes_tea(plan),
+        "objective": float(learner.objective_),
+        "fit_seconds": float(learner.fit_seconds_),
+    }
+    if args.json:
+        print(json.dumps(report))
+        return EXIT_OK
+    width = max(len(demo_id) for demo_id in weights)
+    for demo in demos:
+        w = weights[demo.id]
+        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' if w < FLAG_BELOW else ''}")
+    print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
+          f"{', '.join(flagged) or 'none'}")
+    print(f"objective {report['objective']:.6f}, fitted in {report['fit_seconds'] * 1000:.1f} ms")
+    print(f"plan from the empty cup: {' -> '.join(plan) or '(nothing)'}  "
+          f"({'makes' if report['plan_makes_tea'] else 'does NOT make'} correct tea)")
+    return EXIT_OK
