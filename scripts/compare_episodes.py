@@ -48,7 +48,7 @@ def run_pipeline(seed: int) -> dict[str, Any]:
     from teabot import TeaEnv
 
     try:  # after the restructure: the pipeline is a library function
-        from teabot.run.pipeline import RunConfig, run_tea  # type: ignore[import-not-found]
+        from teabot.run.pipeline import RunConfig, run_tea
     except ImportError:
         run_tea = None
     envs: list[Any] = []
@@ -62,7 +62,7 @@ def run_pipeline(seed: int) -> dict[str, Any]:
     try:
         if run_tea is not None:
             config = RunConfig(seed=seed, adversarial=12, trusted=24, record=False, out=None)
-            result = run_tea(config, verbose=False)
+            result = run_tea(config, echo=None)
             report = result.report
         else:
             import argparse as _argparse

@@ -88,3 +88,11 @@ def test_correct_actions_follow_the_task_rules() -> None:
     assert all(a in ACTIONS for a in correct_actions((0, 1, 0, 0, 0, 0)))
     with pytest.raises(ValueError):
         correct_actions((0, 1))
+
+
+def test_the_commands_offer_exactly_the_learning_glues_names() -> None:
+    """teabot.cli.choices keeps copies (so that --help does not load the learners): they must agree."""
+    from teabot.cli import choices
+    from teabot.run import learning
+
+    assert (choices.LEARNERS, choices.SOLVERS, choices.FEATURES) == (learning.LEARNERS, learning.SOLVERS, learning.FEATURES)

@@ -56,3 +56,30 @@ def test_an_out_folder_that_cannot_be_written_is_rejected(capsys: pytest.Capture
     # /proc refuses new files even to root, unlike a folder with its write bits cleared.
     code, err = run_cli(["--out", "/proc/teabot-run"], capsys)
     assert code == EXIT_USAGE and "cannot write into /proc" in err and err.count("\n") == 1
+
+
+def test_a_library_error_past_validation_is_a_bug_not_bad_input(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Only argument validation maps a ValueError to exit 2: one raised by the pipeline itself
+    propagates with its traceback (the ``teabot`` script then exits 1)."""
+    import teabot.run.pipeline
+
+    def broken(config: object, echo: object = None) -> None:
+        raise ValueError("a bug in the library")
+
+    monkeypatch.setattr(teabot.run.pipeline, "run_tea", broken)
+    with pytest.raises(ValueError, match="a bug in the library"):
+        main(["run", "--out", str(tmp_path / "run"), "--no-record"])
+    assert "error" not in capsys.readouterr().err
+
+
+def test_the_pipeline_is_a_function_with_its_own_errors() -> None:
+    from teabot.run.pipeline import ConfigError, RunConfig
+
+    config = RunConfig(participants=2, trials=6)
+    assert (config.adversarial, config.trusted) == (4, 8)  # a third adversarial, M = D - K
+    with pytest.raises(ConfigError, match="trusted 13: must be in 1..12"):
+        RunConfig(participants=2, trials=6, trusted=13)
+    with pytest.raises(ValueError, match="learner must be one of"):
+        RunConfig(learner="dagger")

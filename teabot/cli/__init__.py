@@ -4,8 +4,10 @@ Each module in :mod:`teabot.cli.commands` exposes ``register(subparsers)``, whic
 parser and sets ``func(args) -> int``. Modules import their heavy dependencies
 (MuJoCo, scipy, Rerun) inside ``func`` so that ``teabot --help`` stays instant.
 
-Bad input is a :class:`UsageError` (or a ``ValueError`` from the libraries): one line on
-stderr and exit code 2, never a traceback.
+Bad input is a :class:`UsageError`: one line on stderr and exit code 2, never a traceback.
+A command turns the libraries' own ``ValueError`` into one only around the validation of
+its arguments (:func:`bad_input`); anywhere else an exception is a bug, reported with its
+traceback and exit code 1.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from typing import Sequence
+from contextlib import contextmanager
+from typing import Iterator, Sequence
 
 # The modules that register the subcommands, in the order ``teabot --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -30,6 +33,16 @@ EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 class UsageError(Exception):
     """Bad input from the user: reported in one line, exit code 2."""
+
+
+@contextmanager
+def bad_input(*errors: type[Exception]) -> Iterator[None]:
+    """Inside: a ``ValueError`` (or one of ``errors``) raised by a library about the user's
+    input is a :class:`UsageError` with the same message. Wrap argument validation only."""
+    try:
+        yield
+    except errors or (ValueError,) as exc:
+        raise UsageError(str(exc)) from None
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -61,7 +74,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (UsageError, ValueError) as exc:
+    except UsageError as exc:
         sys.stderr.write(f"teabot {args.command}: error: {exc}\n")
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -34,16 +34,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
-from teabot.cli import EXIT_OK, UsageError
-from teabot.cli.output import check_writable_folder, write_results
+from tasks.adversaries import KINDS, SPREADS
+from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.run.output import check_writable_folder, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
-SPREADS = ("random", "systematic")
-KINDS = ("missing", "cold")
 HESITATIONS = (0.0, 0.1, 0.2)
 LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "maxent", "maxent-paper", "bc")
-FLAG_BELOW = 0.5
 ACCURATE = 0.99  # "holds at full accuracy" in the printed summary
 COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner", "n_trusted", "precision", "recall",
            "plan_ok", "accuracy", "expected_accuracy", "fit_seconds")
@@ -129,10 +127,10 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
 
     from tasks import ACTIONS
     from tasks.oracle import correct_actions
-    from teabot.run.learning import plan_makes_tea, plan_tea
+    from teabot.run.learning import TRUST_THRESHOLD, plan_makes_tea, plan_tea
 
     adversarial = np.array([demo.label == "adversarial" for demo in demos])
-    flagged = np.asarray(learner.weights_) < FLAG_BELOW
+    flagged = np.asarray(learner.weights_) < TRUST_THRESHOLD
     hits = int(np.sum(flagged & adversarial))
     visited = [state for demo in demos if demo.label == "correct" for state in demo.states if correct_actions(state)]
     accuracy = expected_accuracy = math.nan
@@ -273,11 +271,12 @@ def _parse_list(text: str, convert: Callable[[str], Any], option: str) -> tuple[
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    sweep = Sweep(seeds=args.seeds, k_step=args.k_step,
-                  hesitations=_parse_list(args.hesitation, float, "--hesitation"),
-                  spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
-                  learners=_parse_list(args.learners, str, "--learners"))
-    check_writable_folder(args.out)
+    with bad_input():
+        sweep = Sweep(seeds=args.seeds, k_step=args.k_step,
+                      hesitations=_parse_list(args.hesitation, float, "--hesitation"),
+                      spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
+                      learners=_parse_list(args.learners, str, "--learners"))
+        check_writable_folder(args.out)
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False, disable=None))
     written = write_results(args.out, rows, {"results.csv": write_csv, "adversarial.png": plot})
     print(summary(rows))

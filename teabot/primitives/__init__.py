@@ -12,6 +12,7 @@ Physical failures never raise; the arm lets go of what it holds and returns to t
 
 from __future__ import annotations
 
+import weakref
 from typing import Any, Callable
 
 import numpy as np
@@ -60,17 +61,23 @@ BIT_NOT_SET: dict[str, str] = {
 }
 
 
+# env -> the ArmMotion the primitives drive it with. Kept here, not on the environment (the
+# world knows nothing of the primitives' motion layer), and weakly: the entry goes with its
+# env (the ArmMotion reaches its env through a weak proxy, or the entry would keep it alive).
+_MOTIONS: weakref.WeakKeyDictionary[Any, ArmMotion] = weakref.WeakKeyDictionary()
+
+
 def motion_for(env: Any) -> ArmMotion:
     """The motion layer the primitives drive ``env`` with: built on first use (about 8 ms:
-    the IK's configuration, tasks and limits) and kept on the environment as
-    ``env.motion_layer``. Each action resumes it from the servo targets in ``env.data.ctrl``
-    (every move starts from them), so nothing of one action's motion carries into the next."""
-    motion = getattr(env, "motion_layer", None)
-    if isinstance(motion, ArmMotion) and motion.env is env:
+    the IK's configuration, tasks and limits) and kept for as long as ``env`` lives. Each
+    action resumes it from the servo targets in ``env.data.ctrl`` (every move starts from
+    them), so nothing of one action's motion carries into the next."""
+    motion = _MOTIONS.get(env)
+    if motion is not None:
         motion.resume()
         return motion
-    motion = ArmMotion(env, speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
-    env.motion_layer = motion
+    motion = ArmMotion(weakref.proxy(env), speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
+    _MOTIONS[env] = motion
     return motion
 
 

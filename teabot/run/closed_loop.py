@@ -19,32 +19,15 @@ still hot in the cup (at least :data:`HOT_WATER_C`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Callable
 
 from tasks.task import TEA_MADE, State, water_was_hot
+from teabot.run.execution import ActionListener, ExecutingEnv, execute_action
 
 Policy = Callable[[State], str]
 
 TEA_MADE_REASON = "tea made"
 HOT_WATER_C = 60.0  # the water in the cup must be at least this hot: poured at >= 90 °C, it cools slowly
-
-
-class ExecutingEnv(Protocol):
-    """What the loop needs from an environment (``teabot.TeaEnv`` provides it)."""
-
-    def state(self) -> tuple[int, ...]: ...
-
-    def water_temperature(self) -> float | None: ...
-
-    def execute(self, action: str, noise: Any = None) -> Any: ...
-
-
-class ActionListener(Protocol):
-    """Told about every action as it starts and ends (the Rerun recorder is one)."""
-
-    def action_started(self, action: str, attempt: int = 1) -> None: ...
-
-    def action_finished(self, action: str, outcome: Any) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -124,11 +107,7 @@ class ClosedLoopExecutor:
                 )
                 break
             attempts[(state, action)] = attempt
-            if listener is not None:
-                listener.action_started(action, attempt)
-            outcome = env.execute(action, noise=self.noise)
-            if listener is not None:
-                listener.action_finished(action, outcome)
+            outcome = execute_action(env, action, self.noise, listener, attempt)
             step = ExecutedStep(action, attempt, outcome)
             episode.steps.append(step)
             if on_step is not None:

@@ -8,7 +8,7 @@ the empty cup through the symbolic model :func:`tasks.transition`.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -19,6 +19,13 @@ LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc")
 SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
 # An upper bound on a sensible plan: every action once, stirs in between, a few spare.
 MAX_PLAN_STEPS = 3 * len(ACTIONS)
+# A demonstration whose weight is below this is distrusted (reported, flagged); above it, trusted.
+TRUST_THRESHOLD = 0.5
+
+
+def distrusted(weights: Mapping[str, float]) -> list[str]:
+    """The ids whose weight is below :data:`TRUST_THRESHOLD`, in the order given."""
+    return [demo_id for demo_id, weight in weights.items() if weight < TRUST_THRESHOLD]
 
 
 def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -37,15 +44,28 @@ def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.nda
 #   and from where each demonstration stops (leaving an ingredient out shows only there);
 # "tpg" — the paper's per-action TPG features, every step counted (the faithful set-up).
 FEATURES: tuple[str, ...] = ("precedence", "tpg")
+# Every feature family the studies use, by name: (n_actions, seed) -> a fresh feature map.
+# "onehot" (state ⊗ one-hot action) and "rbf" (Gaussian bumps + state, ⊗ one-hot action) are
+# the classic-control study's (teabot.experiments.classic.study).
+FEATURE_MAPS: dict[str, Callable[..., Any]] = {
+    "precedence": lambda n_actions, seed=0: learners.PrecedenceFeatures(n_actions),
+    "tpg": lambda n_actions, seed=0: learners.TPGFeatures(n_actions),
+    "onehot": lambda n_actions, seed=0: learners.StateActionFeatures(n_actions),
+    "rbf": lambda n_actions, seed=0: _rbf_features(n_actions, seed),
+}
+
+
+def _rbf_features(n_actions: int, seed: int) -> Any:
+    from learners.basis import RBFFeatures
+
+    return RBFFeatures(n_actions, seed=seed)
 
 
 def make_features(kind: str) -> Any:
     """A fresh feature map of the given family (see :data:`FEATURES`)."""
-    if kind == "precedence":
-        return learners.PrecedenceFeatures(len(ACTIONS))
-    if kind == "tpg":
-        return learners.TPGFeatures(len(ACTIONS))
-    raise ValueError(f"unknown feature family {kind!r}; known: {', '.join(FEATURES)}")
+    if kind not in FEATURES:
+        raise ValueError(f"unknown feature family {kind!r}; known: {', '.join(FEATURES)}")
+    return FEATURE_MAPS[kind](len(ACTIONS))
 
 
 def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast", seed: int = 0,
@@ -61,14 +81,27 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
         raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
     if solver not in SOLVERS:
         raise ValueError(f"unknown solver {solver!r}; known: {', '.join(SOLVERS)}")
+    if name != "bc":
+        options.setdefault("skip_idle_steps", features == "precedence")
+        options.setdefault("model_termination", features == "precedence")
+    if name == "rmaxent":
+        options["solver"] = solver
+    return build_learner(name, len(ACTIONS), lambda: make_features(features), n_trusted=n_trusted, seed=seed,
+                         **options)
+
+
+def build_learner(name: str, n_actions: int, features: Callable[[], Any], n_trusted: float | str, seed: int,
+                  **options: Any) -> Any:
+    """The estimator called ``name`` (of :data:`LEARNERS`) for any task: ``features()`` makes the
+    feature map of the log-linear ones, ``options`` go to the estimator's constructor. Shared by
+    :func:`make_learner` (tea) and the classic-control study."""
     if name == "bc":
-        return learners.BehaviorCloning(len(ACTIONS), random_state=seed, **options)
-    feature_map = make_features(features)
-    options.setdefault("skip_idle_steps", features == "precedence")
-    options.setdefault("model_termination", features == "precedence")
+        return learners.BehaviorCloning(n_actions, random_state=seed, **options)
     if name == "maxent":
-        return learners.MaxEnt(feature_map, **options)
-    return learners.RMaxEnt(feature_map, n_trusted=n_trusted, solver=solver, random_state=seed, **options)
+        return learners.MaxEnt(features(), **options)
+    if name == "rmaxent":
+        return learners.RMaxEnt(features(), n_trusted=n_trusted, random_state=seed, **options)
+    raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
 
 
 def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:

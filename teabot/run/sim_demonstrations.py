@@ -14,24 +14,15 @@ from __future__ import annotations
 
 from contextlib import nullcontext
 from pathlib import Path
-from typing import Any, Callable, Iterable, Protocol, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from tasks.demonstration import Demonstration, Step
 from tasks.study import Trial
 from tasks.task import is_correct
+from teabot.run.execution import ActionListener, ExecutingEnv, execute_action
 
 
-class ExecutingEnv(Protocol):
-    """What a demonstration needs of an environment (``teabot.TeaEnv`` provides it)."""
-
-    def state(self) -> tuple[int, ...]: ...
-
-    def execute(self, action: str, noise: float | None = None) -> Any: ...
-
-    def water_temperature(self) -> float | None: ...
-
-
-def record_demonstration(env: ExecutingEnv, trial: Trial, recorder: Any | None = None) -> Demonstration:
+def record_demonstration(env: ExecutingEnv, trial: Trial, recorder: ActionListener | None = None) -> Demonstration:
     """Perform ``trial`` in ``env`` and return what the physics recorded.
 
     ``recorder`` (a :class:`teabot.recording.Recorder` on ``env``, optional) is told
@@ -41,11 +32,7 @@ def record_demonstration(env: ExecutingEnv, trial: Trial, recorder: Any | None =
     outcomes: list[dict[str, Any]] = []
     for action in trial.actions:
         steps.append(Step(env.state(), action))
-        if recorder is not None:
-            recorder.action_started(action)
-        outcome = env.execute(action, noise=trial.noise)
-        if recorder is not None:
-            recorder.action_finished(action, outcome)
+        outcome = execute_action(env, action, trial.noise, recorder)
         outcomes.append({"action": action, "ok": bool(outcome.ok), "reason": outcome.reason,
                          "sim_time": round(float(outcome.sim_time), 4)})
     final_state = env.state()

@@ -42,6 +42,15 @@ class StirTracker:
             self.angle_, self.stirred_ = 0.0, False
         self._most_contents = [max(now, most) for now, most in zip(contents, self._most_contents)]
 
+    def stirred_with(self, contents: Sequence[int]) -> bool:
+        """Whether the cup reads as stirred with ``contents`` in it: :attr:`stirred_`, unless some
+        kind of thing outnumbers its maximum (what :meth:`note_contents` would clear). Changes nothing."""
+        if not self.stirred_:
+            return False
+        if len(self._most_contents) != len(contents):
+            return not any(contents)
+        return not any(now > most for now, most in zip(contents, self._most_contents))
+
     def update(self, tip_in_cup: Sequence[float] | None) -> None:
         """Follow the tip, given as (x, y, z) in the cup frame, or ``None`` when not in the cup."""
         if tip_in_cup is None or math.hypot(tip_in_cup[0], tip_in_cup[1]) < self.min_radius:

@@ -68,8 +68,6 @@ class TeaEnv:
     ``model`` and ``data`` are the MuJoCo objects; ``rng`` is a ``numpy.random.Generator``
     seeded from ``seed`` (the layout jitter draws from it first, then whoever acts in the
     scene). ``kettle`` is the heating model and ``control_dt`` the tick of observers.
-    ``motion_layer`` is the motion layer the primitives drive the arms with
-    (:func:`teabot.primitives.motion_for`).
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
@@ -94,7 +92,6 @@ class TeaEnv:
         self.stir = StirTracker()
         self._button_qpos = self.joint_qpos_address(KETTLE_BUTTON_JOINT)
         self._observers: list[Callable[[TeaEnv], None]] = []
-        self.motion_layer: Any = None  # the primitives' arm motion, built on their first action
         self.reset(seed)
 
     # -- episode -----------------------------------------------------------------------
@@ -162,10 +159,13 @@ class TeaEnv:
         return self.readout.contents(self.data)
 
     def state(self) -> tuple[int, int, int, int, int, int]:
-        """The six task bits (``tasks.task.BITS`` order), read off the physics."""
+        """The six task bits (``tasks.task.BITS`` order), read off the physics.
+
+        A read only: nothing advances (the stirring tracker follows the survey in
+        :meth:`step`). Something new in the cup since the last survey already reads as not
+        stirred (:meth:`~teabot.state.stirring.StirTracker.stirred_with`)."""
         contents = self.contents()
-        self.stir.note_contents(contents)
-        return self.readout.bits(contents, water_hot=self.kettle.hot, stirred=self.stir.stirred_)
+        return self.readout.bits(contents, water_hot=self.kettle.hot, stirred=self.stir.stirred_with(contents))
 
     def water_temperature(self) -> float | None:
         """Mean temperature (°C) of the water particles in the cup; ``None`` when it holds none."""

@@ -24,7 +24,7 @@ from typing import Sequence
 from tasks.adversaries import KINDS, SPREADS
 from tasks.demonstration import Demonstration
 from tasks.task import ACTION_BIT, BIT_INDEX, INGREDIENT_ACTIONS, water_was_hot
-from teabot.cli import EXIT_OK, UsageError
+from teabot.cli import EXIT_OK, UsageError, bad_input
 
 # One letter per action for printing orders: K(ettle) W(ater) M(ilk) S(ugar) T(eabag) s(tir).
 ACTION_LETTER: dict[str, str] = {
@@ -107,11 +107,12 @@ def generate(args: argparse.Namespace) -> int:
         if args.record.exists() and not args.record.is_dir():
             raise UsageError(f"--record {args.record} exists and is not a folder")
     started = time.perf_counter()
-    plan = plan_study(
-        participants=args.participants, trials=args.trials, adversarial=parse_adversarial(args.adversarial),
-        kind=args.kind, spread=args.spread, seed=args.seed, hesitation=args.hesitation,
-        missing=args.missing, noise=args.noise,
-    )  # raises ValueError (exit 2) on any bad value before anything is executed or written
+    with bad_input():  # plan_study raises ValueError on any bad value, before anything is executed or written
+        plan = plan_study(
+            participants=args.participants, trials=args.trials, adversarial=parse_adversarial(args.adversarial),
+            kind=args.kind, spread=args.spread, seed=args.seed, hesitation=args.hesitation,
+            missing=args.missing, noise=args.noise,
+        )
     if args.source == "symbolic":
         demos = [symbolic_demonstration(trial) for trial in plan]
     else:
@@ -139,11 +140,12 @@ def _simulate(plan: Sequence, record_dir: Path | None) -> list[Demonstration]:
 
 
 def check(path: Path) -> int:
-    from tasks.demo_file import read_demos
+    from tasks.demo_file import DemoFileError, read_demos
 
     if not path.is_file():
         raise UsageError(f"{path}: no such file")
-    demos = read_demos(path)  # a DemoFileError is a ValueError: one line, exit 2
+    with bad_input(DemoFileError):  # the file is the user's input: one line, exit 2
+        demos = read_demos(path)
     print(f"{path}: valid teabot-demo/1")
     print("\n".join(summary(demos)))
     return EXIT_OK

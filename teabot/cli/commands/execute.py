@@ -15,8 +15,8 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError
-from teabot.cli.output import check_writable_folder, write_json_atomically
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input
+from teabot.run.output import check_writable_folder, write_json_atomically
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -63,7 +63,10 @@ def validate_noise(scale: float) -> float:
 
 
 def validate_out(out: Path | None) -> Path | None:
-    return None if out is None else check_writable_folder(out)
+    if out is None:
+        return None
+    with bad_input():
+        return check_writable_folder(out)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless: the recorder's camera renders offscreen
     from teabot.world.env import TeaEnv
     from teabot.recording import Recorder
+    from teabot.run.execution import execute_action
 
     env = TeaEnv(seed=args.seed)
     if out is not None:
@@ -82,11 +86,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
     with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
         for action in actions:
-            if recorder is not None:
-                recorder.action_started(action)
-            outcome = env.execute(action, noise=noise)
-            if recorder is not None:
-                recorder.action_finished(action, outcome)
+            outcome = execute_action(env, action, noise, recorder)
             executed.append({"action": action, **outcome.to_dict()})
             verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
             print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")

@@ -14,12 +14,9 @@ import json
 import math
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError
+from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.cli.choices import FEATURES, LEARNERS, SOLVERS
 
-LEARNERS = ("rmaxent", "maxent", "bc")  # teabot.run.learning.LEARNERS; not imported, so --help stays instant
-SOLVERS = ("fast", "sqp")
-FEATURES = ("precedence", "tpg")
-FLAG_BELOW = 0.5
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,22 +52,24 @@ def parse_trusted(text: str) -> float | str:
 
 def run(args: argparse.Namespace) -> int:
     from learners.rmaxent import check_n_trusted
-    from tasks import read_demos
-    from teabot.run.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
+    from tasks import DemoFileError, read_demos
+    from teabot.run.learning import TRUST_THRESHOLD, distrusted, fit_learner, make_learner, plan_makes_tea, plan_tea
 
     trusted = parse_trusted(args.trusted)
     if not args.file.is_file():
         raise UsageError(f"no such demonstration file: {args.file}")
-    demos = read_demos(args.file)
+    with bad_input(DemoFileError):
+        demos = read_demos(args.file)
     if not demos:
         raise UsageError(f"{args.file} holds no demonstrations")
     if args.learner == "rmaxent":
-        check_n_trusted(trusted, len(demos))
+        with bad_input():
+            check_n_trusted(trusted, len(demos))
     learner = fit_learner(make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
                                        features=args.features), demos)
     plan = plan_tea(learner)
     weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
-    flagged = [demo_id for demo_id, w in weights.items() if w < FLAG_BELOW]
+    flagged = distrusted(weights)
     report = {
         "learner": args.learner,
         "n_trusted": getattr(learner, "n_trusted_", float(len(demos))),
@@ -87,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(demo_id) for demo_id in weights)
     for demo in demos:
         w = weights[demo.id]
-        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' if w < FLAG_BELOW else ''}")
+        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' if w < TRUST_THRESHOLD else ''}")
     print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
           f"{', '.join(flagged) or 'none'}")
     print(f"objective {report['objective']:.6f}, fitted in {report['fit_seconds'] * 1000:.1f} ms")

@@ -13,8 +13,8 @@ import csv
 import sys
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError
-from teabot.cli.output import check_writable_folder, write_results
+from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.run.output import check_writable_folder, write_results
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -61,9 +61,10 @@ def run(args: argparse.Namespace) -> int:
     from teabot.experiments.classic.study import ClassicStudy, iter_rows, summary
 
     options = {} if args.alpha is None else {"alpha": args.alpha}
-    study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
-                         n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
-    check_writable_folder(args.out)
+    with bad_input():
+        study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
+                             n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
+        check_writable_folder(args.out)
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))
 

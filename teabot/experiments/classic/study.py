@@ -43,8 +43,6 @@ COLUMNS: tuple[str, ...] = (
 # learners' default 1e-2 blurs the decision boundary (MaxEnt on 6 expert Mountain-Car
 # demonstrations, 5 seeds: return -167 at 1e-2, -149 at 1e-3, -134 at 1e-4).
 DEFAULT_ALPHA = 1e-4
-# A demonstration counts as trusted when its learned weight is above one half.
-TRUST_THRESHOLD = 0.5
 
 
 @dataclass(frozen=True)
@@ -88,32 +86,20 @@ def n_trusted(n_adversarial: int, n_demos: int) -> int:
     return max(n_demos - n_adversarial, 1)
 
 
-def make_features(name: str, n_actions: int, seed: int = 0) -> Any:
-    """``onehot``: state ⊗ one-hot action (the paper's); ``rbf``: 32 Gaussian bumps + state, ⊗ one-hot action."""
-    from learners import StateActionFeatures
-    from learners.basis import RBFFeatures
-
-    if name == "onehot":
-        return StateActionFeatures(n_actions)
-    if name == "rbf":
-        return RBFFeatures(n_actions, seed=seed)
-    raise ValueError(f"unknown features {name!r} (known: {', '.join(FEATURE_NAMES)})")
-
-
 def make_learner(name: str, features: str, n_actions: int, n_trusted_demos: int, seed: int,
                  alpha: float = DEFAULT_ALPHA) -> Any:
-    """An unfitted learner called ``name`` (see the module docstring)."""
-    from learners import BehaviorCloning, MaxEnt, RMaxEnt
+    """An unfitted learner called ``name`` (see the module docstring), on the feature family
+    ``features`` of :data:`FEATURE_NAMES` (built by :data:`teabot.run.learning.FEATURE_MAPS`)."""
+    from teabot.run.learning import FEATURE_MAPS, build_learner
 
-    if name == "rmaxent":
-        # The feature map is fitted once on all demonstrations: the solver solves exactly Fig. 2.
-        return RMaxEnt(make_features(features, n_actions, seed), n_trusted=n_trusted_demos, alpha=alpha,
-                       refit_features=False, random_state=seed)
-    if name == "maxent":
-        return MaxEnt(make_features(features, n_actions, seed), alpha=alpha)
-    if name == "bc":
-        return BehaviorCloning(n_actions, random_state=seed)
-    raise ValueError(f"unknown learner {name!r} (known: {', '.join(LEARNER_NAMES)})")
+    if features not in FEATURE_NAMES:
+        raise ValueError(f"unknown features {features!r} (known: {', '.join(FEATURE_NAMES)})")
+    if name not in LEARNER_NAMES:
+        raise ValueError(f"unknown learner {name!r} (known: {', '.join(LEARNER_NAMES)})")
+    # R-MaxEnt's feature map is fitted once on all demonstrations: the solver solves exactly Fig. 2.
+    options = {"rmaxent": {"alpha": alpha, "refit_features": False}, "maxent": {"alpha": alpha}, "bc": {}}[name]
+    return build_learner(name, n_actions, lambda: FEATURE_MAPS[features](n_actions, seed),
+                         n_trusted=n_trusted_demos, seed=seed, **options)
 
 
 @dataclass(frozen=True)
@@ -180,7 +166,9 @@ def _fit_and_evaluate(task: ClassicTask, setup: _SeedSetup, demos: DemoSet, lear
     learner.fit([(task.normalise(states), actions) for states, actions in demos.pairs()])
     fit_seconds = time.perf_counter() - started
     policy = _greedy_policy(task, learner)
-    trusted = np.asarray(learner.weights_) > TRUST_THRESHOLD
+    from teabot.run.learning import TRUST_THRESHOLD
+
+    trusted = np.asarray(learner.weights_) > TRUST_THRESHOLD  # trusted: above the threshold
     return {
         "trusted_expert": int(np.sum(trusted & ~demos.adversarial)),
         "trusted_adversarial": int(np.sum(trusted & demos.adversarial)),

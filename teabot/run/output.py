@@ -1,7 +1,8 @@
 """Writing results safely: output folders checked before any work, files that appear whole.
 
-Every command that writes files validates its output folder first (a bad one is a
-:class:`~teabot.cli.UsageError`, exit 2, with nothing written) and writes each file
+Every command that writes files validates its output folder first (a bad one is an
+:class:`UnwritableFolder`, which the CLI reports as bad input, exit 2, with nothing
+written) and writes each file
 under a temporary name in the same folder, renamed into place when complete, so that a
 crash or an interrupt never leaves half a file behind.
 """
@@ -14,7 +15,10 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from teabot.cli import UsageError
+
+
+class UnwritableFolder(ValueError):
+    """An output folder that is not, and cannot be made, a writable folder."""
 
 
 def check_writable_folder(out: Path, option: str = "--out") -> Path:
@@ -24,17 +28,17 @@ def check_writable_folder(out: Path, option: str = "--out") -> Path:
     that exists (permission bits alone say nothing when running as root).
     """
     if out.exists() and not out.is_dir():
-        raise UsageError(f"{option} {out} exists and is not a folder")
+        raise UnwritableFolder(f"{option} {out} exists and is not a folder")
     existing = out.absolute()
     while not existing.exists():
         existing = existing.parent
     if not existing.is_dir():
-        raise UsageError(f"{option} {out}: {existing} is not a folder")
+        raise UnwritableFolder(f"{option} {out}: {existing} is not a folder")
     try:
         with tempfile.NamedTemporaryFile(dir=existing, prefix=".teabot-probe-"):
             pass
     except OSError as exc:
-        raise UsageError(f"{option} {out}: cannot write into {existing} ({exc.strerror})") from None
+        raise UnwritableFolder(f"{option} {out}: cannot write into {existing} ({exc.strerror})") from None
     return out
 
 

@@ -1,0 +1,47 @@
+"""The layers point one way: reads have no side effects, the world does not hold the
+primitives' motion layer, the package's public names resolve."""
+
+from __future__ import annotations
+
+import copy
+import gc
+import weakref
+
+import teabot
+from teabot import TeaEnv
+
+
+def test_the_public_names_of_teabot_resolve() -> None:
+    for name in teabot.__all__:
+        assert getattr(teabot, name) is not None
+    assert (teabot.ASSETS / "yumi.xml").is_file()
+
+
+def test_the_motion_layer_is_not_the_environments_and_goes_with_it() -> None:
+    from teabot.primitives import _MOTIONS, motion_for
+
+    env = TeaEnv(seed=0)
+    motion = motion_for(env)
+    assert motion_for(env) is motion  # one per environment, resumed per action
+    assert not any(value is motion for value in vars(env).values())
+    alive = weakref.ref(env)
+    del env, motion
+    gc.collect()
+    assert alive() is None and len(_MOTIONS) == 0
+
+
+def test_reading_the_state_changes_nothing() -> None:
+    """state() between two surveys (every second tick) leaves the stirring tracker as it was,
+    and reads a new ingredient as "not stirred" at once."""
+    env = TeaEnv(seed=0)
+    env.step(env.steps_per_tick)  # one tick: the next one surveys
+    env.stir.stirred_, env.stir.angle_ = True, 7.0  # as if stirred
+    before = copy.deepcopy(vars(env.stir))
+    assert env.state()[5] == 1
+    assert vars(env.stir) == before
+    env.stir._most_contents = [0, 0, 0, -1]  # the teabag now outnumbers its maximum
+    before = copy.deepcopy(vars(env.stir))
+    assert env.state()[5] == 0  # new in the cup: no longer stirred...
+    assert vars(env.stir) == before  # ...and still nothing changed until the survey in step()
+    env.step(env.steps_per_tick)
+    assert env.stir.stirred_ is False and env.stir.angle_ == 0.0
