@@ -48,6 +48,14 @@ def drive(env: TeaEnv, body: str, pose_at: Callable[[float], Pose], duration: fl
         env.step(1)
 
 
+def water_in_kettle(env: TeaEnv) -> np.ndarray:
+    """Boolean mask over the water particles: in the kettle (its body or its spout), one
+    volume at a time (the survey of ``env.step`` tests them all at once)."""
+    body, spout = env.readout.kettle
+    points = env.data.xipos[env.readout.water]
+    return body.contains(env.data, points) | spout.contains(env.data, points)
+
+
 def _matrix(quat: np.ndarray) -> np.ndarray:
     matrix = np.empty(9)
     mujoco.mju_quat2Mat(matrix, quat)

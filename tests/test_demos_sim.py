@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 
 from tasks import TEA_MADE, Trial, plan_study, read_demos, transition, write_demos
-from teabot.primitives.outcome import UNCHANGED, Outcome
+from teabot.primitives.outcome import NOT_POURED, Outcome
 from teabot.run.sim_demonstrations import failed_actions, record_demonstration, simulate_study
 
 
@@ -41,7 +41,7 @@ class ScriptedPhysics:
         if action not in self.failing:
             self.bits = transition(self.bits, action)
         ok = action not in self.failing
-        return Outcome(ok, None if ok else UNCHANGED, before, self.bits, 1.5)
+        return Outcome(ok, None if ok else NOT_POURED, before, self.bits, 1.5)
 
 
 def first_trial(**study: Any) -> Trial:
@@ -67,7 +67,7 @@ def test_a_failed_primitive_is_recorded_as_what_happened_not_what_was_meant(tmp_
     assert demo.steps[milk + 1].state == demo.steps[milk].state  # the bit stayed 0
     assert demo.final_state[2] == 0
     assert demo.label == "adversarial" and demo.meta["planned_label"] == "correct"
-    assert failed_actions([demo]) == [(trial.id, "add_milk", UNCHANGED)]
+    assert failed_actions([demo]) == [(trial.id, "add_milk", NOT_POURED)]
     path = tmp_path / "sim.jsonl"
     write_demos(path, [demo])
     assert read_demos(path) == [demo]

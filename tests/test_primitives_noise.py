@@ -9,11 +9,11 @@ import pytest
 
 from teabot.robot import grasp
 from teabot.world.env import TeaEnv
-from teabot.primitives.noise import CLIP_SIGMAS, MotionNoise, clean
+from teabot.primitives.noise import CLIP_SIGMAS, MotionNoise
 
 
 def test_scale_zero_is_the_clean_script() -> None:
-    noise = clean()
+    noise = MotionNoise(np.random.default_rng(0), scale=0.0)  # the clean script
     point = np.array([0.4, -0.1, 0.2])
     assert np.array_equal(noise.waypoint(point), point)
     assert noise.speed(0.3) == 0.3 and noise.duration(1.0) == 1.0 and noise.angle(1.2) == 1.2

@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from teabot import TeaEnv
+from kinematic import water_in_kettle
+from teabot import TeaEnv, robot
 from teabot.world import props
 from teabot.world.layout import NOMINAL_POSITIONS
 from teabot.state.readout import CylinderVolume
@@ -28,7 +29,7 @@ def test_scene_names_what_the_other_pieces_rely_on(env: TeaEnv) -> None:
     for site in ("tcp_l", "tcp_r", props.CUP_CENTER, props.KETTLE_SPOUT, props.MILK_JUG_SPOUT,
                  props.KETTLE_SWITCH, props.SPOON_TIP, *(props.grasp_site(p) for p in props.GRASPABLE)):
         assert m.site(site).id >= 0
-    for hand, hand_body in props.HAND_BODY.items():
+    for hand, hand_body in ((arm, robot.gripper_body_name(arm)) for arm in robot.ARMS):
         for prop in props.GRASPABLE:
             eq = m.equality(f"grasp_{hand}_{prop}")
             assert eq.type[0] == mujoco.mjtEq.mjEQ_WELD
@@ -95,7 +96,7 @@ def test_scene_settles_for_three_seconds(robot_pose: str) -> None:
         assert np.linalg.norm(position[:2] - start[name][:2]) < 0.005, f"{name} slid"
         assert abs(position[2] - start[name][2]) < 0.005, f"{name} sank or rose"
     d = env.data
-    assert env.readout.water_in_kettle(d).all()
+    assert water_in_kettle(env).all()
     assert CylinderVolume(env.model, props.MILK_JUG_INNER).contains(d, d.xipos[env.readout.milk]).all()
     bowl = CylinderVolume(env.model, "sugar_bowl_inner")
     assert bowl.contains(d, d.xipos[env.readout.sugar]).all()
@@ -144,4 +145,4 @@ def test_water_in_the_spout_counts_as_in_the_kettle(env: TeaEnv) -> None:
     for where, expected in ((spout_middle, True), (env.site_pose(props.KETTLE_SPOUT)[0] + (0, 0, 0.05), False)):
         env.data.qpos[adr : adr + 3] = where
         mujoco.mj_kinematics(env.model, env.data)
-        assert env.readout.water_in_kettle(env.data)[0] == expected
+        assert water_in_kettle(env)[0] == expected

@@ -13,7 +13,7 @@ import pytest
 
 from teabot import TeaEnv
 from teabot.world import props
-from kinematic import UPRIGHT, Pose, drive, place, pour
+from kinematic import UPRIGHT, Pose, drive, place, pour, water_in_kettle
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +119,7 @@ def test_pressing_the_switch_boils_the_kettle_after_the_boil_time(env: TeaEnv) -
     assert env.sim_time - pressed_at > boil_time - 0.3
     assert env.kettle.temperature_ == pytest.approx(100.0, abs=0.1)
     assert abs(env.data.qpos[env.joint_qpos_address(props.KETTLE_BUTTON_JOINT)]) < 0.001, "button sprang back"
-    assert np.allclose(env.water_temperatures.temperatures_[env.readout.water_in_kettle(env.data)], 100.0, atol=0.1)
+    assert np.allclose(env.water_temperatures.temperatures_[water_in_kettle(env)], 100.0, atol=0.1)
     # Poured after the boil, the water in the cup is hot.
     pour(env, "kettle", props.KETTLE_SPOUT)
     assert env.state() == (1, 1, 0, 0, 0, 0)
@@ -196,7 +196,7 @@ def test_the_ticks_batched_survey_agrees_with_the_volumes_one_by_one(env: TeaEnv
         env.data.qvel[dof : dof + 6] = 0
     env.step(seconds(env, 0.3))
     in_kettle, contents, tip = env.readout.survey(env.data)
-    assert np.array_equal(in_kettle, env.readout.water_in_kettle(env.data))
+    assert np.array_equal(in_kettle, water_in_kettle(env))
     assert contents == env.readout.contents(env.data)
     assert contents.water >= 3 and contents.teabag == 1 and not in_kettle.all()
     local = env.readout.cup.local(env.data, env.data.site_xpos[env.readout.spoon_tip])

@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 
 from teabot.primitives.outcome import GRASP_FAILED
-from teabot.world.props import SUGAR_CUBES
 from teabot.primitives.segments import (
     FAST,
     TRANSIT_Z,
@@ -30,6 +29,7 @@ from teabot.primitives.segments import (
     transport,
     with_translation,
 )
+from teabot.world.props import SUGAR_BOWL, SUGAR_CUBES, TEABAG, grasp_site
 
 # Height (m) of the object's origin relative to the cup's rim when it is let go. The sugar
 # cube (origin at its centre) drops from above the rim: the gripper's base is wider than
@@ -44,8 +44,8 @@ RELEASE_GAP = 0.04
 
 def sugar_cube_to_take(env: Any) -> str:
     """The cube still in the bowl closest to the bowl's centre (the easiest to pinch)."""
-    bowl = site_pose(env, "sugar_bowl_inner").translation()
-    radius = env.model.site("sugar_bowl_inner").size[0]
+    bowl = site_pose(env, SUGAR_BOWL.inner).translation()
+    radius = env.model.site(SUGAR_BOWL.inner).size[0]
     distance = {cube: float(np.linalg.norm(body_pose(env, cube).translation()[:2] - bowl[:2])) for cube in SUGAR_CUBES}
     in_bowl = [cube for cube in SUGAR_CUBES if distance[cube] < radius]
     if not in_bowl:  # nothing left to take
@@ -57,7 +57,7 @@ def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
     """Pick ``prop`` and let go of it with its origin ``height`` above the cup's rim."""
     start_at_work(hand)
     env = hand.env
-    pick(hand, prop, f"{prop}_grasp", gap)
+    pick(hand, prop, grasp_site(prop), gap)
     held = body_pose(env, prop)
     rise = TRANSIT_Z - hand.tcp().translation()[2]
     carried_z = held.translation()[2] + rise
@@ -72,7 +72,7 @@ def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
 
 def add_teabag(hand: Hand) -> None:
     """Take the teabag by its tag and lower it into the cup."""
-    drop_into_cup(hand, "teabag", GRIP_GAP["teabag"], DROP_HEIGHT["teabag"])
+    drop_into_cup(hand, TEABAG.name, GRIP_GAP["teabag"], DROP_HEIGHT["teabag"])
 
 
 def add_sugar(hand: Hand) -> None:

@@ -75,8 +75,3 @@ class MotionNoise:
     def angle(self, radians: float) -> float:
         """A perturbed tilt angle (rad)."""
         return float(radians + self._deviation(self.angle_sigma))
-
-
-def clean() -> MotionNoise:
-    """The clean script: a noise of scale 0 (its generator is never drawn from)."""
-    return MotionNoise(np.random.default_rng(0), scale=0.0)

@@ -15,8 +15,7 @@ NOT_IN_CUP = "not_in_cup"  # a dropped object missed the cup
 NOT_STIRRED = "not_stirred"  # the spoon's path did not complete a turn inside the cup
 NOT_PUT_BACK = "not_put_back"  # the container was not standing upright where it was taken from
 TIMEOUT = "timeout"  # a bounded wait (the kettle's boil) ran out
-COLLISION = "collision"  # the arm knocked over a prop it was not handling
-UNCHANGED = "unchanged"  # the action's bit did not go to 1 and no more specific cause was seen
+COLLISION = "collision"  # the motion layer stopped an arm: it touched the other arm, or an arm link (not the gripper) touched something
 
 REASONS: tuple[str, ...] = (
     UNREACHABLE,
@@ -29,7 +28,6 @@ REASONS: tuple[str, ...] = (
     NOT_PUT_BACK,
     TIMEOUT,
     COLLISION,
-    UNCHANGED,
 )
 
 

@@ -43,7 +43,7 @@ from teabot.primitives.segments import (
     upright_tilt,
     with_translation,
 )
-from teabot.world.props import MILK_PREFIX, WATER_PREFIX
+from teabot.world.props import KETTLE, MILK_JUG, PROP_BY_NAME
 from teabot.state.readout import CylinderVolume, particle_bodies
 
 LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
@@ -67,8 +67,7 @@ GRASP_GAP = 0.036  # m: the fingers straddle the 16 mm bar with 10 mm to spare e
 RELEASE_GAP = 0.036
 PUT_BACK_TOLERANCE = 0.02  # m from where it was taken
 UPRIGHT_TOLERANCE = math.radians(8.0)
-LIQUID_PREFIX = {"kettle": WATER_PREFIX, "milk_jug": MILK_PREFIX}
-LIQUID_BIT = {"kettle": BIT_INDEX["cup_water"], "milk_jug": BIT_INDEX["cup_milk"]}
+LIQUID_BIT = {KETTLE.name: BIT_INDEX["cup_water"], MILK_JUG.name: BIT_INDEX["cup_milk"]}
 
 
 def pour(hand: Hand, container: str) -> None:
@@ -76,8 +75,9 @@ def pour(hand: Hand, container: str) -> None:
     start_at_work(hand)
     env = hand.env
     held_liquid = where_the_liquid_is(env, container)[1]  # what was in the container to begin with
-    original = pick(hand, container, f"{container}_grasp", GRASP_GAP)
-    spout = original.inverse() @ site_pose(env, f"{container}_spout")  # spout in the container's frame
+    prop = PROP_BY_NAME[container]
+    original = pick(hand, container, prop.grasp, GRASP_GAP)
+    spout = original.inverse() @ site_pose(env, prop.spout)  # spout in the container's frame
     lift(hand, LIFT)
 
     pivot, tilt_axis, spout_at_pivot = pour_geometry(env, POUR_HEADING[hand.arm], spout)
@@ -106,12 +106,12 @@ def pour(hand: Hand, container: str) -> None:
 
 def add_water(hand: Hand) -> None:
     """Pour water from the kettle into the cup."""
-    pour(hand, "kettle")
+    pour(hand, KETTLE.name)
 
 
 def add_milk(hand: Hand) -> None:
     """Pour milk from the jug into the cup."""
-    pour(hand, "milk_jug")
+    pour(hand, MILK_JUG.name)
 
 
 def arc(start: float, end: float, step: float) -> list[float]:
@@ -134,6 +134,7 @@ def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray
 
 def where_the_liquid_is(env: Any, container: str) -> tuple[np.ndarray, np.ndarray]:
     """Masks over the container's particles: (in the cup, in the container)."""
-    particles = env.data.xipos[particle_bodies(env.model, LIQUID_PREFIX[container])]
-    in_container = CylinderVolume(env.model, f"{container}_inner").contains(env.data, particles)
+    prop = PROP_BY_NAME[container]
+    particles = env.data.xipos[particle_bodies(env.model, prop.liquid)]
+    in_container = CylinderVolume(env.model, prop.inner).contains(env.data, particles)
     return env.readout.cup.contains(env.data, particles), in_container

@@ -28,6 +28,7 @@ from teabot.robot import grasp
 from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
+from teabot.world.props import CUP_INNER
 
 # TCP height (world z, m) for moving between props with an empty hand: the pads' tips clear
 # the tallest prop (the spoon in its holder, 0.19 m).
@@ -75,8 +76,8 @@ def site_pose(env: Any, name: str) -> mink.SE3:
 
 def cup_rim(env: Any) -> np.ndarray:
     """The centre of the cup's rim (world), from the ``cup_inner`` site."""
-    inner = site_pose(env, "cup_inner")
-    half_height = env.model.site("cup_inner").size[1]
+    inner = site_pose(env, CUP_INNER)
+    half_height = env.model.site(CUP_INNER).size[1]
     return inner.translation() + inner.rotation().apply(np.array([0.0, 0.0, half_height]))
 
 

@@ -17,6 +17,7 @@ import mink
 import numpy as np
 
 from teabot.primitives.outcome import NOT_PUT_BACK
+from teabot.world.props import CUP_CENTER, SPOON, SPOON_TIP
 from teabot.primitives.segments import (
     ActionFailed,
     Hand,
@@ -49,13 +50,13 @@ def stir(hand: Hand) -> None:
     """Take the spoon, stir the cup for ``TURNS`` turns, put the spoon back in its holder."""
     start_at_work(hand)
     env = hand.env
-    original = pick(hand, "spoon", "spoon_grasp", GRASP_GAP)
-    tip = original.inverse() @ site_pose(env, "spoon_tip")  # the tip in the spoon's frame
+    original = pick(hand, SPOON.name, SPOON.grasp, GRASP_GAP)
+    tip = original.inverse() @ site_pose(env, SPOON_TIP)  # the tip in the spoon's frame
 
     def spoon_with_tip_at(point: np.ndarray) -> mink.SE3:
         return with_translation(original, point - original.rotation().apply(tip.translation()))
 
-    tip_start = site_pose(env, "spoon_tip").translation()
+    tip_start = site_pose(env, SPOON_TIP).translation()
     transport(hand, spoon_with_tip_at(tip_start + [0.0, 0.0, DRAW_OUT]))
     rim = cup_rim(env)
     above_cup = rim + np.array([0.0, 0.0, TIP_CLEARANCE])
@@ -65,13 +66,13 @@ def stir(hand: Hand) -> None:
         # Each waypoint is placed from where the cup is now: the spoon pushing the teabag
         # and the liquid around can nudge the cup.
         angle = phase + 2.0 * math.pi * k / POINTS_PER_TURN
-        axis = site_pose(env, "cup_center").translation()
+        axis = site_pose(env, CUP_CENTER).translation()
         offset = np.array([STIR_RADIUS * math.cos(angle), STIR_RADIUS * math.sin(angle), TIP_DEPTH])
         hand.move_held(spoon_with_tip_at(axis + offset), STIR_SPEED)
     transport(hand, spoon_with_tip_at(above_cup))
     put_back(hand, original, hover=DRAW_OUT)
     release(hand, GRASP_GAP)
     go_home(hand)
-    tip_now = site_pose(env, "spoon_tip").translation()
+    tip_now = site_pose(env, SPOON_TIP).translation()
     if np.linalg.norm(tip_now - tip_start) > PUT_BACK_TOLERANCE:
         raise ActionFailed(NOT_PUT_BACK)

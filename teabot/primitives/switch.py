@@ -17,6 +17,7 @@ import numpy as np
 
 from tasks.task import BIT_INDEX
 from teabot.primitives.outcome import TIMEOUT
+from teabot.world.props import KETTLE, KETTLE_SWITCH
 from teabot.primitives.segments import (
     CLOSED,
     GENTLE,
@@ -44,9 +45,9 @@ def switch_kettle(hand: Hand) -> None:
     ``BOIL_MARGIN`` times the kettle's nominal boil time, else :data:`TIMEOUT`)."""
     start_at_work(hand)
     hand.set_gap(CLOSED)
-    button = site_pose(hand.env, "kettle_switch")
+    button = site_pose(hand.env, KETTLE_SWITCH)
     press = button.rotation().as_matrix()[:, 2]
-    outward = button.translation() - body_pose(hand.env, "kettle").translation()
+    outward = button.translation() - body_pose(hand.env, KETTLE.name).translation()
     outward[2] = 0.0
     outward /= np.linalg.norm(outward)
     touch = button.translation() + AIM_OUTWARD * outward - PAD_OVERHANG * press

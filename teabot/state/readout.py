@@ -29,6 +29,7 @@ from teabot.world.props import (
     MILK_PREFIX,
     SPOON_TIP,
     SUGAR_CUBES,
+    TEABAG,
     WATER_PREFIX,
 )
 
@@ -48,6 +49,13 @@ def particle_bodies(model: mujoco.MjModel, prefix: str) -> np.ndarray:
     return np.array([b for b, name in names if name.startswith(prefix) and name[len(prefix) :].isdigit()], dtype=int)
 
 
+def inside_cylinder(local: np.ndarray, radius2: np.ndarray | float, half_height: np.ndarray | float) -> np.ndarray:
+    """The containment test: which points ``local`` (..., 3), each in its cylinder's frame, lie
+    inside a cylinder of squared radius ``radius2`` and half-height ``half_height`` (broadcast)."""
+    radial = local[..., 0] * local[..., 0] + local[..., 1] * local[..., 1]
+    return (radial <= radius2) & (np.abs(local[..., 2]) <= half_height)
+
+
 class CylinderVolume:
     """The inside of a cylinder site, following the site's pose."""
 
@@ -64,8 +72,7 @@ class CylinderVolume:
 
     def holds(self, local: np.ndarray) -> np.ndarray:
         """Boolean mask: which of the points ``local`` (N, 3), in the site's frame, are inside."""
-        radial = local[:, 0] * local[:, 0] + local[:, 1] * local[:, 1]
-        return (radial <= self.radius**2) & (np.abs(local[:, 2]) <= self.half_height)
+        return inside_cylinder(local, self.radius**2, self.half_height)
 
     def contains(self, data: mujoco.MjData, points: np.ndarray) -> np.ndarray:
         """Boolean mask: which of ``points`` (N, 3), in world coordinates, are inside."""
@@ -81,7 +88,7 @@ class CupReadout:
         self.water = particle_bodies(model, WATER_PREFIX)
         self.milk = particle_bodies(model, MILK_PREFIX)
         self.sugar = np.array([model.body(cube).id for cube in SUGAR_CUBES])
-        self.teabag = np.array([model.body("teabag").id])
+        self.teabag = np.array([model.body(TEABAG.name).id])
         self.spoon_tip = model.site(SPOON_TIP).id
         self.min_water = math.ceil(min_fraction * len(self.water))
         self.min_milk = math.ceil(min_fraction * len(self.milk))
@@ -104,10 +111,10 @@ class CupReadout:
 
     def survey(self, data: mujoco.MjData) -> tuple[np.ndarray, Contents, np.ndarray | None]:
         """What the env's survey needs (every second control tick), in one pass: the mask of
-        the water particles in the kettle (as :meth:`water_in_kettle`), the cup's contents
+        the water particles in the kettle (its body or its spout), the cup's contents
         (as :meth:`contents`) and the spoon tip in the cup's frame (origin mid-height on the
-        axis), or ``None`` when the tip is outside the cup. The volumes' containment test
-        (:class:`CylinderVolume`) is done here for all points and all three volumes in one
+        axis), or ``None`` when the tip is outside the cup. The containment test
+        (:func:`inside_cylinder`) is done here for all points and all three volumes in one
         batched transform."""
         points, n = self._points, len(self._counted)
         np.take(data.xipos, self._counted, axis=0, out=points[:n])
@@ -116,8 +123,7 @@ class CupReadout:
         centres = data.site_xpos[self._survey_sites]
         rotations = data.site_xmat[self._survey_sites].reshape(-1, 3, 3)
         local = np.matmul(points[None] - centres[:, None], rotations)
-        radial = local[..., 0] * local[..., 0] + local[..., 1] * local[..., 1]
-        inside = (radial <= self._survey_radius2) & (np.abs(local[..., 2]) <= self._survey_half_height)
+        inside = inside_cylinder(local, self._survey_radius2, self._survey_half_height)
         in_cup = inside[0]
         contents = Contents(*np.add.reduceat(in_cup[:n].astype(int), self._starts).tolist())
         tip = local[0, n] if in_cup[n] else None
@@ -127,12 +133,6 @@ class CupReadout:
     def water_in_cup(self, data: mujoco.MjData) -> np.ndarray:
         """Boolean mask over the water particles: in the cup."""
         return self.cup.contains(data, data.xipos[self.water])
-
-    def water_in_kettle(self, data: mujoco.MjData) -> np.ndarray:
-        """Boolean mask over the water particles: in the kettle (its body or its spout)."""
-        body, spout = self.kettle
-        points = data.xipos[self.water]
-        return body.contains(data, points) | spout.contains(data, points)
 
     def bits(self, contents: Contents, water_hot: bool, stirred: bool) -> tuple[int, int, int, int, int, int]:
         """The six task bits from the cup's contents, the kettle and the stirring tracker."""

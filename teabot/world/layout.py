@@ -17,30 +17,12 @@ from typing import Mapping
 
 import numpy as np
 
-from teabot.world.props import PROP_FILES
+from teabot.world.props import PROP_FILES, PROPS, XY
 
-XY = tuple[float, float]
-
-# Nominal positions (m, world frame, table top z = 0). Cup in the middle for both arms;
-# kettle and teabag on the right (-y), milk, sugar and spoon on the left (+y).
-NOMINAL_POSITIONS: dict[str, XY] = {
-    "cup": (0.40, 0.00),
-    "kettle": (0.36, -0.21),
-    "teabag": (0.50, -0.12),
-    "milk_jug": (0.36, 0.20),
-    "sugar_bowl": (0.50, 0.14),
-    "spoon": (0.29, 0.08),
-}
-# Radius (m) of the disc each entry occupies on the table (spouts point at the cup and
-# are left out: they overhang the gap towards it).
-FOOTPRINT: dict[str, float] = {
-    "cup": 0.042,
-    "kettle": 0.070,
-    "teabag": 0.053,
-    "milk_jug": 0.060,
-    "sugar_bowl": 0.051,
-    "spoon": 0.035,
-}
+# Nominal positions (m, world frame, table top z = 0) and the radius (m) of the disc each
+# entry occupies on the table: the props' own (teabot.world.props.Prop.nominal, .footprint).
+NOMINAL_POSITIONS: dict[str, XY] = {prop.name: prop.nominal for prop in PROPS}
+FOOTPRINT: dict[str, float] = {prop.name: prop.footprint for prop in PROPS}
 CLEARANCE = 0.01  # m between footprints, for a hand's fingers
 WORKSPACE = ((0.20, 0.60), (-0.33, 0.33))  # (x range, y range) that footprints stay inside
 DEFAULT_JITTER = 0.01  # m

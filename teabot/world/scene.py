@@ -26,11 +26,12 @@ import mujoco
 from teabot import ASSETS
 
 from teabot.world.layout import XY
-from teabot.world.props import GRASPABLE, HAND_BODY, PROP_FILES
+from teabot.robot.model import ARMS, gripper_body_name
+from teabot.world.props import CUP, GRASPABLE, PROP_FILES, PROPS
 
 ARENA_FILE = ASSETS / "arena.xml"
 ROBOT_FILE = ASSETS / "yumi.xml"
-SPOUTED = ("kettle", "milk_jug")  # entries turned to point their spout (+x) at the cup
+SPOUTED = tuple(prop.name for prop in PROPS if prop.spouted)  # turned to point their spout (+x) at the cup
 
 # Physics: 4 ms steps, implicit-in-velocity integration (the robot's servo damping), the
 # CG solver (about 6 iterations per step on average over an episode, up to the cap of 50
@@ -93,7 +94,7 @@ def build_scene(layout: Mapping[str, XY], sleep: bool = True) -> Scene:
             prop = mujoco.MjSpec.from_file(str(ASSETS / "props" / f"{name}.xml"))
             groups[name] = tuple(body.name for body in prop.worldbody.bodies)
             x, y = layout[name]
-            yaw = spout_yaw((x, y), layout["cup"]) if name in SPOUTED else 0.0
+            yaw = spout_yaw((x, y), layout[CUP.name]) if name in SPOUTED else 0.0
             frame = spec.worldbody.add_frame(pos=[x, y, 0.0], quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
             spec.attach(prop, frame=frame, prefix="")
         _add_grasp_welds(spec)
@@ -117,7 +118,8 @@ def _set_physics(spec: mujoco.MjSpec, sleep: bool) -> None:
 
 def _add_grasp_welds(spec: mujoco.MjSpec) -> None:
     """An inactive weld per (hand, graspable prop); its relative pose is set when it engages."""
-    for hand, hand_body in HAND_BODY.items():
+    for hand in ARMS:
+        hand_body = gripper_body_name(hand)
         for prop in GRASPABLE:
             spec.add_equality(
                 name=f"grasp_{hand}_{prop}",
