@@ -29,35 +29,25 @@ of it the software renderer's start, plus ≈0.13 s per simulated minute).
 
 from __future__ import annotations
 
-import copy
 import functools
-import io
 import os
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Concatenate, Iterator, ParamSpec, Protocol, Sequence, TypeVar
+from typing import Any, Callable, Concatenate, ParamSpec, Protocol, Sequence, TypeVar
 
 import mujoco
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
-from PIL import Image
 
 from tasks.task import ACTIONS, BITS
+from teabot.recording.blueprint import default_blueprint
+from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer
+from teabot.recording.camera import DeferredCamera
+from teabot.recording.geometry import entity_name, xyzw, geometry_archetypes, visible_geoms
 
-TIMELINE = "sim_time"
 ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
 SIDES: dict[str, str] = {"l": "left", "r": "right"}
-VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
-MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
-MOVED_QUAT = 1e-5
-PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
-# The camera's copy of the model is drawn coarser than MuJoCo's defaults (see make_renderer):
-RENDER_SLICES, RENDER_STACKS = 8, 6  # tessellation of spheres, capsules and cylinders (default 28, 16)
-RENDER_BOX_QUADS = 1  # quads per box face side (default 4: per-vertex lighting on a finer grid)
-RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor's 5 cm made 14 400 quads)
-INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
 IDLE = "idle"  # the action lane between two actions
 BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
 ACTION_RGBA = (0xE53935FF, 0x1E88E5FF, 0xFDD835FF, 0xFFFFFFFF, 0x8D6E63FF, 0x8E24AAFF, 0x616161FF)  # by ACTIONS
@@ -80,317 +70,6 @@ class RecordableEnv(Protocol):
     def state(self) -> tuple[int, ...]: ...
 
     def water_temperature(self) -> float | None: ...
-
-
-class RateLimiter:
-    """Says yes at most ``hz`` times per simulated second (``hz`` = 0: never)."""
-
-    def __init__(self, hz: float) -> None:
-        if hz < 0:
-            raise ValueError(f"a recording rate must be >= 0 Hz, got {hz}")
-        self.period = 1.0 / hz if hz > 0 else float("inf")
-        self.next_time = 0.0 if hz > 0 else float("inf")
-
-    def due(self, t: float) -> bool:
-        if t + 1e-9 < self.next_time:
-            return False
-        # Keep to the grid, so 25 Hz on 50 Hz ticks stays 25 Hz; after a gap, restart from t.
-        self.next_time += self.period
-        if self.next_time <= t:
-            self.next_time = t + self.period
-        return True
-
-
-def _entity_name(model: mujoco.MjModel, kind: mujoco.mjtObj, index: int, fallback: str) -> str:
-    name = mujoco.mj_id2name(model, kind, index)
-    return rr.escape_entity_path_part(name) if name else f"{fallback}_{index}"
-
-
-def _xyzw(wxyz: np.ndarray) -> np.ndarray:
-    """MuJoCo stores quaternions as (w, x, y, z); Rerun wants (x, y, z, w)."""
-    return np.asarray(wxyz)[..., [1, 2, 3, 0]]
-
-
-def _geom_rgba(model: mujoco.MjModel, geom: int) -> np.ndarray:
-    material = model.geom_matid[geom]
-    rgba = model.mat_rgba[material] if material >= 0 else model.geom_rgba[geom]
-    return (np.clip(rgba, 0.0, 1.0) * 255).astype(np.uint8)
-
-
-def visible_geoms(model: mujoco.MjModel) -> list[int]:
-    """The geoms a viewer would draw: default-visible groups, not fully transparent."""
-    return [
-        g
-        for g in range(model.ngeom)
-        if model.geom_group[g] in VISIBLE_GEOM_GROUPS and _geom_rgba(model, g)[3] > 0
-    ]
-
-
-def geometry_archetypes(model: mujoco.MjModel, geoms: Sequence[int]) -> dict[str, Any]:
-    """Rerun archetypes for ``geoms`` of one body, batched by shape, in the body's frame.
-
-    MuJoCo's ``size`` conventions: sphere (r), capsule and cylinder (r, half-length) along
-    the geom's z axis, box and ellipsoid (half-extents), plane (half-extents in x, y).
-    Rerun's capsule runs from its origin along +z, so it is shifted by half a length.
-    """
-    by_type: dict[int, list[int]] = {}
-    for g in geoms:
-        by_type.setdefault(int(model.geom_type[g]), []).append(g)
-    parts: dict[str, Any] = {}
-    for geom_type, ids in by_type.items():
-        pos = model.geom_pos[ids]
-        quat = model.geom_quat[ids]
-        size = model.geom_size[ids]
-        colors = np.stack([_geom_rgba(model, g) for g in ids])
-        if geom_type == mujoco.mjtGeom.mjGEOM_BOX:
-            parts["boxes"] = rr.Boxes3D(half_sizes=size, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
-        elif geom_type == mujoco.mjtGeom.mjGEOM_PLANE:
-            half = np.where(size[:, :2] > 0, size[:, :2], INFINITE_PLANE_HALF_SIZE)
-            half_sizes = np.column_stack([half, np.full(len(ids), 1e-3)])
-            parts["planes"] = rr.Boxes3D(half_sizes=half_sizes, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
-        elif geom_type in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
-            half_sizes = size if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else np.repeat(size[:, :1], 3, axis=1)
-            key = "ellipsoids" if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else "spheres"
-            parts[key] = rr.Ellipsoids3D(half_sizes=half_sizes, centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid")
-        elif geom_type == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            rotations = np.stack([_rotation_matrix(q) for q in quat])
-            start = pos - rotations[:, :, 2] * size[:, 1:2]
-            parts["capsules"] = rr.Capsules3D(
-                lengths=2 * size[:, 1], radii=size[:, 0], translations=start, quaternions=_xyzw(quat), colors=colors
-            )
-        elif geom_type == mujoco.mjtGeom.mjGEOM_CYLINDER:
-            parts["cylinders"] = rr.Cylinders3D(
-                lengths=2 * size[:, 1], radii=size[:, 0], centers=pos, quaternions=_xyzw(quat), colors=colors, fill_mode="solid"
-            )
-        elif geom_type == mujoco.mjtGeom.mjGEOM_MESH:
-            for g in ids:
-                parts[f"mesh_{g}"] = _mesh_archetype(model, g)
-        # Height fields and SDFs are not in this project's scenes; they are left out of the drawing.
-    return parts
-
-
-def _rotation_matrix(wxyz: np.ndarray) -> np.ndarray:
-    matrix = np.empty(9)
-    mujoco.mju_quat2Mat(matrix, np.asarray(wxyz, dtype=float))
-    return matrix.reshape(3, 3)
-
-
-def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
-    """A mesh geom's triangles, placed by the geom's pose in its body (MuJoCo recentres meshes)."""
-    mesh = model.geom_dataid[geom]
-    first, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
-    face_first, face_count = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
-    vertices = model.mesh_vert[first : first + count] @ _rotation_matrix(model.geom_quat[geom]).T + model.geom_pos[geom]
-    faces = model.mesh_face[face_first : face_first + face_count]
-    return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
-
-
-def jpeg_image(pixels: np.ndarray, quality: int) -> rr.EncodedImage:
-    """An RGB image (H, W, 3) uint8 as a JPEG for Rerun.
-
-    What ``rr.Image(pixels).compress(quality)`` gives, encoded by Pillow straight from the
-    array: half the CPU time per frame (≈0.5 ms at 320×240), as no raw image is built first.
-    """
-    encoded = io.BytesIO()
-    Image.fromarray(pixels).save(encoded, format="JPEG", quality=quality)
-    return rr.EncodedImage(contents=encoded.getvalue(), media_type="image/jpeg")
-
-
-def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
-    """The camera ``name``; by default the ``overview`` camera, the first one, or a free camera."""
-    if name is not None:
-        camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-        if camera < 0:
-            raise ValueError(f"the model has no camera named {name!r}")
-        return camera
-    preferred = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, PREFERRED_CAMERA)
-    if preferred >= 0 or model.ncam > 0:
-        return max(preferred, 0)
-    free = mujoco.MjvCamera()
-    mujoco.mjv_defaultFreeCamera(model, free)
-    return free
-
-
-def make_renderer(
-    model: mujoco.MjModel, name: str | None, size: tuple[int, int]
-) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
-    """An offscreen renderer of ``model`` and the camera it looks through (see :func:`_pick_camera`).
-
-    The renderer draws from a copy of the model with coarser tessellation of round
-    shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
-    offscreen buffer of just the image's size, and no shadows (hence no shadow map to
-    allocate) or reflections. On a CPU (Mesa llvmpipe), where every vertex is lit and
-    every pixel shaded in software, a frame of this scene costs ≈4 ms of CPU at 320×240
-    instead of ≈160 ms with MuJoCo's defaults (≈8 ms with only the tessellation,
-    sampling and shadows cut), for a picture that shows the same.
-    """
-    height, width = size
-    model = copy.copy(model)
-    quality = model.vis.quality
-    quality.numslices, quality.numstacks, quality.numquads = RENDER_SLICES, RENDER_STACKS, RENDER_BOX_QUADS
-    quality.offsamples = 0
-    quality.shadowsize = 0
-    planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
-    model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
-    model.vis.global_.offwidth, model.vis.global_.offheight = width, height
-    camera = _pick_camera(model, name)
-    renderer = mujoco.Renderer(model, height, width)
-    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-    return renderer, camera
-
-
-class DeferredCamera:
-    """Camera frames taken during the episode and drawn when the recording closes.
-
-    :meth:`take` keeps only what the picture depends on, the joint positions (and mocap
-    poses); :meth:`pictures` restores each into a scratch ``MjData``, recomputes what the
-    renderer reads (body, geom, camera and light frames, tendon paths) and renders it —
-    the same picture as rendering the live data at that tick. Drawn back to back, a frame
-    costs the CPU renderer (Mesa llvmpipe) ≈3.5 ms instead of ≈5.5 ms between physics
-    steps, where its caches and threads have gone cold, and the physics runs with no
-    renderer beside it. The renderer itself is made at once, so a bad camera or a broken
-    EGL fails before the episode, not after it.
-    """
-
-    def __init__(self, model: mujoco.MjModel, name: str | None, size: tuple[int, int], jpeg_quality: int) -> None:
-        self.model = model
-        self.renderer, self.camera = make_renderer(model, name, size)
-        self.jpeg_quality = jpeg_quality
-        self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
-
-    def take(self, t: float, data: mujoco.MjData) -> None:
-        """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
-        self.frames.append((t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy()))
-
-    def render(self, data: mujoco.MjData) -> np.ndarray:
-        """The camera's picture of ``data`` now, (H, W, 3) uint8."""
-        self.renderer.update_scene(data, camera=self.camera)
-        return self.renderer.render()
-
-    def pictures(self) -> Iterator[tuple[float, np.ndarray]]:
-        """``(t, picture)`` for every frame taken, in order; forgets them."""
-        frames, self.frames = self.frames, []
-        scratch = mujoco.MjData(self.model)
-        for t, qpos, mocap_pos, mocap_quat in frames:
-            scratch.qpos[:], scratch.mocap_pos[:], scratch.mocap_quat[:] = qpos, mocap_pos, mocap_quat
-            mujoco.mj_kinematics(self.model, scratch)
-            mujoco.mj_comPos(self.model, scratch)  # subtree centres, which tracking cameras follow
-            mujoco.mj_camlight(self.model, scratch)
-            mujoco.mj_tendon(self.model, scratch)
-            yield t, self.render(scratch)
-
-    def draw(self, stream: rr.RecordingStream) -> None:
-        """Render every frame taken and log it, JPEG-compressed, at its time to ``camera``."""
-        for t, picture in self.pictures():
-            stream.set_time(TIMELINE, duration=t)
-            stream.log("camera", jpeg_image(picture, self.jpeg_quality))
-
-    def close(self) -> None:
-        """Free the renderer's GL context (frames not yet drawn are lost)."""
-        self.renderer.close()
-
-
-class PoseBuffer:
-    """Body world poses sampled over time, each body kept only when it moved.
-
-    Rows are appended as they are sampled; :meth:`drain` returns, per body, the times and
-    poses at which it moved by more than ``MOVED_METRES`` (any coordinate) or ``MOVED_QUAT``
-    (any quaternion component) since the last pose kept for it — so a resting body costs
-    one row, not one per frame, and a slow drift is kept once it adds up.
-
-    A pose is stored as one row ``(x, y, z, qw, qx, qy, qz)`` per body, so a sample is a
-    handful of numpy operations on one ``(bodies, 7)`` array whatever the number of bodies.
-    """
-
-    def __init__(self, bodies: Sequence[int]) -> None:
-        self.bodies = np.asarray(bodies, dtype=int)
-        self.tolerance = np.array([MOVED_METRES] * 3 + [MOVED_QUAT] * 4)
-        self.times: list[float] = []
-        self.poses: list[np.ndarray] = []
-        self.moved: list[np.ndarray] = []
-        self.last_kept = np.full((len(self.bodies), 7), np.inf)  # inf: the first sample is always kept
-
-    def sample(self, t: float, xpos: np.ndarray, xquat: np.ndarray) -> None:
-        pose = np.concatenate((xpos.take(self.bodies, axis=0), xquat.take(self.bodies, axis=0)), axis=1)
-        moved = (np.abs(pose - self.last_kept) > self.tolerance).any(axis=1)
-        self.last_kept[moved] = pose[moved]
-        self.times.append(t)
-        self.poses.append(pose)
-        self.moved.append(moved)
-
-    def __len__(self) -> int:
-        return len(self.times)
-
-    def drain(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(times (F,), positions (F, B, 3), quaternions (F, B, 4) wxyz, moved (F, B))``; empties the buffer."""
-        poses = np.asarray(self.poses).reshape(len(self.times), len(self.bodies), 7)
-        arrays = (np.asarray(self.times), poses[..., :3], poses[..., 3:], np.asarray(self.moved))
-        self.times, self.poses, self.moved = [], [], []
-        return arrays
-
-
-def send_scalars(stream: rr.RecordingStream, entity: str, times: Sequence[float], values: np.ndarray) -> None:
-    """One column batch of ``values`` (F, width) at ``times`` (F,): a row of ``width`` scalars per time.
-
-    Times and row lengths go to the SDK as numpy arrays: from Python lists it converts them
-    element by element, ten times slower (≈4 ms for a minute of joint samples).
-    """
-    times = np.asarray(times, dtype=float)
-    values = np.asarray(values, dtype=float).reshape(len(times), -1)
-    scalars = rr.Scalars.columns(scalars=values.ravel()).partition(np.full(len(times), values.shape[1]))
-    stream.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=times)], columns=scalars)
-
-
-class ScalarBuffer:
-    """Samples of one plotted entity (``width`` series side by side), sent as one column batch."""
-
-    def __init__(self, entity: str, width: int) -> None:
-        self.entity = entity
-        self.width = width
-        self.times: list[float] = []
-        self.values: list[np.ndarray | float] = []
-
-    def append(self, t: float, values: np.ndarray | float) -> None:
-        self.times.append(t)
-        self.values.append(values)
-
-    def send(self, stream: rr.RecordingStream) -> None:
-        """Send what is buffered (one row per sample, ``width`` scalars per row) and empty the buffer."""
-        if self.times:
-            send_scalars(stream, self.entity, self.times, np.asarray(self.values).reshape(len(self.times), self.width))
-        self.times, self.values = [], []
-
-
-class JointBuffer:
-    """Joint positions of several plotted groups, sampled with one gather from ``qpos``.
-
-    ``groups`` maps an entity to qpos addresses of shape (series, k): the entity plots
-    ``series`` lines, each the sum of its ``k`` joint positions (k = 1 for an arm's joint,
-    2 for a gripper's opening, the sum of its two fingers). The sums are taken when sent.
-    """
-
-    def __init__(self, groups: dict[str, np.ndarray]) -> None:
-        self.groups = groups
-        self.addresses = np.concatenate([a.ravel() for a in groups.values()]) if groups else np.zeros(0, dtype=int)
-        self.times: list[float] = []
-        self.rows: list[np.ndarray] = []
-
-    def sample(self, t: float, qpos: np.ndarray) -> None:
-        self.times.append(t)
-        self.rows.append(qpos.take(self.addresses))
-
-    def send(self, stream: rr.RecordingStream) -> None:
-        """Send each group's buffered series as one column batch and empty the buffer."""
-        if self.times and self.groups:
-            rows = np.asarray(self.rows)
-            start = 0
-            for entity, addresses in self.groups.items():
-                series, k = addresses.shape
-                block = rows[:, start : start + series * k].reshape(len(self.times), series, k)
-                send_scalars(stream, entity, self.times, block.sum(axis=2))
-                start += series * k
-        self.times, self.rows = [], []
 
 
 Params = ParamSpec("Params")
@@ -492,12 +171,12 @@ class Recorder:
         mujoco.mj_kinematics(model, rest)
         moving, paths = [], {}
         for body, geoms in sorted(geoms_of_body.items()):
-            name = "fixed" if body == 0 else _entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
+            name = "fixed" if body == 0 else entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
             path = f"world/{name}"  # the world body's own geoms (floor, table) are world/fixed
             for key, archetype in geometry_archetypes(model, geoms).items():
                 self.stream.log(f"{path}/{key}", archetype, static=True)
             if model.body_weldid[body] == 0:
-                pose = rr.Transform3D(translation=rest.xpos[body], quaternion=_xyzw(rest.xquat[body]))
+                pose = rr.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
                 self.stream.log(path, pose, static=True)
             else:
                 moving.append(body)
@@ -591,7 +270,7 @@ class Recorder:
                     self.body_paths[body],
                     indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
                     columns=rr.Transform3D.columns(
-                        translation=positions[rows, column], quaternion=_xyzw(quaternions[rows, column])
+                        translation=positions[rows, column], quaternion=xyzw(quaternions[rows, column])
                     ),
                 )
 
@@ -673,46 +352,3 @@ class Recorder:
     ) -> None:
         # Close even when the episode raised: the recording of what happened is still wanted.
         self.close()
-
-
-def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, int]]:
-    """What a ``.rrd`` file holds, read back with the SDK: entity path -> component -> rows.
-
-    Only the recording is summarised, not the blueprint that comes with it.
-    """
-    from rerun.chunk import RrdReader
-
-    summary: dict[str, dict[str, int]] = {}
-    for chunk in RrdReader(path).store().stream():
-        components = summary.setdefault(chunk.entity_path, {})
-        for column in chunk.to_record_batch().schema.names:
-            if ":" in column:  # archetype components are named "Archetype:field"; time columns are not
-                components[column] = components.get(column, 0) + chunk.num_rows
-    return summary
-
-
-def default_blueprint() -> rrb.Blueprint:
-    """The layout the viewer opens with: the 3-D scene and the action log on the left; the
-    camera, the task state and action lanes, joints and grippers, and the learner on the right."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial3DView(name="Scene", origin="world"),
-                rrb.TextLogView(name="Action log", origin="action/log"),
-                row_shares=[3, 1],
-            ),
-            rrb.Vertical(
-                rrb.Spatial2DView(name="Camera", origin="camera"),
-                rrb.StateTimelineView(name="Task state and action", origin="/", contents=["+ /action/current", "+ /state/bits/**"]),
-                rrb.TimeSeriesView(name="Joints (rad) and grippers (m)", origin="robot"),
-                rrb.Tabs(
-                    rrb.BarChartView(name="Demonstration weights", origin="learner/weights"),
-                    rrb.TextDocumentView(name="Learner", origin="learner/summary"),
-                    rrb.TimeSeriesView(name="Water in the kettle and the cup (°C)", origin="state/temperature"),
-                ),
-                row_shares=[3, 2, 2, 2],
-            ),
-            column_shares=[3, 2],
-        ),
-        collapse_panels=True,
-    )
