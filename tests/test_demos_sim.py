@@ -133,7 +133,7 @@ def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened(
     assert demo.states[0] == (0, 0, 0, 0, 0, 0)
     assert demo.final_state[4] == 0  # the teabag bit stayed 0, as the physics says
     teabag = demo.meta["outcomes"][1]
-    assert teabag["action"] == "add_teabag" and teabag["ok"] is False and teabag["reason"]
+    assert teabag["action"] == "add_teabag" and teabag["ok"] is False and teabag["reason"] == "unreachable"
     assert demo.label == "adversarial" and demo.source == "sim"
 
 

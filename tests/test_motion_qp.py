@@ -90,3 +90,11 @@ def test_one_pass_broadphase_keeps_the_pairs_mink_keeps(seed: int) -> None:
             for pair in limit._broadphase_survivors(data)
         )
         assert rows.survivors(data).tolist() == expected
+
+
+def test_mink_is_the_release_the_compact_qp_was_tested_against() -> None:
+    """qp.py reads mink's private attributes: pyproject pins mink to 1.3.*, where the tests
+    above showed the compact QP equal to mink.solve_ik."""
+    from importlib.metadata import version
+
+    assert version("mink").split(".")[:2] == ["1", "3"]

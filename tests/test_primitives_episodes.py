@@ -87,7 +87,7 @@ def test_a_jug_out_of_reach_fails_and_pours_nothing() -> None:
     env.step(50)
     outcome = env.execute("add_milk")
     assert not outcome.ok
-    assert outcome.reason in {"unreachable", "grasp_failed", "collision", "timeout"}
+    assert outcome.reason == "unreachable"  # the IK cannot get there: nothing moved towards it
     assert outcome.state_after[2] == 0
 
 

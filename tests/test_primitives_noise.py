@@ -45,6 +45,30 @@ def test_the_weld_engages_only_when_both_fingers_touch() -> None:
     assert not grasp.is_held(env.model, env.data, "r", "kettle")
 
 
+@pytest.mark.parametrize("fingers_touching", [(0,), (1,), (0, 1)])
+def test_the_weld_does_not_engage_on_one_finger(fingers_touching: tuple[int, ...], monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the contacts read as one finger on the kettle, no weld; with both, the weld engages
+    at the current relative pose (nothing jumps)."""
+    env = TeaEnv(seed=0)
+    fingers = grasp.finger_geoms(env.model, "r")
+    real_touches = grasp.touches
+
+    def touches(model, data, geoms_a, geoms_b):  # type: ignore[no-untyped-def]
+        finger = next((i for i, f in enumerate(fingers) if np.array_equal(f, geoms_a)), None)
+        return finger in fingers_touching if finger is not None else real_touches(model, data, geoms_a, geoms_b)
+
+    monkeypatch.setattr(grasp, "touches", touches)
+    both = len(fingers_touching) == 2
+    assert grasp.touched(env.model, env.data, "r", "kettle")
+    assert grasp.pinched(env.model, env.data, "r", "kettle") == both
+    assert grasp.engage(env.model, env.data, "r", "kettle") == both
+    assert grasp.is_held(env.model, env.data, "r", "kettle") == both
+    if both:
+        kettle = env.body_pose("kettle")[0]
+        env.step(5)
+        assert np.linalg.norm(env.body_pose("kettle")[0] - kettle) < 1e-3
+
+
 @pytest.mark.parametrize("action, noise", [("brew", None), ("stir", -1.0)])
 def test_execute_refuses_bad_input_before_moving(action: str, noise: float | None) -> None:
     env = TeaEnv(seed=0)

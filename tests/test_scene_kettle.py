@@ -37,6 +37,22 @@ def test_holding_the_button_down_does_not_restart_a_boiled_kettle() -> None:
     assert not kettle.on_
 
 
+def test_the_switch_latches_on_the_press_not_on_the_button_being_down() -> None:
+    """The latch follows the button's rising edge: a button held down after the kettle switched
+    itself off leaves it off while the water cools (a level-triggered latch would boil it again
+    at once, holding it at 100 °C); releasing and pressing again switches it on."""
+    kettle = KettleHeater()
+    run(kettle, kettle.boil_time + 0.5, depth=0.008)  # pressed and held through the boil
+    assert not kettle.on_ and kettle.temperature_ == pytest.approx(100.0, abs=0.05)
+    run(kettle, 120.0, depth=0.008)  # still held down for two minutes
+    assert not kettle.on_
+    assert kettle.temperature_ == pytest.approx(20.0 + 80.0 * math.exp(-120.0 / kettle.cooling_time), abs=0.01)
+    assert kettle.temperature_ < 98.0
+    run(kettle, 0.1)  # released...
+    run(kettle, DT, depth=0.006)  # ...and pressed again
+    assert kettle.on_
+
+
 def test_boiled_water_cools_by_newtons_law_and_stays_hot_for_minutes() -> None:
     kettle = KettleHeater()
     kettle.reset(temperature=100.0)
