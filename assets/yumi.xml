@@ -1,6 +1,6 @@
 <!--
   ABB YuMi (IRB 14000), robot only, built from primitive geoms after
-  shared/reference/yumi-kinematics.md (quaternions are w x y z, every joint turns about its local z).
+  the fact sheet docs/yumi.md (quaternions are w x y z, every joint turns about its local z).
 
   Frames. `yumi_body` is the fact sheet's body frame, which sits 0.10 m above the mounting
   surface. Standalone, the mounting surface is the world plane z = 0, so yumi_body is at

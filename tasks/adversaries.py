@@ -1,6 +1,6 @@
 """Which demonstrations of a study go wrong, and how.
 
-Two kinds of mistake (``../shared/reference/tea-task.md``):
+Two kinds of mistake (``docs/task.md``):
 
 * ``missing`` — the paper's adversary: one or more ingredients left out, every other
   habit of the participant unchanged;

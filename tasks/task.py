@@ -1,6 +1,6 @@
 """The symbolic tea-making task: six state bits, seven actions, and what they mean.
 
-This is the contract of ``shared/reference/tea-task.md`` in code. Nothing here knows
+This is the contract of ``docs/task.md`` in code. Nothing here knows
 about MuJoCo: the simulator reads the same bits off the physics, and the learners see
 only integer states and action indices.
 """

@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import gc
 import weakref
+from pathlib import Path
 
 import teabot
 from teabot import TeaEnv
@@ -45,3 +46,31 @@ def test_reading_the_state_changes_nothing() -> None:
     assert vars(env.stir) == before  # ...and still nothing changed until the survey in step()
     env.step(env.steps_per_tick)
     assert env.stir.stirred_ is False and env.stir.angle_ == 0.0
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_readme_and_the_architecture_name_every_folder_of_teabot() -> None:
+    readme = (ROOT / "README.md").read_text()
+    layout = readme[readme.index("## Layout") : readme.index("## The scene")]
+    architecture = (ROOT / "docs" / "ARCHITECTURE.md").read_text()
+    folders = [p.name for p in (ROOT / "teabot").iterdir() if p.is_dir() and (p / "__init__.py").exists()]
+    assert len(folders) == 8
+    for folder in folders:
+        assert f"`{folder}/`" in layout, f"README's layout lacks teabot/{folder}/"
+        assert f"`teabot/{folder}/`" in architecture, f"docs/ARCHITECTURE.md lacks teabot/{folder}/"
+
+
+def test_no_module_of_the_embodiment_or_the_task_is_over_400_lines() -> None:
+    long = {str(p.relative_to(ROOT)): n for folder in ("teabot", "tasks") for p in (ROOT / folder).rglob("*.py")
+            if (n := len(p.read_text().splitlines())) > 400}
+    assert not long
+
+
+def test_the_repository_cites_only_its_own_documents() -> None:
+    """The task contract and the robot's facts are docs/task.md and docs/yumi.md, not a folder users lack."""
+    cited = [str(p.relative_to(ROOT)) for folder in ("teabot", "tasks", "tests", "assets", "docs", "scripts")
+             for p in (ROOT / folder).rglob("*") if p.suffix in (".py", ".md", ".xml")
+             and "shared/" + "reference" in p.read_text()]
+    assert not cited and "shared/" + "reference" not in (ROOT / "README.md").read_text()

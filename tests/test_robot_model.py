@@ -1,4 +1,4 @@
-"""The YuMi model against the fact sheet (shared/reference/yumi-kinematics.md)."""
+"""The YuMi model against its fact sheet (docs/yumi.md)."""
 
 from __future__ import annotations
 

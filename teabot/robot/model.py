@@ -1,7 +1,7 @@
 """The YuMi as data: joint names in chain order, limits, speeds, named poses, and indices.
 
-Everything here is read from ``assets/yumi.xml`` or from the fact sheet
-(``shared/reference/yumi-kinematics.md``); code elsewhere finds the robot by these names.
+Everything here is read from ``assets/yumi.xml`` or from the robot's fact sheet,
+``docs/yumi.md``; code elsewhere finds the robot by these names.
 Scenes also hold props with free joints, so an arm's coordinates are never a slice at a
 fixed offset: :class:`ArmIndex` resolves them through ``jnt_qposadr`` / ``jnt_dofadr``.
 """
