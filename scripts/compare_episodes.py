@@ -44,13 +44,12 @@ def sim_hash(env: Any) -> str:
 
 
 def run_pipeline(seed: int) -> dict[str, Any]:
-    """``teabot run --seed S --no-record`` as a function, with its final simulation state."""
+    """``teabot run --seed S --adversarial 12 --trusted 24 --no-record`` as a function, with its
+    final simulation state. (The baseline of the tree before the restructure, which had no
+    ``run_tea``, was taken with the same stages called from its ``teabot.commands.run``.)"""
     from teabot import TeaEnv
+    from teabot.run.pipeline import RunConfig, run_tea
 
-    try:  # after the restructure: the pipeline is a library function
-        from teabot.run.pipeline import RunConfig, run_tea
-    except ImportError:
-        run_tea = None
     envs: list[Any] = []
     original_init = TeaEnv.__init__
 
@@ -60,32 +59,10 @@ def run_pipeline(seed: int) -> dict[str, Any]:
 
     TeaEnv.__init__ = capturing_init  # type: ignore[method-assign]
     try:
-        if run_tea is not None:
-            config = RunConfig(seed=seed, adversarial=12, trusted=24, record=False, out=None)
-            result = run_tea(config, echo=None)
-            report = result.report
-        else:
-            import argparse as _argparse
-            import contextlib
-            import io
-
-            from teabot.cli.commands import run as run_command
-
-            args = _argparse.Namespace(
-                seed=seed, participants=3, trials=12, adversarial=12, kind="missing", spread="random",
-                learner="rmaxent", trusted="24", source="symbolic", max_attempts=3,
-                out=Path(f"/tmp/compare-episodes-{os.getpid()}"), no_record=True,
-            )
-            config = run_command.validate(args)
-            with contextlib.redirect_stdout(io.StringIO()):
-                clock = run_command.Stopwatch()
-                demos = run_command.generate_demonstrations(config)
-                learned = run_command.learn(config, demos, clock)
-                episode, recorder = run_command.execute(config, learned, demos, clock)
-            report = run_command.build_report(config, demos, learned, episode, recorder, clock)
+        result = run_tea(RunConfig(seed=seed, adversarial=12, trusted=24, record=False, out=None), echo=None)
     finally:
         TeaEnv.__init__ = original_init  # type: ignore[method-assign]
-    report = {k: v for k, v in report.items() if k not in ("timings", "recording")}
+    report = {k: v for k, v in result.report.items() if k not in ("timings", "recording")}
     return {"report": report, "sim_hash": sim_hash(envs[-1])}
 
 
