@@ -21,6 +21,7 @@ from tasks.task import ACTION_BIT, validate_action
 from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.drop import add_sugar, add_teabag
+from teabot.primitives.idle import do_nothing
 from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, TIMEOUT, Outcome
 from teabot.primitives.pour import add_milk, add_water
 from teabot.primitives.segments import ActionFailed, Hand, recover
@@ -29,14 +30,8 @@ from teabot.primitives.switch import switch_kettle
 
 __all__ = ["PRIMITIVES", "Outcome", "execute"]
 
-IDLE_SECONDS = 1.0  # how long do_nothing holds still
 JOINT_SPEED_SCALE = 0.8  # of the fact-sheet joint speeds: brisk, still within the real robot's
 MAX_ANGULAR_SPEED = 3.0  # rad/s of the TCP: a pour turns the container by up to 160 deg about z
-
-
-def do_nothing(hand: Hand) -> None:
-    """Hold still for a moment (a hesitation), wherever the arms are."""
-    hand.wait(IDLE_SECONDS)
 
 
 # action -> (the arm that performs it, the primitive)

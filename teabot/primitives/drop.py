@@ -36,9 +36,9 @@ from teabot.world.props import SUGAR_BOWL, SUGAR_CUBES, TEABAG, grasp_site
 # the cup. The teabag (origin at the bag's bottom) is flat and light, and the contacts are
 # soft: dropped from the rim it would punch through the cup's 6 mm bottom, so it is lowered
 # into the cup, the pads inside, the gripper's base just above the rim.
-DROP_HEIGHT = {"teabag": -0.045, "sugar": 0.03}
+DROP_HEIGHT = {TEABAG.name: -0.045, "sugar": 0.03}
 SETTLE = 0.4  # s for the object to fall and come to rest before the hand withdraws
-GRIP_GAP = {"teabag": 0.026, "sugar": 0.032}  # m: opening before the grasp (tag 6 mm, cube 16 mm)
+GRIP_GAP = {TEABAG.name: 0.026, "sugar": 0.032}  # m: opening before the grasp (tag 6 mm, cube 16 mm)
 RELEASE_GAP = 0.04
 
 
@@ -72,7 +72,7 @@ def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
 
 def add_teabag(hand: Hand) -> None:
     """Take the teabag by its tag and lower it into the cup."""
-    drop_into_cup(hand, TEABAG.name, GRIP_GAP["teabag"], DROP_HEIGHT["teabag"])
+    drop_into_cup(hand, TEABAG.name, GRIP_GAP[TEABAG.name], DROP_HEIGHT[TEABAG.name])
 
 
 def add_sugar(hand: Hand) -> None:

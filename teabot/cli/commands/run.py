@@ -12,10 +12,14 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tasks import KINDS, SOURCES, SPREADS
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input
 from teabot.cli.choices import LEARNERS
+
+if TYPE_CHECKING:
+    from teabot.run.pipeline import RunConfig
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -66,10 +70,10 @@ def parse_trusted(text: str | None) -> int | str | None:
         raise UsageError(f"--trusted must be an integer or 'auto', got {text!r}") from None
 
 
-def validate(args: argparse.Namespace):  # -> teabot.run.pipeline.RunConfig
+def validate(args: argparse.Namespace) -> RunConfig:
     """Check every argument before any work is done; raise ``UsageError`` naming the bad one."""
     from teabot.run.output import check_writable_folder
-    from teabot.run.pipeline import ConfigError, RunConfig
+    from teabot.run.pipeline import ConfigError, RunConfig  # noqa: F811 - at run time, not only for types
 
     try:
         config = RunConfig(
