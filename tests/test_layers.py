@@ -8,6 +8,8 @@ import gc
 import weakref
 from pathlib import Path
 
+import pytest
+
 import teabot
 from teabot import TeaEnv
 
@@ -74,3 +76,13 @@ def test_the_repository_cites_only_its_own_documents() -> None:
              for p in (ROOT / folder).rglob("*") if p.suffix in (".py", ".md", ".xml")
              and "shared/" + "reference" in p.read_text()]
     assert not cited and "shared/" + "reference" not in (ROOT / "README.md").read_text()
+
+
+def test_the_readmes_first_snippet_says_what_happens() -> None:
+    """README, "The scene": env.step(500) is 2 s of 4 ms physics steps; the empty cup reads all zeros."""
+    readme = (ROOT / "README.md").read_text()
+    assert "env.step(500)                 # 2 s: physics steps of 4 ms" in readme
+    env = TeaEnv(seed=0)
+    env.step(500)
+    assert env.model.opt.timestep == 0.004 and env.sim_time == pytest.approx(2.0)
+    assert env.state() == (0, 0, 0, 0, 0, 0) and env.water_temperature() is None

@@ -70,14 +70,11 @@ class ClosedLoopExecutor:
     """
 
     def __init__(self, policy: Policy, *, max_attempts: int = 3, max_steps: int = 20, noise: Any = None) -> None:
-        if max_attempts < 1:
-            raise ValueError(f"max_attempts must be >= 1, got {max_attempts}")
-        if max_steps < 1:
-            raise ValueError(f"max_steps must be >= 1, got {max_steps}")
-        self.policy = policy
-        self.max_attempts = max_attempts
-        self.max_steps = max_steps
-        self.noise = noise
+        for name, bound in (("max_attempts", max_attempts), ("max_steps", max_steps)):
+            if bound < 1:
+                raise ValueError(f"{name} must be >= 1, got {bound}")
+        self.policy, self.noise = policy, noise
+        self.max_attempts, self.max_steps = max_attempts, max_steps
 
     def run(
         self,
