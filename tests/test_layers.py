@@ -1,5 +1,6 @@
-"""The layers point one way: reads have no side effects, the world does not hold the
-primitives' motion layer, the package's public names resolve."""
+"""The house: the layers point one way (reads have no side effects, the world does not hold
+the primitives' motion layer), the package's public names resolve, and the docs match the
+tree, cite only the project's own documents and say what the code does."""
 
 from __future__ import annotations
 
