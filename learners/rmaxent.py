@@ -29,6 +29,7 @@ import numpy as np
 from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
                             stack_demos)
+from learners.invariants import RuleTable, detect
 from learners.loglinear import LogLinearProblem
 from learners.termination import TerminationFeatures, with_stop_stacked, with_stop_steps
 from learners.policy import PolicyMixin
@@ -36,6 +37,7 @@ from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
 
 SOLVERS = ("fast", "sqp")
+DETECTORS = ("invariants", "likelihood")
 
 
 class _LogLinearPolicy(PolicyMixin):
@@ -172,15 +174,28 @@ class MaxEnt(_LogLinearPolicy):
 
 
 class RMaxEnt(_LogLinearPolicy):
-    """Robust maximum-entropy behaviour cloning (paper, Fig. 2).
+    """Robust maximum-entropy behaviour cloning: a weight in [0, 1] per demonstration, Σw = M,
+    and the maximum-entropy policy of the weighted demonstrations.
+
+    Two ways to choose the weights (``detector``):
+
+    * ``"likelihood"`` (the default) — the paper's Fig. 2: λ and w jointly, by ``solver``;
+      any features, any states.
+    * ``"invariants"`` — from the invariants of the majority (:mod:`learners.invariants`):
+      demonstrations that miss the goal the majority reaches, then (with M given) the
+      simplest set of order rules that separates the rest. Needs binary states and each
+      demonstration's final state. λ is then the convex λ-step of Fig. 2 at those weights.
 
     Parameters
     ----------
     features:
         A feature map (:mod:`learners.features`, :mod:`learners.basis`); it is copied, not fitted in place.
+    detector:
+        ``"invariants"`` or ``"likelihood"`` (see above).
     n_trusted:
         M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
-        fractional weight, and both solvers accept it), or ``"auto"``: first solve with
+        fractional weight), or ``"auto"``. With the invariants detector, ``"auto"`` trusts
+        every demonstration that reaches the majority's goal. With the likelihood detector: first solve with
         M₀ = ⌈D/2⌉ (the paper's premise is that correct demonstrations are the majority)
         to get a model of the most consistent half, score every demonstration by ℓ_d
         under it, and trust those within
@@ -212,16 +227,21 @@ class RMaxEnt(_LogLinearPolicy):
         Seed of those starts.
 
     Attributes after ``fit``: ``weights_`` (D,), ``coef_`` (λ), ``objective_`` (Λ at the
-    solution), ``n_iter_`` (alternations, or SLSQP iterations), ``n_trusted_`` (M used),
-    ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``.
+    solution), ``n_iter_`` (alternations, SLSQP or Newton iterations), ``n_trusted_`` (M used),
+    ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``; with the
+    invariants detector also ``rules_`` (the :class:`learners.invariants.RuleTable`'s rules,
+    ``("end", -1, j)`` or ``("after", a, j)``) and ``reasons_`` (per demonstration, the
+    indices into ``rules_`` that it breaks and that explain its exclusion; empty when trusted).
     """
 
-    def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
+    def __init__(self, features: Any, n_trusted: float | str = "auto", detector: str = "likelihood",
+                 solver: str = "fast", alpha: float = 1e-2,
                  skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True,
                  n_restarts: int = 2, n_swap_tries: int = 12, max_iter: int = 50, auto_tolerance: float = 0.6,
                  random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
+        self.detector = detector
         self.solver = solver
         self.alpha = alpha
         self.skip_idle_steps = skip_idle_steps
@@ -237,15 +257,31 @@ class RMaxEnt(_LogLinearPolicy):
         started = time.perf_counter()
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
+        if self.detector not in DETECTORS:
+            raise ValueError(f"detector must be one of {', '.join(DETECTORS)}, got {self.detector!r}")
         _check_alpha(self.alpha)
         if not (isinstance(self.auto_tolerance, Real) and self.auto_tolerance >= 0):
             raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
         if self.n_restarts < 0 or self.n_swap_tries < 0:
             raise ValueError(f"n_restarts and n_swap_tries must be >= 0, got {self.n_restarts}, {self.n_swap_tries}")
+        if self.detector == "invariants":
+            # the rules are read off the demonstrations as given (hesitations and all)
+            table = RuleTable.from_stacked(stack_demos(demos, self.features.n_actions), self.features.n_actions)
         demos, stacked = self._prepare(demos)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
         build = self._builder(demos, stacked)
+        if self.detector == "invariants":
+            detection = detect(table, n_trusted)
+            w = detection.weights
+            problem, feature_map = build(w)
+            lam, n_iter = fit_lambda(problem, w, float(w.sum()), self.alpha)
+            solution = Solution(lam, w, problem.objective(lam, w, float(w.sum()), self.alpha), n_iter, problem,
+                                feature_map)
+            self._store(solution, float(w.sum()), started)
+            self.rules_ = table.rules
+            self.reasons_ = detection.reasons
+            return
         rng = np.random.default_rng(self.random_state)
         if n_trusted is None:
             core_size = math.ceil(n_demos / 2)

@@ -17,6 +17,8 @@ from tasks import ACTIONS, EMPTY_CUP, Demonstration, State, is_correct, is_termi
 
 LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc")
 SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
+# A demonstration whose weight is below this is reported as distrusted (flagged).
+FLAG_BELOW = 0.5
 # An upper bound on a sensible plan: every action once, stirs in between, a few spare.
 MAX_PLAN_STEPS = 3 * len(ACTIONS)
 
@@ -68,6 +70,8 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
     options.setdefault("model_termination", features == "precedence")
     if name == "maxent":
         return learners.MaxEnt(feature_map, **options)
+    # the default detects by the invariants of the majority; the paper's set-up by Fig. 2's likelihood
+    options.setdefault("detector", "invariants" if features == "precedence" else "likelihood")
     return learners.RMaxEnt(feature_map, n_trusted=n_trusted, solver=solver, random_state=seed, **options)
 
 

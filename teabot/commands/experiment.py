@@ -1,4 +1,4 @@
-"""``teabot experiment {adversarial,classic}``: the paper's studies, one module each.
+"""``teabot experiment {adversarial,detection,classic}``: the paper's studies, one module each.
 
 Each study module in :mod:`teabot.experiments` exposes ``register(subparsers)`` like the
 top-level commands do.
@@ -12,6 +12,7 @@ from teabot.cli import register_modules
 
 STUDY_MODULES: tuple[str, ...] = (
     "teabot.experiments.adversarial",
+    "teabot.experiments.detection",
     "teabot.experiments.classic",
 )
 
