@@ -13,8 +13,10 @@ coordinate or an action means. Two kinds of rule are read off the demonstrations
   set of coordinates that a (weighted) majority of the demonstrations end with; a
   demonstration that ends without one of them has not done what the others do.
 * **Order rules** ``a after j``: when ``a``'s lasting step happened, coordinate ``j`` was
-  set (``j`` ranges over the coordinates that some action sets). A demonstration breaks it
-  when ``a``'s effect lasted but came about while ``j`` was not yet set.
+  set. ``j`` ranges over the coordinates that some action sets and none is ever seen to
+  clear: a coordinate that can be undone (stirring, undone by the next ingredient) is no
+  progress that a later step could need. A demonstration breaks the rule when ``a``'s
+  effect lasted but came about while ``j`` was not yet set.
 
 Habits and mistakes differ in how the demonstrations agree on a rule. A habit — an order
 some people prefer — is a rule that the demonstrations split on, with exceptions on both
@@ -86,6 +88,8 @@ class RuleTable:
         before = stacked.states > 0.5
         after = stacked.next_states > 0.5
         coords = sorted({e for e in effects if e >= 0})
+        cleared = np.any(before & ~after & stacked.has_next[:, None], axis=0)  # (n,): ever seen to fall 1 -> 0
+        preconditions = [j for j in coords if not cleared[j]]
         rules: list[tuple[str, int, int]] = []
         applies: list[np.ndarray] = []
         broken: list[np.ndarray] = []
@@ -102,7 +106,7 @@ class RuleTable:
             np.maximum.at(last, stacked.demo_index[rises], rises)
             lasting = (last >= 0) & final[:, e]
             context = before[np.maximum(last, 0)]  # the state at the lasting step (row 0 where there is none)
-            for j in coords:
+            for j in preconditions:
                 if j != e:
                     rules.append(("after", a, j))
                     applies.append(lasting)
@@ -241,7 +245,7 @@ def detect(table: RuleTable, n_trusted: float | None) -> Detection:
         weights = (n_missing == 0).astype(float)
         if not weights.any():  # nobody reaches the goal: trust the demonstrations that miss the least
             weights = (n_missing == n_missing.min()).astype(float)
-        return Detection(weights, tuple(reasons if weights[d] == 0 else () for d in range(n_demos)))
+        return Detection(weights, tuple(reasons[d] if weights[d] == 0 else () for d in range(n_demos)))
     to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
     if len(missing_goal) >= to_exclude:
         excluded = missing_goal[:to_exclude]
