@@ -13,7 +13,7 @@ from typing import Any, Sequence
 import numpy as np
 
 import learners
-from tasks import ACTIONS, EMPTY_CUP, Demonstration, State, is_correct, is_terminal, transition
+from tasks import ACTIONS, BITS, EMPTY_CUP, Demonstration, State, is_correct, is_terminal, transition
 
 LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc")
 SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
@@ -73,6 +73,23 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
     # the default detects by the invariants of the majority; the paper's set-up by Fig. 2's likelihood
     options.setdefault("detector", "invariants" if features == "precedence" else "likelihood")
     return learners.RMaxEnt(feature_map, n_trusted=n_trusted, solver=solver, random_state=seed, **options)
+
+
+def describe_rule(rule: tuple[str, int, int]) -> str:
+    """A broken rule of :mod:`learners.invariants` in the task's words: ``ends without cup_milk``,
+    ``add_water before water_hot`` (the action's effect came about while the bit was 0)."""
+    kind, action, bit = rule
+    if kind == "end":
+        return f"ends without {BITS[bit]}"
+    return f"{ACTIONS[action]} before {BITS[bit]}"
+
+
+def flag_reasons(learner: Any) -> list[list[str]]:
+    """Per demonstration, why the learner distrusts it (empty when trusted, or when the learner gives no reasons)."""
+    reasons = getattr(learner, "reasons_", None)
+    if reasons is None:
+        return [[] for _ in learner.weights_]
+    return [[describe_rule(learner.rules_[r]) for r in rules] for rules in reasons]
 
 
 def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:

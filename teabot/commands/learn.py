@@ -3,8 +3,9 @@
 Prints each demonstration's weight (flagged ``*`` when below 0.5: the learner distrusts
 it) and the plan from the empty cup through the symbolic task model. ``--json`` prints
 one JSON object instead: ``weights`` (id → weight), ``flagged`` (ids), ``plan`` (action
-names), ``plan_makes_tea``, ``objective``, ``fit_seconds``, ``n_trusted``. The labels in
-the file are never shown to the learner.
+names), ``plan_makes_tea``, ``objective``, ``fit_seconds``, ``n_trusted``, ``reasons``
+(flagged id → the rules it breaks, where the learner says). The labels in the file are
+never shown to the learner.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def parse_trusted(text: str) -> float | str:
 def run(args: argparse.Namespace) -> int:
     from learners.rmaxent import check_n_trusted
     from tasks import read_demos
-    from teabot.learning import fit_learner, make_learner, plan_makes_tea, plan_tea
+    from teabot.learning import fit_learner, flag_reasons, make_learner, plan_makes_tea, plan_tea
 
     trusted = parse_trusted(args.trusted)
     if not args.file.is_file():
@@ -71,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     plan = plan_tea(learner)
     weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
     flagged = [demo_id for demo_id, w in weights.items() if w < FLAG_BELOW]
+    reasons = {demo.id: why for demo, why in zip(demos, flag_reasons(learner)) if demo.id in flagged and why}
     report = {
         "learner": args.learner,
         "n_trusted": getattr(learner, "n_trusted_", float(len(demos))),
@@ -80,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
         "plan_makes_tea": plan_makes_tea(plan),
         "objective": float(learner.objective_),
         "fit_seconds": float(learner.fit_seconds_),
+        "reasons": reasons,
     }
     if args.json:
         print(json.dumps(report))
@@ -87,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(demo_id) for demo_id in weights)
     for demo in demos:
         w = weights[demo.id]
-        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' if w < FLAG_BELOW else ''}")
+        why = f" ({'; '.join(reasons[demo.id])})" if demo.id in reasons else ""
+        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' + why if w < FLAG_BELOW else ''}")
     print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
           f"{', '.join(flagged) or 'none'}")
     print(f"objective {report['objective']:.6f}, fitted in {report['fit_seconds'] * 1000:.1f} ms")
