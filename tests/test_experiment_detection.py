@@ -1,0 +1,54 @@
+"""``teabot experiment detection`` (a small sweep here; the README's table is the full one)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from teabot.cli import main
+from teabot.experiments.detection import COLUMNS, detection_scores
+
+
+def test_small_sweep_writes_results_plot_and_table(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "det"
+    assert main(["experiment", "detection", "--out", str(out), "--seeds", "2", "--first-seed", "500",
+                 "--k", "0,3,12,40", "--learners", "rmaxent,rmaxent-auto,rmaxent-paper,maxent"]) == 0
+    with (out / "results.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == list(COLUMNS)
+    assert len(rows) == 2 * 2 * 2 * 3 * 4  # kinds × spreads × seeds × k ≤ 36 × learners
+    assert (out / "detection.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ours = [r for r in rows if r["learner"] == "rmaxent"]
+    assert all(r["exact"] == "1" and r["plan_ok"] == "1" for r in ours)
+    assert all(r["exact"] == "1" for r in rows if r["learner"] == "rmaxent-auto" and r["kind"] == "missing")
+    assert all(r["f1"] == "nan" for r in rows if r["k"] == "0")
+    assert all(r["exact"] == "0" for r in rows if r["learner"] == "maxent" and r["k"] != "0")
+    printed = capsys.readouterr().out
+    assert "k=12" in printed and "ex% F1" in printed
+
+
+def test_scores_of_the_flags() -> None:
+    labels = ["adversarial", "correct", "adversarial", "correct"]
+    assert detection_scores([0, 1, 0, 1], labels) == {"precision": 1.0, "recall": 1.0, "f1": 1.0, "exact": 1}
+    half = detection_scores([0, 0, 1, 1], labels)
+    assert (half["precision"], half["recall"], half["f1"], half["exact"]) == (0.5, 0.5, 0.5, 0)
+    assert detection_scores([1, 1, 1, 1], labels)["f1"] == 0.0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--kinds", "burnt"], "unknown kind"),
+    (["--spreads", "clustered"], "unknown spread"),
+    (["--k", "three"], "comma-separated"),
+    (["--k", "40"], "nothing to run"),
+    (["--hesitation", "2"], "probability"),
+    (["--learners", "gail"], "unknown learner"),
+    (["--participants", "0"], "--participants must be >= 1"),
+])
+def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
+    out = tmp_path / "never"
+    assert main(["experiment", "detection", "--out", str(out), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
