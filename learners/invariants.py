@@ -10,7 +10,7 @@ coordinate or an action means. Two kinds of rule are read off the demonstrations
   final state: an extra stir undone by a later ingredient is not lasting; of two pours the
   first one is, when it set the coordinate and nothing cleared it.
 * **Goal rules** ``end(j)``: coordinate ``j`` is set in the final state. The *goal* is the
-  set of coordinates that a (weighted) majority of the demonstrations end with; a
+  set of coordinates that a majority of the demonstrations end with; a
   demonstration that ends without one of them has not done what the others do.
 * **Order rules** ``a after j``: when ``a``'s lasting step happened, coordinate ``j`` was
   set. ``j`` ranges over the coordinates that some action sets and none is ever seen to
@@ -118,11 +118,10 @@ class RuleTable:
                    effects=tuple(effects))
 
 
-def missed_goal(table: RuleTable, weights: np.ndarray | None = None) -> np.ndarray:
+def missed_goal(table: RuleTable) -> np.ndarray:
     """(D, R) bool: the goal rules each demonstration breaks, of those in the majority's goal
-    (coordinates that more than half the weight ends with); zero for every order rule."""
-    w = np.ones(len(table.broken)) if weights is None else np.asarray(weights, dtype=float)
-    ends_with = w @ ~table.broken / w.sum()  # (R,): weighted share keeping each rule
+    (coordinates that more than half of the demonstrations end with); zero for every order rule."""
+    ends_with = np.mean(~table.broken, axis=0)  # (R,): share of demonstrations keeping each rule
     in_goal = table.is_goal & (ends_with > 0.5)
     return table.broken & in_goal[None, :]
 
@@ -132,7 +131,8 @@ class Explanation:
     """Demonstrations to exclude, most certain first, and the order rules that explain them.
 
     ``excluded``: indices into the rows given to :func:`explain`; ``rules``: the chosen
-    rule columns; ``unexplained``: how many of ``excluded`` (the last ones) no chosen rule explains.
+    rule columns; ``unexplained``: how many of ``excluded`` (the last ones) no chosen rule
+    explains (their reasons stay empty).
     """
 
     excluded: tuple[int, ...]
