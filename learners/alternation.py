@@ -2,8 +2,7 @@
 
 For fixed λ the best w keeps the M best-explained demonstrations (:func:`top_weights`); for
 fixed w the best λ is the convex λ-step (:mod:`learners.newton`). :func:`alternate` takes the
-two in turn until w repeats; :class:`Fits` keeps the λ-steps solved so far, so that starts
-whose paths meet do not solve them again.
+two in turn until w repeats.
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ from typing import Any, Callable
 import numpy as np
 
 from learners.loglinear import LogLinearProblem
-from learners.newton import LambdaFit, solve_lambda
+from learners.newton import fit_lambda
 
 Builder = Callable[[np.ndarray], tuple[LogLinearProblem, Any]]
 
@@ -50,59 +49,8 @@ def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
     return w
 
 
-
-@dataclass(frozen=True)
-class Step:
-    """One λ-step and the w-step after it: λ = argmin Λ(·, w), ℓ(λ), top_weights(ℓ(λ))."""
-
-    problem: LogLinearProblem
-    fit: LambdaFit
-    scores: np.ndarray
-    w_next: np.ndarray
-
-    @property
-    def lam(self) -> np.ndarray:
-        return self.fit.lam
-
-
-class Fits:
-    """The λ-steps solved so far, by (problem, w): with α > 0 each has a unique answer, so a
-    start whose path meets another's (the same w on the same map) reuses its λ and w-step
-    instead of solving them again. With α = 0 none is reused (where Newton starts may
-    decide which minimiser it finds); the last one per key is kept all the same, for the
-    Hessian at a solution (:meth:`hessian`)."""
-
-    def __init__(self, alpha: float) -> None:
-        self.enabled = alpha > 0
-        self.known: dict[tuple[int, bytes], Step] = {}
-
-    def fit(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float,
-            lam0: np.ndarray | None, tol: float) -> Step:
-        """λ = argmin Λ(·, w) and the w-step after it, top_weights(ℓ(λ))."""
-        key = (id(problem), w.tobytes())
-        hit = self.known.get(key) if self.enabled else None
-        if hit is not None and hit.problem is problem:
-            return hit
-        fit = solve_lambda(problem, w, n_trusted, alpha, lam0, tol)
-        scores = problem.demo_loglik(fit.lam)
-        step = Step(problem, fit, scores, top_weights(scores, n_trusted))
-        self.known[key] = step
-        return step
-
-    def step_of(self, solution: Solution) -> Step | None:
-        """The step that gave ``solution`` (its λ, on its problem, at its w), if kept."""
-        step = self.known.get((id(solution.problem), solution.weights.tobytes()))
-        return step if step is not None and step.problem is solution.problem and step.lam is solution.lam else None
-
-
-def objective_from_scores(scores: np.ndarray, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
-    """Λ(λ, w) from ℓ(λ) (:meth:`LogLinearProblem.objective`, without computing ℓ again)."""
-    return float(-(w @ scores) / n_trusted + 0.5 * alpha * lam @ lam)
-
-
 def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-               tol: float, lam0: np.ndarray | None = None, warm_from: Solution | Step | None = None,
-               fits: Fits | None = None) -> Solution:
+              tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
     With a fixed feature map Λ falls at every step and the loop ends at a fixed point
@@ -116,22 +64,24 @@ def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max
     problem, feature_map = build(w)
     if lam0 is None and warm_from is not None and can_warm(warm_from.problem, problem, alpha):
         lam0 = warm_from.lam
-    fits = Fits(alpha) if fits is None else fits
-    step = fits.fit(problem, w, n_trusted, alpha, lam0, tol)
+    lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
+    scores = problem.demo_loglik(lam)
     seen = {w.tobytes()}
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1
-        if step.w_next.tobytes() in seen:
+        w_next = top_weights(scores, n_trusted)
+        if w_next.tobytes() in seen:
             break
-        w = step.w_next
+        w = w_next
         seen.add(w.tobytes())
         next_problem, feature_map = build(w)
-        warm = step.lam if next_problem is problem or can_warm(problem, next_problem, alpha) else None
+        warm = lam if can_warm(problem, next_problem, alpha) else None
         problem = next_problem
-        step = fits.fit(problem, w, n_trusted, alpha, warm, tol)
-    return Solution(step.lam, w, objective_from_scores(step.scores, step.lam, w, n_trusted, alpha), n_iter, problem,
-                    feature_map)
+        lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
+        scores = problem.demo_loglik(lam)
+    objective = float(-(w @ scores) / n_trusted + 0.5 * alpha * lam @ lam)  # Λ(λ, w), ℓ already known
+    return Solution(lam, w, objective, n_iter, problem, feature_map)
 
 
 def can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float) -> bool:
@@ -140,4 +90,3 @@ def can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float
     of the same length, whose λ is a better guess than 0 (a graph rebuilt from nearby
     weights gives nearly the same features)."""
     return previous is problem or (alpha > 0 and previous.n_features == problem.n_features)
-

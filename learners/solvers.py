@@ -22,13 +22,10 @@ one that does not returns the same problem every time.
   effect — at the λ-optimum ∇_λΛ = 0, so after the swap the gradient is
   g = (∇ℓ_i − ∇ℓ_j)/M and refitting λ gains about ½ gᵀH⁻¹g, for a predicted change
   ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are solved exactly
-  (alternating again from each accepted swap). With a map rebuilt from w, Λ of
+  (alternating again from each of them, exactly). With a map rebuilt from w, Λ of
   different starts is compared across their maps: a heuristic, not a descent.
 
-  What a candidate swap does is decided without fitting it to the tolerance: its λ-step
-  and the w-step after it are certain as soon as the α-strong convexity of Λ(·, w)
-  bounds them (:func:`learners.swaps.fit_swaps`); every other candidate is alternated
-  exactly. Ties in ℓ_d (and in the screen) are ties to
+  Ties in ℓ_d (and in the screen) are ties to
   :data:`learners.alternation.TIE_DECIMALS` decimals, broken by index: which of two
   equally well explained demonstrations is trusted does not depend on round-off.
 
@@ -43,7 +40,7 @@ from typing import Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from learners.alternation import Builder, Fits, Solution, Step, alternate, top_weights
+from learners.alternation import Builder, Solution, alternate, top_weights
 from learners.newton import fit_lambda
 from learners.swaps import swap_search
 
@@ -63,24 +60,14 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
     """Alternate the LP in w and the logistic regression in λ from each start, keep the best,
     then polish it by screened 1-swaps, with the best start's feature map held fixed (the
     polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round.
-
-    With α > 0 each later start's first λ-step begins at the first start's (w ≡ M/D, the
-    mean of the random vertices: on the tea study 3.0 Newton iterations a start against
-    4.5 from the best solution's λ, which is a vertex among them); with α = 0, where the
-    start may decide the minimiser, at the best solution's λ."""
+    Each later start's first λ-step begins at the best solution's λ so far (:func:`can_warm`)."""
     best: Solution | None = None
-    fits = Fits(alpha)
-    centre: Step | None = None  # the first start's first λ-step
     for w0 in starts:
-        warm_from = centre if alpha > 0 and centre is not None else best
-        solution = alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=warm_from, fits=fits)
-        if centre is None:
-            centre = fits.known.get((id(build(w0)[0]), w0.tobytes()))
+        solution = alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best)
         if best is None or solution.objective < best.objective - 1e-12:
             best = solution
     assert best is not None
-    return swap_search(best, n_trusted, alpha, max_iter, tol, n_swap_tries, fits)
-
+    return swap_search(best, n_trusted, alpha, max_iter, tol, n_swap_tries)
 
 
 def solve_sqp(build: Builder, n_demos: int, n_trusted: float, alpha: float, max_iter: int = 500,

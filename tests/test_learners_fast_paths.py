@@ -2,8 +2,7 @@
 
 Each shortcut (stacking on whole arrays, stacked idle/stop steps, aggregation by lexsort,
 the count matrix's products, precedence graphs from step counts, the kernel with its
-sparse Hessian, the batched 1-swap fits and their early decisions, the vectorised
-transforms) is checked against the straightforward computation it replaces.
+sparse Hessian, the vectorised transforms) is checked against the straightforward computation it replaces.
 """
 
 from __future__ import annotations
@@ -14,13 +13,11 @@ import pytest
 import learners
 import learners.alternation as alternation
 import learners.newton as newton
-import learners.swaps as swaps
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
 from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph, last_occurrences
 from learners.termination import with_stop_steps
 from test_learners_data import N_ACTIONS, chain_study
-from test_learners_rmaxent import fixed_rmaxent, random_problem
 
 FIELDS = ("states", "actions", "demo_index", "lengths", "next_states", "has_next")
 
@@ -150,47 +147,6 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
     assert value == pytest.approx(expected_value, rel=1e-12)
     np.testing.assert_allclose(grad, expected_grad, atol=1e-12)
     np.testing.assert_allclose(kernel.hessian(mass), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
-
-
-@pytest.mark.parametrize("seed", range(8))
-def test_batched_swap_fits_change_nothing(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
-    demos = random_problem(seed, n_demos=10)
-    fast = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
-    # every candidate undecided: each is alternated exactly, as without the batched fits
-    monkeypatch.setattr(swaps, "fit_swaps", lambda solution, scores, pairs, *args: (
-        np.repeat(solution.lam[None, :], len(pairs), axis=0), np.full(len(pairs), swaps.UNDECIDED)))
-    plain = fixed_rmaxent(3, n_trusted=7, solver="fast").fit(demos)
-    assert fast.objective_ == pytest.approx(plain.objective_, abs=1e-10)
-    assert np.array_equal(fast.weights_, plain.weights_)
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_early_swap_decisions_are_those_of_converged_fits(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The bounds decide each swap candidate as its fit to the tolerance would."""
-    demos = random_problem(seed, n_demos=12) if seed % 2 else chain_study(10, 4, idle_rate=0.2, seed=seed)[0]
-    features = learners.StateActionFeatures(3) if seed % 2 else learners.TPGFeatures(N_ACTIONS)
-    model = learners.RMaxEnt(features, n_trusted=8, refit_features=False, n_swap_tries=0)
-    stacked = stack_demos(demos, features.n_actions)
-    build = model._builder(demos, stacked)
-    fits = alternation.Fits(model.alpha)
-    solution = alternation.alternate(build, np.full(len(demos), 8 / len(demos)), 8.0, model.alpha, 50, 1e-8, fits=fits)
-    step = fits.step_of(solution)
-    hessian = step.fit.hessian(solution.problem, solution.weights, 8.0, model.alpha)
-    inverse = swaps.cholesky_inverse(hessian)
-    trusted, untrusted, change = swaps.predicted_swap_changes(solution, step.scores, 8.0, hessian, inverse)
-    order = np.argsort(change, axis=None, kind="stable")[:10]
-    pairs = [(trusted[k // len(untrusted)], untrusted[k % len(untrusted)]) for k in order]
-    at_fixed_point = np.array_equal(alternation.top_weights(step.scores, 8.0), solution.weights)
-    _, early = swaps.fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point)
-    # no useful bound on ℓ: a candidate is decided only when its fit meets the tolerance
-    monkeypatch.setattr(newton.ActionMajor, "gradient_bound", property(lambda layout: 1e300))
-    _, converged = swaps.fit_swaps(solution, step.scores, pairs, 8.0, model.alpha, 1e-8, inverse, at_fixed_point,
-                                      max_steps=200)
-    decided = early != swaps.UNDECIDED
-    assert np.all(converged[decided] != swaps.UNDECIDED)
-    assert np.array_equal(early[decided], converged[decided])
-    if not seed % 2:  # (on the chain task most converge; some swaps on noisy random data stall)
-        assert decided.any()
 
 
 def test_near_ties_are_broken_by_index() -> None:
