@@ -26,7 +26,6 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
                             stack_demos)
 from learners.loglinear import LogLinearProblem
@@ -73,38 +72,28 @@ class _LogLinearPolicy(PolicyMixin):
         return TerminationFeatures(self.features) if self.model_termination else self.features
 
     def _builder(self, demos: Sequence[Demo], stacked: StackedDemos) -> Builder:
-        """``build(w)``: fit the feature map on the demonstrations weighted by w (once, when
-        ``refit_features`` is off) and aggregate; an unchanged feature tensor gives back
-        the same problem object, which the solvers take as "the map did not change"."""
+        """``build(w)``: fit the feature map on the demonstrations weighted by w (once, on the
+        first w, when ``refit_features`` is off) and aggregate; a feature tensor seen before
+        gives back the same problem object, which the solvers take as "the map did not change"."""
         unique_states, state_index = LogLinearProblem.aggregate(stacked)
-        by_tensor: dict[bytes, tuple[LogLinearProblem, Any]] = {}
-        by_weights: dict[bytes, tuple[LogLinearProblem, Any]] = {}
-        by_graph: dict[Any, tuple[LogLinearProblem, Any]] = {}
-        first: list[LogLinearProblem] = []  # its counts serve every later problem
+        problems: dict[bytes, tuple[LogLinearProblem, Any]] = {}  # by feature tensor
+        fixed: list[tuple[LogLinearProblem, Any]] = []  # the one map, when refit_features is off
 
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
-            key = w.tobytes() if self.refit_features else b""
-            if key not in by_weights:
-                feature_map = _unfitted_copy(self._feature_prototype())
-                if hasattr(feature_map, "fit_stacked"):  # skips checking the demonstrations again
-                    feature_map.fit_stacked(stacked, w)
-                else:
-                    feature_map.fit(demos, w)
-                graph = _graph_key(feature_map)  # the same graph: the same tensor, not transformed again
-                if graph is not None and graph in by_graph:
-                    by_weights[key] = by_graph[graph]
-                    return by_weights[key]
-                tensor = feature_map.transform(unique_states)
-                fingerprint = repr(tensor.shape).encode() + tensor.tobytes()
-                if fingerprint not in by_tensor:
-                    problem = (first[0].with_features(tensor) if first
-                               else LogLinearProblem.from_steps(tensor, state_index, stacked))
-                    first[:1] = [problem]
-                    by_tensor[fingerprint] = (problem, feature_map)
-                by_weights[key] = by_tensor[fingerprint]
-                if graph is not None:
-                    by_graph[graph] = by_weights[key]
-            return by_weights[key]
+            if fixed:
+                return fixed[0]
+            feature_map = copy.deepcopy(self._feature_prototype())
+            if hasattr(feature_map, "fit_stacked"):  # fits the steps _prepare selected
+                feature_map.fit_stacked(stacked, w)
+            else:
+                feature_map.fit(demos, w)
+            tensor = feature_map.transform(unique_states)
+            key = repr(tensor.shape).encode() + tensor.tobytes()
+            if key not in problems:
+                problems[key] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
+            if not self.refit_features:
+                fixed.append(problems[key])
+            return problems[key]
 
         return build
 
@@ -260,30 +249,6 @@ class RMaxEnt(_LogLinearPolicy):
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
         return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
                                  n_swap_tries=self.n_swap_tries)
-
-
-def _unfitted_copy(feature_map: Any) -> Any:
-    """A copy of ``feature_map`` to fit, sharing nothing that a fit changes: the maps of this
-    package assign their fitted attributes afresh (a shallow copy will do, the wrapped map
-    of :class:`TerminationFeatures` copied too); any other map is deep-copied."""
-    if type(feature_map) is TerminationFeatures:
-        return TerminationFeatures(_unfitted_copy(feature_map.base))
-    if type(feature_map) in (PrecedenceFeatures, TPGFeatures, StateActionFeatures):
-        return copy.copy(feature_map)
-    return copy.deepcopy(feature_map)
-
-
-def _graph_key(feature_map: Any) -> Any:
-    """What fully decides the transform of teabot's precedence-graph maps (the map's class,
-    options and graph; through :class:`TerminationFeatures`), or ``None`` for any other map."""
-    wrappers = []
-    while isinstance(feature_map, TerminationFeatures):
-        wrappers.append(type(feature_map))
-        feature_map = feature_map.base
-    if type(feature_map) not in (PrecedenceFeatures, TPGFeatures) or not hasattr(feature_map, "graph_"):
-        return None
-    return (tuple(wrappers), type(feature_map), feature_map.n_actions, feature_map.n_state_dims_,
-            feature_map.n_features_, feature_map.graph_)
 
 
 def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:
