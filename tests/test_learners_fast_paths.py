@@ -1,8 +1,8 @@
 """The fast solver's shortcuts give what the plain computations give.
 
 Each shortcut (stacking on whole arrays, stacked idle/stop steps, aggregation by lexsort,
-the count matrix's products, precedence graphs from step counts, the kernel with its
-sparse Hessian, the vectorised transforms) is checked against the straightforward computation it replaces.
+the count matrix's products, precedence graphs from step counts, the Newton kernel, the
+vectorised transforms) is checked against the straightforward computation it replaces.
 """
 
 from __future__ import annotations
@@ -142,11 +142,11 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
     w = np.r_[np.ones(5), 0.5, 0.0, 0.0]  # some states unvisited, one fractional weight
     lam = rng.normal(size=problem.n_features)
     kernel = newton.Kernel(problem, w, 5.5, 0.03)
-    value, grad, mass = kernel.evaluate(lam)
+    value, grad, pi = kernel.evaluate(lam)
     expected_value, expected_grad = problem.lambda_objective(lam, w, 5.5, 0.03)
     assert value == pytest.approx(expected_value, rel=1e-12)
     np.testing.assert_allclose(grad, expected_grad, atol=1e-12)
-    np.testing.assert_allclose(kernel.hessian(mass), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
+    np.testing.assert_allclose(kernel.hessian(pi), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
 
 
 def test_near_ties_are_broken_by_index() -> None:
