@@ -16,102 +16,17 @@ C[d, (u, a)] = #{t : s_dt = u, a_dt = a} / T_d, and ℓ(λ) = C · vec(log π_λ
 w the row weights v = Cᵀw turn the λ-problem into weighted multinomial logistic
 regression over at most U·A rows, whose cost does not grow with D.
 
-C is held as its non-zeros, row by row (:class:`CountMatrix`), and its products are sums
-over them in a fixed order, so that identical demonstrations get bit-identical ℓ_d and
-ties between them stay ties (a BLAS product of a dense C does not promise that).
+C is a ``scipy.sparse`` CSR matrix: its products sum each row's non-zeros in order, so
+identical demonstrations get bit-identical ℓ_d and ties between them stay ties (a BLAS
+product of a dense C does not promise that).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
-from functools import cached_property
-from typing import Sequence
 
 import numpy as np
 from scipy import sparse
 
 from learners.demos import StackedDemos
-
-
-
-@dataclass(frozen=True)
-class CountMatrix:
-    """C (D × U·A) by its non-zeros in row order: ``demo[i]``, ``row[i]`` (the row (u, a) of
-    the aggregated problem) and ``value[i]``; every demonstration has at least one.
-
-    Its products take a few numpy calls, in a fixed order per demonstration (ℓ_d of two
-    identical demonstrations are computed by the same operations on the same numbers);
-    ``scipy.sparse`` would give the same numbers at 5-40 µs more per call, which on a small
-    problem is most of the work.
-    """
-
-    demo: np.ndarray  # (nnz,)
-    row: np.ndarray  # (nnz,)
-    value: np.ndarray  # (nnz,)
-    n_demos: int
-    n_rows: int
-
-    @cached_property
-    def starts(self) -> np.ndarray:
-        """Where each demonstration's non-zeros start."""
-        counts = np.bincount(self.demo, minlength=self.n_demos)
-        return np.cumsum(counts) - counts
-
-    @cached_property
-    def csr(self) -> sparse.csr_matrix:
-        return sparse.csr_matrix((self.value, self.row, np.append(self.starts, len(self.value))),
-                                 shape=(self.n_demos, self.n_rows))
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        return self.n_demos, self.n_rows
-
-    @cached_property
-    def ends(self) -> np.ndarray:
-        """Where each demonstration's non-zeros end."""
-        return np.append(self.starts[1:], len(self.value))
-
-    def times(self, x: np.ndarray, demos: np.ndarray | None = None) -> np.ndarray:
-        """C · x, for x of shape (U·A,) or (U·A, S); with ``demos``, only those rows of C (from
-        the whole product when they are many, else from their own non-zeros)."""
-        if demos is not None:
-            if 2 * len(demos) >= self.n_demos:
-                return self.times(x)[demos]
-            entries, position = self._entries(demos)
-            if x.ndim == 1:
-                return np.bincount(position, weights=self.value[entries] * x[self.row[entries]],
-                                   minlength=len(demos))
-            return np.add.reduceat(self.value[entries, None] * x[self.row[entries]],
-                                   np.cumsum(np.bincount(position)) - np.bincount(position), axis=0)
-        if x.ndim == 1:
-            return np.bincount(self.demo, weights=self.value * x[self.row], minlength=self.n_demos)
-        return np.asarray(self.csr @ x)
-
-    def transposed_times(self, w: np.ndarray) -> np.ndarray:
-        """Cᵀ w, shape (U·A,)."""
-        return np.bincount(self.row, weights=self.value * w[self.demo], minlength=self.n_rows)
-
-    def _entries(self, demos: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-        """The non-zeros of the rows ``demos``, in order, and the position in ``demos`` of each."""
-        demos = np.asarray(demos, dtype=int)
-        lengths = self.ends[demos] - self.starts[demos]
-        offsets = np.cumsum(lengths) - lengths
-        entries = np.repeat(self.starts[demos] - offsets, lengths) + np.arange(int(lengths.sum()))
-        return entries, np.repeat(np.arange(len(demos)), lengths)
-
-    def rows(self, demos: Sequence[int]) -> np.ndarray:
-        """The rows ``demos`` of C, dense, shape (len(demos), U·A)."""
-        entries, position = self._entries(demos)
-        out = np.zeros((len(demos), self.n_rows))
-        out[position, self.row[entries]] = self.value[entries]
-        return out
-
-    def rows_difference(self, plus: Sequence[int], minus: Sequence[int]) -> np.ndarray:
-        """C[plus[k]] − C[minus[k]] for every k, dense, shape (len(plus), U·A)."""
-        out = self.rows(plus)
-        entries, position = self._entries(minus)
-        out[position, self.row[entries]] -= self.value[entries]  # a row's non-zeros are in distinct columns
-        return out
 
 
 class LogLinearProblem:
@@ -121,33 +36,17 @@ class LogLinearProblem:
     ``counts``: C (D × U·A), row ``d`` the empirical p̃(s, d) π̃(a|s, d).
     """
 
-    def __init__(self, features: np.ndarray, counts: CountMatrix) -> None:
+    def __init__(self, features: np.ndarray, counts: sparse.csr_matrix) -> None:
         self.n_states, self.n_actions, self.n_features = features.shape
         self.features = features
         self._flat = features.reshape(-1, self.n_features)  # (U·A, K)
         self.counts = counts
 
-    def with_features(self, features: np.ndarray) -> "LogLinearProblem":
-        """The same demonstrations (counts) under other features of the same states and actions."""
-        if features.shape[:2] != (self.n_states, self.n_actions):
-            raise ValueError(f"features of shape {features.shape} do not fit {self.n_states} states "
-                             f"and {self.n_actions} actions")
-        return LogLinearProblem(features, self.counts)
-
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:
         """The distinct states (U, d) and, for every step, the index of its state."""
-        states = stacked.states
-        if states.ndim != 2 or states.shape[1] == 0 or len(states) == 0:
-            unique, inverse = np.unique(states, axis=0, return_inverse=True)
-            return unique, inverse.ravel()
-        # np.unique(axis=0)'s order (rows compared column by column), by lexsort: far faster
-        order = np.lexsort(states.T[::-1])
-        ordered = states[order]
-        starts = np.concatenate(([True], np.any(ordered[1:] != ordered[:-1], axis=1)))
-        inverse = np.empty(len(states), dtype=np.intp)
-        inverse[order] = np.cumsum(starts) - 1
-        return ordered[starts], inverse
+        unique, inverse = np.unique(stacked.states, axis=0, return_inverse=True)
+        return unique, inverse.ravel()
 
     @classmethod
     def from_steps(cls, features: np.ndarray, state_index: np.ndarray, stacked: StackedDemos) -> "LogLinearProblem":
@@ -158,15 +57,16 @@ class LogLinearProblem:
         entries, entry_of_step = np.unique(stacked.demo_index * n_rows + state_index * n_actions + stacked.actions,
                                            return_inverse=True)
         values = np.bincount(entry_of_step.ravel(), weights=1.0 / stacked.lengths[stacked.demo_index])
-        return cls(features, CountMatrix(entries // n_rows, entries % n_rows, values, stacked.n_demos, n_rows))
+        counts = sparse.csr_matrix((values, (entries // n_rows, entries % n_rows)), shape=(stacked.n_demos, n_rows))
+        return cls(features, counts)
 
     @property
     def n_demos(self) -> int:
-        return self.counts.n_demos
+        return self.counts.shape[0]
 
     def row_weights(self, w: np.ndarray) -> np.ndarray:
         """v = Cᵀw, the weight of every row (u, a), shape (U, A)."""
-        return self.counts.transposed_times(w).reshape(self.n_states, self.n_actions)
+        return (self.counts.T @ w).reshape(self.n_states, self.n_actions)
 
     def log_policy(self, lam: np.ndarray) -> np.ndarray:
         """log π_λ(a | s_u), shape (U, A)."""
@@ -176,15 +76,15 @@ class LogLinearProblem:
 
     def demo_loglik(self, lam: np.ndarray) -> np.ndarray:
         """ℓ_d(λ) for every demonstration, shape (D,)."""
-        return self.counts.times(self.log_policy(lam).ravel())
+        return self.counts @ self.log_policy(lam).ravel()
 
-    def demo_loglik_grad(self, lam: np.ndarray, demos: np.ndarray | None = None) -> np.ndarray:
-        """∇_λ ℓ_d(λ) for every demonstration (or those in ``demos``), shape (D, K):
+    def demo_loglik_grad(self, lam: np.ndarray) -> np.ndarray:
+        """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
         C · (f(s_u, a) − E_π[f(s_u, ·)]) row by row."""
         pi = np.exp(self.log_policy(lam))
         mean = (pi[:, :, None] * self.features).sum(axis=1)  # (U, K)
         residual = (self.features - mean[:, None, :]).reshape(-1, self.n_features)
-        return self.counts.times(residual, demos)
+        return np.asarray(self.counts @ residual)
 
     def objective(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> float:
         """Λ(λ, w) of Fig. 2 plus (α/2)‖λ‖²."""

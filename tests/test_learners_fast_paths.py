@@ -54,28 +54,18 @@ def test_stacking_whole_arrays_equals_checking_each_demonstration() -> None:
             assert getattr(fast, field).dtype == getattr(plain, field).dtype, field
 
 
-def test_count_matrix_products_equal_the_sparse_ones() -> None:
+def test_count_matrix_is_the_per_step_construction_and_keeps_ties() -> None:
     demos, _ = chain_study(6, 3, idle_rate=0.3, seed=5)
     demos = demos + demos[:2]  # two identical pairs: their ℓ must tie exactly
     stacked = stack_demos(demos, N_ACTIONS)
     unique, index = LogLinearProblem.aggregate(stacked)
     problem = LogLinearProblem.from_steps(learners.TPGFeatures(N_ACTIONS).fit(demos).transform(unique), index, stacked)
-    counts = problem.counts
     rows = index * N_ACTIONS + stacked.actions  # the plain construction of C, by scipy
     from scipy import sparse
     plain = sparse.csr_matrix((1.0 / stacked.lengths[stacked.demo_index], (stacked.demo_index, rows)),
-                              shape=counts.shape)
-    plain.sum_duplicates()
-    assert np.array_equal(counts.rows(range(len(demos))), plain.toarray())
-    rng = np.random.default_rng(0)
-    x, w, matrix = rng.normal(size=counts.shape[1]), rng.random(len(demos)), rng.normal(size=(counts.shape[1], 3))
-    assert np.array_equal(counts.times(x), plain @ x)  # same order of summation: bit for bit
-    assert np.array_equal(counts.transposed_times(w), plain.T.tocsr() @ w)
-    np.testing.assert_allclose(counts.times(matrix), plain @ matrix, rtol=1e-13)
-    np.testing.assert_allclose(counts.times(matrix, np.array([4, 1])), (plain @ matrix)[[4, 1]], rtol=1e-13)
-    np.testing.assert_allclose(counts.rows_difference([1, 2], [3, 0]),
-                               plain[[1, 2]].toarray() - plain[[3, 0]].toarray())
-    ell = problem.demo_loglik(rng.normal(size=problem.n_features))
+                              shape=problem.counts.shape)
+    np.testing.assert_allclose(problem.counts.toarray(), plain.toarray(), rtol=1e-15)
+    ell = problem.demo_loglik(np.random.default_rng(0).normal(size=problem.n_features))
     assert ell[-2] == ell[0] and ell[-1] == ell[1]
 
 
