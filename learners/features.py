@@ -119,16 +119,10 @@ class TPGFeatures(_GraphFeatureMap):
         return [f"a{a}: " + ("·".join(f"s{j}" for j in coords) or "1") for a, coords in self.terms_]
 
     def transform(self, states: np.ndarray) -> np.ndarray:
-        bits = (check_states(states, self.n_state_dims_) > 0.5).astype(float)
+        bits = check_states(states, self.n_state_dims_) > 0.5
         out = np.zeros((len(bits), self.n_actions, self.n_features_))
-        if not self.terms_:
-            return out
-        # term k is on when all of its coordinates are set: bits · (its coordinates) = their number
-        sizes = [len(coords) for _, coords in self.terms_]
-        members = np.zeros((bits.shape[1], len(self.terms_)))
-        members[[j for _, coords in self.terms_ for j in coords], np.repeat(np.arange(len(sizes)), sizes)] = 1.0
-        on = bits @ members == np.array(sizes)
-        out[:, [a for a, _ in self.terms_], np.arange(len(self.terms_))] = on
+        for k, (a, coords) in enumerate(self.terms_):
+            out[:, a, k] = np.all(bits[:, list(coords)], axis=1)  # (the bias: all of none)
         return out
 
 
@@ -173,25 +167,18 @@ class PrecedenceFeatures(_GraphFeatureMap):
         return self
 
     def transform(self, states: np.ndarray) -> np.ndarray:
-        bits = (check_states(states, self.n_state_dims_) > 0.5).astype(float)
+        bits = check_states(states, self.n_state_dims_) > 0.5
         graph = self.graph_
         out = np.zeros((len(bits), self.n_actions, self.n_features_))
-        effects = np.asarray(graph.effects)
-        out[:, effects < 0, 4] = 1.0
-        active = np.flatnonzero(effects >= 0)
-        if active.size:
-            # needs[j, a]: how many of a's predecessors have effect j; blocks[j, a]: some successor of a has
-            # it. An action without effect that follows others (allowed: only predecessors need effects)
-            # stands, as a successor, for the state's last coordinate: its effect -1 indexes it, as the
-            # per-action loops this replaces did (kept so that the fitted models do not change).
-            effect_of = np.zeros((bits.shape[1], self.n_actions))  # [j, b] = 1: b's effect is j
-            effect_of[effects % bits.shape[1], np.arange(self.n_actions)] = 1.0
-            needs = effect_of @ graph.adjacency.T
-            blocks = effect_of @ graph.adjacency
-            progress = 1.0 - bits[:, effects[active]]
-            enabled = (bits @ needs[:, active] == needs[:, active].sum(axis=0)).astype(float)
-            out[:, active, 0] = progress
-            out[:, active, 1] = enabled
-            out[:, active, 2] = progress * enabled
-            out[:, active, 3] = (bits @ blocks[:, active] > 0).astype(float)
+        for a, effect in enumerate(graph.effects):
+            if effect < 0:
+                out[:, a, 4] = 1.0
+                continue
+            progress = ~bits[:, effect]
+            enabled = np.all(bits[:, [graph.effects[b] for b in graph.predecessors[a]]], axis=1)
+            # an action without effect may follow others (only predecessors need effects): as a
+            # successor its effect -1 stands for the state's last coordinate (kept so that the
+            # fitted models do not change)
+            violation = np.any(bits[:, [graph.effects[c] for c in graph.successors[a]]], axis=1)
+            out[:, a, :4] = np.column_stack([progress, enabled, progress & enabled, violation])
         return out

@@ -41,20 +41,6 @@ class PrecedenceGraph:
         n = len(self.effects)
         return tuple(tuple(a for a in range(n) if b in self.predecessors[a]) for b in range(n))
 
-    @cached_property
-    def adjacency(self) -> np.ndarray:
-        """(A, A) 0/1: ``[a, b]`` = 1 when b precedes a (b in ``predecessors[a]``)."""
-        n = len(self.effects)
-        adjacency = np.zeros((n, n))
-        for a, preds in enumerate(self.predecessors):
-            adjacency[a, list(preds)] = 1.0
-        return adjacency
-
-    @property
-    def edges(self) -> list[tuple[int, int]]:
-        """``(b, a)`` for every "a happens after b"."""
-        return [(b, a) for a, preds in enumerate(self.predecessors) for b in preds]
-
 
 # A rate or support that equals its threshold in exact arithmetic counts as reaching it:
 # weighted sums over many demonstrations (a study repeated 100 times, weights M/D) round
@@ -119,13 +105,6 @@ def discover_effects(counts: StepCounts, demo_weights: np.ndarray, min_effect_ra
     best = np.argmax(rate, axis=1)
     keep = (totals > 0) & (rate[np.arange(n_actions), best] >= min_effect_rate * (1 - RATE_TOLERANCE))
     return tuple(np.where(keep, best, -1).tolist())
-
-
-def last_occurrences(stacked: StackedDemos, n_actions: int) -> np.ndarray:
-    """Indices of the steps at which each demonstration takes each of its actions for the last time."""
-    keys = (stacked.demo_index * n_actions + stacked.actions)[::-1]
-    _, first_from_end = np.unique(keys, return_index=True)
-    return np.sort(len(keys) - 1 - first_from_end)
 
 
 def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: np.ndarray,

@@ -1,8 +1,7 @@
 """The fast solver's shortcuts give what the plain computations give.
 
 Each shortcut (stacking on whole arrays, stacked idle/stop steps, aggregation by lexsort,
-the count matrix's products, precedence graphs from step counts, the Newton kernel, the
-vectorised transforms) is checked against the straightforward computation it replaces.
+the count matrix, precedence graphs from step counts, the Newton kernel) is checked against the straightforward computation it replaces.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ import learners.alternation as alternation
 import learners.newton as newton
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
-from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph, last_occurrences
+from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph
 from learners.termination import with_stop_steps
 from test_learners_data import N_ACTIONS, chain_study
 
@@ -69,6 +68,13 @@ def test_count_matrix_is_the_per_step_construction_and_keeps_ties() -> None:
     assert ell[-2] == ell[0] and ell[-1] == ell[1]
 
 
+def _last_occurrences(stacked, n_actions: int) -> np.ndarray:
+    """Indices of the steps at which each demonstration takes each of its actions for the last time."""
+    keys = (stacked.demo_index * n_actions + stacked.actions)[::-1]
+    _, first_from_end = np.unique(keys, return_index=True)
+    return np.sort(len(keys) - 1 - first_from_end)
+
+
 def _graph_by_weighted_sums(stacked, n_actions: int, w: np.ndarray, min_support: float,
                             min_effect_rate: float) -> PrecedenceGraph:
     """The module docstring's definition of :mod:`learners.tpg`, step by step."""
@@ -82,7 +88,7 @@ def _graph_by_weighted_sums(stacked, n_actions: int, w: np.ndarray, min_support:
         rate = step_weights[known][taking] @ rises[taking] / total if total > 0 else np.zeros(rises.shape[1])
         best = int(np.argmax(rate))
         effects.append(best if total > 0 and rate[best] >= min_effect_rate * (1 - RATE_TOLERANCE) else -1)
-    last = last_occurrences(stacked, n_actions)
+    last = _last_occurrences(stacked, n_actions)
     predecessors = []
     for a in range(n_actions):
         at = last[stacked.actions[last] == a]
@@ -144,46 +150,6 @@ def test_near_ties_are_broken_by_index() -> None:
     scores = np.array([-0.7, -0.3 + 1e-16, -0.3, -0.3 - 2e-16, -0.9])
     assert list(alternation.top_weights(scores, 2)) == [0, 1, 1, 0, 0]
     assert list(alternation.top_weights(scores[::-1], 2)) == [0, 1, 1, 0, 0]
-
-
-def _precedence_transform_by_loops(feature_map: learners.PrecedenceFeatures, states: np.ndarray) -> np.ndarray:
-    bits = states > 0.5
-    graph = feature_map.graph_
-    out = np.zeros((len(bits), feature_map.n_actions, 5))
-    for a, effect in enumerate(graph.effects):
-        if effect < 0:
-            out[:, a, 4] = 1.0
-            continue
-        progress = ~bits[:, effect]
-        enabled = np.all(bits[:, [graph.effects[b] for b in graph.predecessors[a]]], axis=1)
-        violation = np.any(bits[:, [graph.effects[c] for c in graph.successors[a]]], axis=1)
-        out[:, a, :4] = np.column_stack([progress, enabled, progress & enabled, violation])
-    return out
-
-
-def test_precedence_transform_equals_the_per_action_loops() -> None:
-    demos, _ = chain_study(5, 3, idle_rate=0.2, seed=3)
-    rng = np.random.default_rng(5)
-    states = (rng.random((40, 5)) < 0.5).astype(float)
-    for min_support in (1.0, 0.6, 0.3):
-        feature_map = learners.PrecedenceFeatures(N_ACTIONS, min_support=min_support).fit(
-            demos, rng.random(len(demos)))
-        assert np.array_equal(feature_map.transform(states), _precedence_transform_by_loops(feature_map, states))
-    # an action without an effect (the idle one) that follows another
-    feature_map.graph_ = PrecedenceGraph(effects=(0, 1, 2, 3, 4, -1), predecessors=((), (), (), (), (1, 2, 3), (0,)))
-    assert np.array_equal(feature_map.transform(states), _precedence_transform_by_loops(feature_map, states))
-
-
-def test_tpg_transform_equals_the_per_term_loop() -> None:
-    demos, _ = chain_study(5, 3, idle_rate=0.2, seed=6)
-    rng = np.random.default_rng(7)
-    states = (rng.random((40, 5)) < 0.5).astype(float)
-    for min_support in (0.9, 0.5, 0.3):
-        feature_map = learners.TPGFeatures(N_ACTIONS, min_support=min_support).fit(demos, rng.random(len(demos)))
-        expected = np.zeros((len(states), N_ACTIONS, feature_map.n_features_))
-        for k, (a, coords) in enumerate(feature_map.terms_):
-            expected[:, a, k] = np.all(states[:, list(coords)] > 0.5, axis=1)
-        assert np.array_equal(feature_map.transform(states), expected)
 
 
 @pytest.mark.parametrize("repeats", [10, 100])
