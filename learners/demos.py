@@ -94,19 +94,11 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
                 checked: bool = False) -> StackedDemos:
     """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one.
     ``checked``: the demonstrations were checked already (they came out of a checked
-    stack through :func:`drop_idle_steps` or the like); only stack them.
-
-    Well-formed numpy input (the usual case) is checked on the stacked arrays, a few
-    whole-array tests instead of a dozen small ones per demonstration; anything else, and
-    any input those tests reject, goes through the per-demonstration checks, which name
-    the first bad demonstration."""
+    stack through :func:`drop_idle_steps` or the like); only stack them."""
     if checked:
         return _stack_arrays([np.asarray(s, dtype=float) for s, _ in demos], [np.asarray(a) for _, a in demos])
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
-    stacked = _stack_plain_arrays(demos, n_actions, n_state_dims)
-    if stacked is not None:
-        return stacked
     checked_states, checked_actions = [], []
     for d, demo in enumerate(demos):
         try:
@@ -124,34 +116,6 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         checked_states.append(s)
         checked_actions.append(a)
     return _stack_arrays(checked_states, checked_actions)
-
-
-def _stack_plain_arrays(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None) -> StackedDemos | None:
-    """The stack of ``demos`` when every one is a pair of numpy arrays that passes the checks
-    of :func:`stack_demos` — states (T or T + 1, d) with one d for all, integer actions (T ≥ 1,)
-    in ``range(n_actions)``, every state finite —, else ``None`` (the caller then finds and
-    names the bad demonstration)."""
-    all_states, all_actions = [], []
-    for demo in demos:
-        if not (isinstance(demo, (tuple, list)) and len(demo) == 2):
-            return None
-        s, a = demo
-        if not (isinstance(s, np.ndarray) and isinstance(a, np.ndarray) and s.ndim == 2 and a.ndim == 1
-                and a.dtype.kind in "iu" and s.dtype.kind in "iuf" and len(a) > 0
-                and len(a) <= len(s) <= len(a) + 1 and s.shape[1] > 0):
-            return None
-        if n_state_dims is None:
-            n_state_dims = s.shape[1]
-        elif s.shape[1] != n_state_dims:
-            return None
-        all_states.append(s)
-        all_actions.append(a)
-    stacked = _stack_arrays(all_states, all_actions)
-    if not (np.isfinite(stacked.states).all() and np.isfinite(stacked.next_states).all()):
-        return None
-    if stacked.actions.min() < 0 or stacked.actions.max() >= n_actions:
-        return None
-    return stacked
 
 
 def _stack_arrays(states: Sequence[np.ndarray], actions: Sequence[np.ndarray]) -> StackedDemos:

@@ -1,7 +1,7 @@
 """The fast solver's shortcuts give what the plain computations give.
 
-Each shortcut (stacking on whole arrays, stacked idle/stop steps, aggregation by lexsort,
-the count matrix, precedence graphs from step counts, the Newton kernel) is checked against the straightforward computation it replaces.
+Each shortcut (stacked idle/stop steps, precedence graphs from step counts, the Newton
+kernel) and the count matrix are checked against the straightforward computations.
 """
 
 from __future__ import annotations
@@ -35,22 +35,6 @@ def test_stacked_idle_and_stop_steps_equal_the_list_path(skip_idle_steps: bool, 
     plain = stack_demos(expected, n_actions)
     for field in FIELDS:
         assert np.array_equal(getattr(fast, field), getattr(plain, field)), field
-
-
-def test_stacking_whole_arrays_equals_checking_each_demonstration() -> None:
-    rng = np.random.default_rng(3)
-    for trial in range(50):
-        demos = []
-        for _ in range(int(rng.integers(1, 6))):
-            n_steps = int(rng.integers(1, 6))
-            states = rng.integers(0, 2, size=(n_steps + int(rng.integers(0, 2)), 3))
-            demos.append((states.astype(float) if trial % 2 else states, rng.integers(0, 4, size=n_steps)))
-        fast = stack_demos(demos, 4)
-        # lists are not numpy arrays: they take the per-demonstration checks
-        plain = stack_demos([(s.tolist(), a.tolist()) for s, a in demos], 4)
-        for field in FIELDS:
-            assert np.array_equal(getattr(fast, field), getattr(plain, field)), field
-            assert getattr(fast, field).dtype == getattr(plain, field).dtype, field
 
 
 def test_count_matrix_is_the_per_step_construction_and_keeps_ties() -> None:
@@ -112,18 +96,6 @@ def test_precedence_graphs_from_step_counts_equal_the_weighted_sums() -> None:
                 graph = build_precedence_graph(stacked, N_ACTIONS, w, min_support, min_effect_rate)
                 expected = _graph_by_weighted_sums(stacked, N_ACTIONS, w, min_support, min_effect_rate)
                 assert (graph.effects, graph.predecessors) == (expected.effects, expected.predecessors)
-
-
-def test_aggregation_orders_states_as_np_unique() -> None:
-    rng = np.random.default_rng(0)
-    for trial in range(100):
-        states = rng.integers(-1, 2, size=(int(rng.integers(1, 40)), int(rng.integers(1, 5)))) * 0.5
-        if trial % 4 == 0:
-            states = rng.normal(size=states.shape)
-        stacked = stack_demos([(states, np.zeros(len(states), int))], 1)
-        unique, index = LogLinearProblem.aggregate(stacked)
-        expected, expected_index = np.unique(stacked.states, axis=0, return_inverse=True)
-        assert np.array_equal(unique, expected) and np.array_equal(index, expected_index.ravel())
 
 
 @pytest.mark.parametrize("features", ["state-action", "tpg"])
