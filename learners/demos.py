@@ -11,13 +11,12 @@ through :func:`stack_demos`, so bad input fails the same way everywhere: a
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, Hashable, Sequence, TypeVar
+from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 Demo = tuple[np.ndarray, np.ndarray]
-T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -27,7 +26,6 @@ class StackedDemos:
     ``demo_index[i]`` is the demonstration step ``i`` belongs to; ``lengths[d]`` is
     ``T_d``, the number of steps of demonstration ``d``. ``next_states[i]`` is the state
     after step ``i``, known where ``has_next[i]`` (not after a last step without a final state).
-    The arrays are not to be modified: quantities derived from them are kept (:meth:`derived`).
     """
 
     states: np.ndarray  # (N, d) float
@@ -36,14 +34,6 @@ class StackedDemos:
     lengths: np.ndarray  # (D,) int
     next_states: np.ndarray  # (N, d) float
     has_next: np.ndarray  # (N,) bool
-    _derived: dict[Hashable, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
-
-    def derived(self, key: Hashable, compute: Callable[[], T]) -> T:
-        """``compute()``, computed once per ``key`` and kept: for what the fits of one estimator
-        derive from the same steps again and again (a feature map refitted as the weights change)."""
-        if key not in self._derived:
-            self._derived[key] = compute()
-        return self._derived[key]
 
     @property
     def n_demos(self) -> int:

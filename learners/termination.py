@@ -82,8 +82,7 @@ class TerminationFeatures:
 
     def fit_stacked(self, stacked: StackedDemos, weights: np.ndarray | None = None) -> "TerminationFeatures":
         """``fit`` on checked, stacked demonstrations (each one ending in its stop step)."""
-        without_stop = stacked.derived(("without stop steps", self.base.n_actions),
-                                       lambda: _without_stop_steps(stacked, self.base.n_actions))
+        without_stop = _without_stop_steps(stacked, self.base.n_actions)
         if hasattr(self.base, "fit_stacked"):
             self.base.fit_stacked(without_stop, weights)
         else:

@@ -52,8 +52,7 @@ RATE_TOLERANCE = 1e-9
 @dataclass(frozen=True)
 class StepCounts:
     """What a precedence graph needs from the steps, per demonstration, so that the graph of
-    any weights w is a few products w · (D, ·) (R-MaxEnt rebuilds it as w changes; the
-    counts are computed once per set of steps, :meth:`StackedDemos.derived`).
+    weights w is a few products w · (D, ·).
 
     ``known[d, a]``: d's steps taking a whose next state is known; ``rises[d, a·n + j]``:
     those of them that set coordinate j (0 → 1); ``takes[d, a]``: 1 when d takes a;
@@ -110,7 +109,7 @@ def discover_effects(counts: StepCounts, demo_weights: np.ndarray, min_effect_ra
 def build_precedence_graph(stacked: StackedDemos, n_actions: int, demo_weights: np.ndarray,
                            min_support: float = 0.5, min_effect_rate: float = 0.5) -> PrecedenceGraph:
     """The precedence graph of the demonstrations weighted by ``demo_weights`` (D,)."""
-    counts = stacked.derived(("precedence step counts", n_actions), lambda: step_counts(stacked, n_actions))
+    counts = step_counts(stacked, n_actions)
     effects = discover_effects(counts, demo_weights, min_effect_rate)
     totals = demo_weights @ counts.takes  # (A,): weight of the demonstrations that take each action
     bits_done = (demo_weights @ counts.last_bits).reshape(n_actions, -1)  # (A, n): weight of a's last steps with j set
