@@ -57,12 +57,12 @@ def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max
     (w is the best response to λ and λ to w). A map rebuilt from w can make the path
     cycle (the graph changes w, w changes the graph back); a w seen before ends it there.
     ``lam0`` warm-starts the first λ-step (it must fit ``build(w)``'s features); so does
-    ``warm_from``'s λ where :func:`can_warm` allows (where Newton starts then only changes
-    how fast it gets to the unique minimiser); a rebuilt map's λ-step starts from the
-    previous λ likewise.
+    ``warm_from``'s λ when it is of the same problem, and each later λ-step starts from the
+    previous λ on an unchanged map. (With α > 0 the λ-step's minimiser is unique and the
+    start only decides how fast Newton gets there; with α = 0 it may decide which one.)
     """
     problem, feature_map = build(w)
-    if lam0 is None and warm_from is not None and can_warm(warm_from.problem, problem, alpha):
+    if lam0 is None and warm_from is not None and warm_from.problem is problem:
         lam0 = warm_from.lam
     lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
     scores = problem.demo_loglik(lam)
@@ -76,17 +76,9 @@ def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max
         w = w_next
         seen.add(w.tobytes())
         next_problem, feature_map = build(w)
-        warm = lam if can_warm(problem, next_problem, alpha) else None
+        warm = lam if next_problem is problem else None
         problem = next_problem
         lam, _ = fit_lambda(problem, w, n_trusted, alpha, warm, tol)
         scores = problem.demo_loglik(lam)
     objective = float(-(w @ scores) / n_trusted + 0.5 * alpha * lam @ lam)  # Λ(λ, w), ℓ already known
     return Solution(lam, w, objective, n_iter, problem, feature_map)
-
-
-def can_warm(previous: LogLinearProblem, problem: LogLinearProblem, alpha: float) -> bool:
-    """Whether λ of ``previous`` may start Newton on ``problem``: the same problem, or (α > 0:
-    a strictly convex λ-problem whose unique minimiser Newton finds from anywhere) features
-    of the same length, whose λ is a better guess than 0 (a graph rebuilt from nearby
-    weights gives nearly the same features)."""
-    return previous is problem or (alpha > 0 and previous.n_features == problem.n_features)

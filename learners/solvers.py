@@ -60,7 +60,7 @@ def solve_alternating(build: Builder, starts: Sequence[np.ndarray], n_trusted: f
     """Alternate the LP in w and the logistic regression in λ from each start, keep the best,
     then polish it by screened 1-swaps, with the best start's feature map held fixed (the
     polish solves Fig. 2 for that map); ``n_swap_tries`` swaps are solved per round.
-    Each later start's first λ-step begins at the best solution's λ so far (:func:`can_warm`)."""
+    Each later start's first λ-step begins at the best solution's λ so far, where its map is the same."""
     best: Solution | None = None
     for w0 in starts:
         solution = alternate(build, w0, n_trusted, alpha, max_iter, tol, warm_from=best)
