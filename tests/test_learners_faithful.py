@@ -72,9 +72,12 @@ def _vertex_objective(problem: LogLinearProblem, trusted, n_trusted: float, alph
     return problem.objective(lam, w, n_trusted, alpha)
 
 
-SMALL = [("missing", "random", 0, 2, 5, 2), ("missing", "systematic", 1, 2, 5, 3), ("missing", "random", 2, 3, 3, 2),
-         ("cold", "random", 3, 2, 5, 3), ("cold", "systematic", 4, 2, 5, 2), ("cold", "systematic", 2, 3, 3, 1),
-         ("missing", "systematic", 4, 2, 4, 3), ("cold", "random", 5, 2, 4, 2)]
+# the first eight need the swap polish (block-coordinate descent from the three starts stops
+# 1e-4 to 9e-2 above the minimum), the last two do not
+SMALL = [("missing", "random", 1, 3, 3, 2), ("missing", "random", 2, 2, 4, 3), ("missing", "systematic", 2, 2, 5, 3),
+         ("missing", "systematic", 5, 3, 3, 3), ("cold", "random", 4, 2, 4, 3), ("cold", "random", 3, 3, 3, 2),
+         ("cold", "systematic", 3, 2, 5, 2), ("cold", "systematic", 5, 3, 3, 3),
+         ("missing", "random", 0, 2, 5, 2), ("cold", "systematic", 4, 2, 5, 2)]
 SMALL_MISSES = [("missing", "systematic", 5, 2, 5, 2, "3.3e-3"), ("cold", "systematic", 5, 2, 5, 3, "1.5e-2")]
 
 
