@@ -50,7 +50,8 @@ def top_weights(scores: np.ndarray, n_trusted: float) -> np.ndarray:
 
 
 def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max_iter: int,
-              tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None) -> Solution:
+              tol: float, lam0: np.ndarray | None = None, warm_from: Solution | None = None,
+              known: np.ndarray | None = None) -> Solution:
     """Block-coordinate descent from ``w``: λ-step, w-step, until w repeats.
 
     With a fixed feature map Λ falls at every step and the loop ends at a fixed point
@@ -60,13 +61,15 @@ def alternate(build: Builder, w: np.ndarray, n_trusted: float, alpha: float, max
     ``warm_from``'s λ when it is of the same problem, and each later λ-step starts from the
     previous λ on an unchanged map. (With α > 0 the λ-step's minimiser is unique and the
     start only decides how fast Newton gets there; with α = 0 it may decide which one.)
+    ``known``: a fixed point already solved (the swap polish's current solution); a path
+    that reaches it stops before it, at a Λ no lower than the fixed point's.
     """
     problem, feature_map = build(w)
     if lam0 is None and warm_from is not None and warm_from.problem is problem:
         lam0 = warm_from.lam
     lam, _ = fit_lambda(problem, w, n_trusted, alpha, lam0, tol)
     scores = problem.demo_loglik(lam)
-    seen = {w.tobytes()}
+    seen = {w.tobytes()} | (set() if known is None else {known.tobytes()})
     n_iter = 0
     while n_iter < max_iter:
         n_iter += 1

@@ -50,7 +50,8 @@ def swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: in
                 n_tries: int) -> Solution:
     """First-improvement 1-swap search while Λ falls: each round alternates, in screen order,
     from the ``n_tries`` most promising swaps of the current solution, and moves to the
-    first that ends lower."""
+    first that ends lower. A swap whose w-step goes back to the current solution stops
+    there: Λ(λ', w') ≥ Λ(λ', w) ≥ Λ(λ, w), with λ' its λ-step and λ the current one."""
     frozen: Builder = lambda w: (solution.problem, solution.feature_map)  # noqa: E731 - the best map, fixed
     problem = solution.problem
     total_iter = solution.n_iter
@@ -67,7 +68,8 @@ def swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: in
             i, j = trusted[flat // len(untrusted)], untrusted[flat % len(untrusted)]
             swapped = solution.weights.copy()
             swapped[i], swapped[j] = 0.0, 1.0
-            candidate = alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, solution.lam)
+            candidate = alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, solution.lam,
+                                  known=solution.weights)
             total_iter += candidate.n_iter
             if candidate.objective < solution.objective - 1e-12:
                 solution, improved = candidate, True

@@ -6,7 +6,10 @@ set-ups — ``fig2``: the paper's problem exactly (per-action TPG features fitte
 every step counted) and ``default``: the teabot default (precedence features rebuilt
 from the weights, hesitations skipped, termination modelled) — it prints the median fit
 time of the fast solver and of SLSQP over repeats, their ratio measured in the same run,
-both objectives, and the fast solver's time per demonstration (constant = linear growth).
+both objectives, and the fast solver's time per demonstration (constant or falling: at
+most linear growth), then the targets of issue #11 against what was measured: D = 36 in
+≤ 20 ms, D = 3 600 in ≤ 1 s, SLSQP at least 20× slower from D = 360 on, and the fast
+objective never above SLSQP's on the paper's set-up.
 
 SLSQP runs up to D = 360, and beyond only when the previous D's time grown with the cube
 of D (its dense QP over K + D variables) predicts it finishes within a minute; otherwise its
@@ -25,6 +28,8 @@ from tasks import generate_study
 from teabot.learning import demo_arrays, make_learner
 
 SQP_BUDGET_S = 60.0
+TARGET_MS = {36: 20.0, 3600: 1000.0}
+TARGET_RATIO, TARGET_RATIO_FROM = 20.0, 360
 SQP_ALWAYS_UP_TO = 360
 SETUPS = {
     "fig2": {"features": "tpg", "refit_features": False},
@@ -55,6 +60,7 @@ def main() -> None:
     study = demo_arrays(generate_study(adversarial=6, seed=0))
     print(f"{'setup':<8} {'D':>6} {'fast ms':>10} {'ms/demo':>8} {'SLSQP ms':>10} {'SLSQP/fast':>10} "
           f"{'obj fast':>10} {'obj SLSQP':>10}")
+    checks: list[str] = []
     for name, options in SETUPS.items():
         previous: tuple[int, float] | None = None
         for size in sizes:
@@ -69,9 +75,25 @@ def main() -> None:
                 sqp_s, sqp_obj = fit_times(demos, n_trusted, "sqp", options, repeats if size <= 36 else 1)
                 previous = (size, sqp_s)
                 sqp = f"{1000 * sqp_s:>10.1f} {sqp_s / fast_s:>10.1f} {fast_obj:>10.5f} {sqp_obj:>10.5f}"
+                if size >= TARGET_RATIO_FROM:
+                    checks.append(_check(f"{name} D = {size}: SLSQP/fast {sqp_s / fast_s:.0f}x >= {TARGET_RATIO:.0f}x",
+                                         sqp_s / fast_s >= TARGET_RATIO))
+                if name == "fig2":
+                    checks.append(_check(f"{name} D = {size}: fast objective {fast_obj:.9f} <= SLSQP's {sqp_obj:.9f}",
+                                         fast_obj <= sqp_obj + 1e-9))
             else:
                 sqp = f"{'skipped':>10} {'':>10} {fast_obj:>10.5f} {'':>10}"
             print(f"{name:<8} {size:>6} {1000 * fast_s:>10.1f} {1000 * fast_s / size:>8.3f} {sqp}", flush=True)
+            if size in TARGET_MS:
+                checks.append(_check(f"{name} D = {size}: fast {1000 * fast_s:.1f} ms <= {TARGET_MS[size]:.0f} ms",
+                                     1000 * fast_s <= TARGET_MS[size]))
+    print("\ntargets (issue #11):")
+    for line in checks:
+        print(f"  {line}")
+
+
+def _check(what: str, holds: bool) -> str:
+    return f"{'ok  ' if holds else 'MISS'} {what}"
 
 
 if __name__ == "__main__":
