@@ -9,8 +9,8 @@ one that does not returns the same problem every time.
 * :func:`solve_alternating` — block-coordinate descent. Λ is linear in w, so for fixed λ
   the best w solves an LP over the capped simplex {Σw = M, 0 ≤ w ≤ 1}: weight 1 on the
   ⌊M⌋ best-explained demonstrations (largest ℓ_d), the remainder M − ⌊M⌋ on the next
-  one (:func:`learners.alternation.top_weights`). For fixed w, Λ is convex in λ (weighted multinomial logistic
-  regression: Newton's method, L-BFGS for large K). Each half-step can only lower Λ and
+  one (:func:`learners.alternation.top_weights`). For fixed w, Λ is convex in λ (weighted
+  multinomial logistic regression: Newton's method, L-BFGS for large K). Each half-step can only lower Λ and
   w takes finitely many values, so with a fixed feature map it stops at a point where
   neither block can improve —
   and at the global optimum w is such a vertex too (a linear function over a polytope
@@ -21,9 +21,11 @@ one that does not returns the same problem every time.
   swap short of the optimum. Each swap is screened with a second-order model of its
   effect — at the λ-optimum ∇_λΛ = 0, so after the swap the gradient is
   g = (∇ℓ_i − ∇ℓ_j)/M and refitting λ gains about ½ gᵀH⁻¹g, for a predicted change
-  ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are solved exactly
-  (alternating again from each of them, exactly). With a map rebuilt from w, Λ of
-  different starts is compared across their maps: a heuristic, not a descent.
+  ΔΛ ≈ (ℓ_i − ℓ_j)/M − ½ gᵀH⁻¹g — and only the most promising few are alternated
+  from, exactly. With a map rebuilt from w, Λ of different starts is compared across
+  their maps: a heuristic, not a descent. Not a global method either: measured on small
+  tea studies (``tests/test_learners_faithful.py``) the answer is 1-swap optimal but a
+  minimum two swaps away can stay out of reach.
 
   Ties in ℓ_d (and in the screen) are ties to
   :data:`learners.alternation.TIE_DECIMALS` decimals, broken by index: which of two

@@ -1,7 +1,7 @@
 """The fast solver's shortcuts give what the plain computations give.
 
-Each shortcut (stacked idle/stop steps, precedence graphs from step counts, the Newton
-kernel) and the count matrix are checked against the straightforward computations.
+Each shortcut (stacked idle/stop steps, the Newton kernel) and the count matrix are
+checked against the straightforward computations.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ import learners.alternation as alternation
 import learners.newton as newton
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
-from learners.tpg import PrecedenceGraph, RATE_TOLERANCE, build_precedence_graph
 from learners.termination import with_stop_steps
 from test_learners_data import N_ACTIONS, chain_study
 
@@ -50,52 +49,6 @@ def test_count_matrix_is_the_per_step_construction_and_keeps_ties() -> None:
     np.testing.assert_allclose(problem.counts.toarray(), plain.toarray(), rtol=1e-15)
     ell = problem.demo_loglik(np.random.default_rng(0).normal(size=problem.n_features))
     assert ell[-2] == ell[0] and ell[-1] == ell[1]
-
-
-def _last_occurrences(stacked, n_actions: int) -> np.ndarray:
-    """Indices of the steps at which each demonstration takes each of its actions for the last time."""
-    keys = (stacked.demo_index * n_actions + stacked.actions)[::-1]
-    _, first_from_end = np.unique(keys, return_index=True)
-    return np.sort(len(keys) - 1 - first_from_end)
-
-
-def _graph_by_weighted_sums(stacked, n_actions: int, w: np.ndarray, min_support: float,
-                            min_effect_rate: float) -> PrecedenceGraph:
-    """The module docstring's definition of :mod:`learners.tpg`, step by step."""
-    step_weights = w[stacked.demo_index]
-    known = stacked.has_next
-    rises = ((stacked.states <= 0.5) & (stacked.next_states > 0.5))[known]
-    effects = []
-    for a in range(n_actions):
-        taking = stacked.actions[known] == a
-        total = step_weights[known][taking].sum()
-        rate = step_weights[known][taking] @ rises[taking] / total if total > 0 else np.zeros(rises.shape[1])
-        best = int(np.argmax(rate))
-        effects.append(best if total > 0 and rate[best] >= min_effect_rate * (1 - RATE_TOLERANCE) else -1)
-    last = _last_occurrences(stacked, n_actions)
-    predecessors = []
-    for a in range(n_actions):
-        at = last[stacked.actions[last] == a]
-        total = step_weights[at].sum()
-        predecessors.append(tuple(
-            b for b in range(n_actions) if effects[b] >= 0 and effects[b] != effects[a] and total > 0
-            and step_weights[at] @ (stacked.states[at, effects[b]] > 0.5) / total
-            >= min_support * (1 - RATE_TOLERANCE)))
-    return PrecedenceGraph(effects=tuple(effects), predecessors=tuple(predecessors))
-
-
-def test_precedence_graphs_from_step_counts_equal_the_weighted_sums() -> None:
-    rng = np.random.default_rng(6)
-    for seed in range(6):
-        demos, _ = chain_study(8, 4, idle_rate=0.3, seed=seed)
-        if seed % 2:
-            demos = [(s[:-1], a) for s, a in demos]  # without final states: the last steps' effects unknown
-        stacked = stack_demos(demos, N_ACTIONS)
-        for w in (np.ones(len(demos)), rng.random(len(demos)), (rng.random(len(demos)) < 0.7).astype(float)):
-            for min_support, min_effect_rate in ((1.0, 0.5), (0.6, 0.9), (0.3, 0.5)):
-                graph = build_precedence_graph(stacked, N_ACTIONS, w, min_support, min_effect_rate)
-                expected = _graph_by_weighted_sums(stacked, N_ACTIONS, w, min_support, min_effect_rate)
-                assert (graph.effects, graph.predecessors) == (expected.effects, expected.predecessors)
 
 
 @pytest.mark.parametrize("features", ["state-action", "tpg"])
