@@ -50,8 +50,9 @@ def swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: in
                 n_tries: int) -> Solution:
     """First-improvement 1-swap search while Λ falls: each round alternates, in screen order,
     from the ``n_tries`` most promising swaps of the current solution, and moves to the
-    first that ends lower. A swap whose w-step goes back to the current solution stops
-    there: Λ(λ', w') ≥ Λ(λ', w) ≥ Λ(λ, w), with λ' its λ-step and λ the current one."""
+    first that ends lower. With α > 0 a swap whose alternation comes back to the current
+    solution stops there: Λ(λ', w') ≥ Λ(λ', w) ≥ Λ(λ, w), λ' its last λ-step and λ the
+    current one, the minimiser at w (with α = 0 there may be none: λ runs off as Λ falls)."""
     frozen: Builder = lambda w: (solution.problem, solution.feature_map)  # noqa: E731 - the best map, fixed
     problem = solution.problem
     total_iter = solution.n_iter
@@ -69,7 +70,7 @@ def swap_search(solution: Solution, n_trusted: float, alpha: float, max_iter: in
             swapped = solution.weights.copy()
             swapped[i], swapped[j] = 0.0, 1.0
             candidate = alternate(frozen, swapped, n_trusted, alpha, max_iter, tol, solution.lam,
-                                  known=solution.weights)
+                                  known=solution.weights if alpha > 0 else None)
             total_iter += candidate.n_iter
             if candidate.objective < solution.objective - 1e-12:
                 solution, improved = candidate, True
