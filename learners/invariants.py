@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from learners.demos import StackedDemos
-from learners.tpg import discover_effects, step_counts
+from learners.tpg import discover_effects
 
 # Cost of a demonstration that must be excluded but no chosen rule explains, in rules:
 # one unexplained exclusion costs as much as two more rules in the explanation.
@@ -83,7 +83,7 @@ class RuleTable:
                 and np.all((stacked.next_states == 0) | (stacked.next_states == 1))):
             raise ValueError("the goal and order rules are read off binary states: every state value must be 0 or 1")
         n_demos = stacked.n_demos
-        effects = discover_effects(step_counts(stacked, n_actions), np.ones(n_demos), min_effect_rate=0.5)
+        effects = discover_effects(stacked, n_actions, np.ones(len(stacked.actions)), min_effect_rate=0.5)
         final = stacked.next_states[ends] > 0.5  # (D, n)
         before = stacked.states > 0.5
         after = stacked.next_states > 0.5
