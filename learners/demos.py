@@ -11,13 +11,12 @@ through :func:`stack_demos`, so bad input fails the same way everywhere: a
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, Hashable, Sequence, TypeVar
+from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 Demo = tuple[np.ndarray, np.ndarray]
-T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -27,7 +26,6 @@ class StackedDemos:
     ``demo_index[i]`` is the demonstration step ``i`` belongs to; ``lengths[d]`` is
     ``T_d``, the number of steps of demonstration ``d``. ``next_states[i]`` is the state
     after step ``i``, known where ``has_next[i]`` (not after a last step without a final state).
-    The arrays are not to be modified: quantities derived from them are kept (:meth:`derived`).
     """
 
     states: np.ndarray  # (N, d) float
@@ -36,14 +34,6 @@ class StackedDemos:
     lengths: np.ndarray  # (D,) int
     next_states: np.ndarray  # (N, d) float
     has_next: np.ndarray  # (N,) bool
-    _derived: dict[Hashable, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
-
-    def derived(self, key: Hashable, compute: Callable[[], T]) -> T:
-        """``compute()``, computed once per ``key`` and kept: for what the fits of one estimator
-        derive from the same steps again and again (a feature map refitted as the weights change)."""
-        if key not in self._derived:
-            self._derived[key] = compute()
-        return self._derived[key]
 
     @property
     def n_demos(self) -> int:
@@ -94,19 +84,11 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
                 checked: bool = False) -> StackedDemos:
     """Check ``demos`` and stack their steps, or raise ``ValueError`` naming the bad one.
     ``checked``: the demonstrations were checked already (they came out of a checked
-    stack through :func:`drop_idle_steps` or the like); only stack them.
-
-    Well-formed numpy input (the usual case) is checked on the stacked arrays, a few
-    whole-array tests instead of a dozen small ones per demonstration; anything else, and
-    any input those tests reject, goes through the per-demonstration checks, which name
-    the first bad demonstration."""
+    stack through :func:`drop_idle_steps` or the like); only stack them."""
     if checked:
         return _stack_arrays([np.asarray(s, dtype=float) for s, _ in demos], [np.asarray(a) for _, a in demos])
     if len(demos) == 0:
         raise ValueError("no demonstrations given")
-    stacked = _stack_plain_arrays(demos, n_actions, n_state_dims)
-    if stacked is not None:
-        return stacked
     checked_states, checked_actions = [], []
     for d, demo in enumerate(demos):
         try:
@@ -124,34 +106,6 @@ def stack_demos(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None 
         checked_states.append(s)
         checked_actions.append(a)
     return _stack_arrays(checked_states, checked_actions)
-
-
-def _stack_plain_arrays(demos: Sequence[Demo], n_actions: int, n_state_dims: int | None) -> StackedDemos | None:
-    """The stack of ``demos`` when every one is a pair of numpy arrays that passes the checks
-    of :func:`stack_demos` — states (T or T + 1, d) with one d for all, integer actions (T ≥ 1,)
-    in ``range(n_actions)``, every state finite —, else ``None`` (the caller then finds and
-    names the bad demonstration)."""
-    all_states, all_actions = [], []
-    for demo in demos:
-        if not (isinstance(demo, (tuple, list)) and len(demo) == 2):
-            return None
-        s, a = demo
-        if not (isinstance(s, np.ndarray) and isinstance(a, np.ndarray) and s.ndim == 2 and a.ndim == 1
-                and a.dtype.kind in "iu" and s.dtype.kind in "iuf" and len(a) > 0
-                and len(a) <= len(s) <= len(a) + 1 and s.shape[1] > 0):
-            return None
-        if n_state_dims is None:
-            n_state_dims = s.shape[1]
-        elif s.shape[1] != n_state_dims:
-            return None
-        all_states.append(s)
-        all_actions.append(a)
-    stacked = _stack_arrays(all_states, all_actions)
-    if not (np.isfinite(stacked.states).all() and np.isfinite(stacked.next_states).all()):
-        return None
-    if stacked.actions.min() < 0 or stacked.actions.max() >= n_actions:
-        return None
-    return stacked
 
 
 def _stack_arrays(states: Sequence[np.ndarray], actions: Sequence[np.ndarray]) -> StackedDemos:

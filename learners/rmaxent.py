@@ -26,9 +26,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
                             stack_demos)
+from learners.invariants import RuleTable, detect
 from learners.loglinear import LogLinearProblem
 from learners.termination import TerminationFeatures, with_stop_stacked, with_stop_steps
 from learners.policy import PolicyMixin
@@ -36,6 +36,7 @@ from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
 
 SOLVERS = ("fast", "sqp")
+DETECTORS = ("invariants", "likelihood")
 
 
 class _LogLinearPolicy(PolicyMixin):
@@ -73,38 +74,28 @@ class _LogLinearPolicy(PolicyMixin):
         return TerminationFeatures(self.features) if self.model_termination else self.features
 
     def _builder(self, demos: Sequence[Demo], stacked: StackedDemos) -> Builder:
-        """``build(w)``: fit the feature map on the demonstrations weighted by w (once, when
-        ``refit_features`` is off) and aggregate; an unchanged feature tensor gives back
-        the same problem object, which the solvers take as "the map did not change"."""
+        """``build(w)``: fit the feature map on the demonstrations weighted by w (once, on the
+        first w, when ``refit_features`` is off) and aggregate; a feature tensor seen before
+        gives back the same problem object, which the solvers take as "the map did not change"."""
         unique_states, state_index = LogLinearProblem.aggregate(stacked)
-        by_tensor: dict[bytes, tuple[LogLinearProblem, Any]] = {}
-        by_weights: dict[bytes, tuple[LogLinearProblem, Any]] = {}
-        by_graph: dict[Any, tuple[LogLinearProblem, Any]] = {}
-        first: list[LogLinearProblem] = []  # its counts serve every later problem
+        problems: dict[bytes, tuple[LogLinearProblem, Any]] = {}  # by feature tensor
+        fixed: list[tuple[LogLinearProblem, Any]] = []  # the one map, when refit_features is off
 
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
-            key = w.tobytes() if self.refit_features else b""
-            if key not in by_weights:
-                feature_map = _unfitted_copy(self._feature_prototype())
-                if hasattr(feature_map, "fit_stacked"):  # skips checking the demonstrations again
-                    feature_map.fit_stacked(stacked, w)
-                else:
-                    feature_map.fit(demos, w)
-                graph = _graph_key(feature_map)  # the same graph: the same tensor, not transformed again
-                if graph is not None and graph in by_graph:
-                    by_weights[key] = by_graph[graph]
-                    return by_weights[key]
-                tensor = feature_map.transform(unique_states)
-                fingerprint = repr(tensor.shape).encode() + tensor.tobytes()
-                if fingerprint not in by_tensor:
-                    problem = (first[0].with_features(tensor) if first
-                               else LogLinearProblem.from_steps(tensor, state_index, stacked))
-                    first[:1] = [problem]
-                    by_tensor[fingerprint] = (problem, feature_map)
-                by_weights[key] = by_tensor[fingerprint]
-                if graph is not None:
-                    by_graph[graph] = by_weights[key]
-            return by_weights[key]
+            if fixed:
+                return fixed[0]
+            feature_map = copy.deepcopy(self._feature_prototype())
+            if hasattr(feature_map, "fit_stacked"):  # fits the steps _prepare selected
+                feature_map.fit_stacked(stacked, w)
+            else:
+                feature_map.fit(demos, w)
+            tensor = feature_map.transform(unique_states)
+            key = repr(tensor.shape).encode() + tensor.tobytes()
+            if key not in problems:
+                problems[key] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
+            if not self.refit_features:
+                fixed.append(problems[key])
+            return problems[key]
 
         return build
 
@@ -172,15 +163,28 @@ class MaxEnt(_LogLinearPolicy):
 
 
 class RMaxEnt(_LogLinearPolicy):
-    """Robust maximum-entropy behaviour cloning (paper, Fig. 2).
+    """Robust maximum-entropy behaviour cloning: a weight in [0, 1] per demonstration, Σw = M,
+    and the maximum-entropy policy of the weighted demonstrations.
+
+    Two ways to choose the weights (``detector``):
+
+    * ``"likelihood"`` (the default) — the paper's Fig. 2: λ and w jointly, by ``solver``;
+      any features, any states.
+    * ``"invariants"`` — from the invariants of the majority (:mod:`learners.invariants`):
+      demonstrations that miss the goal the majority reaches, then (with M given) the
+      simplest set of order rules that separates the rest. Needs binary states and each
+      demonstration's final state. λ is then the convex λ-step of Fig. 2 at those weights.
 
     Parameters
     ----------
     features:
         A feature map (:mod:`learners.features`, :mod:`learners.basis`); it is copied, not fitted in place.
+    detector:
+        ``"invariants"`` or ``"likelihood"`` (see above).
     n_trusted:
         M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
-        fractional weight, and both solvers accept it), or ``"auto"``: first solve with
+        fractional weight), or ``"auto"``. With the invariants detector, ``"auto"`` trusts
+        every demonstration that reaches the majority's goal. With the likelihood detector: first solve with
         M₀ = ⌈D/2⌉ (the paper's premise is that correct demonstrations are the majority)
         to get a model of the most consistent half, score every demonstration by ℓ_d
         under it, and trust those within
@@ -212,16 +216,21 @@ class RMaxEnt(_LogLinearPolicy):
         Seed of those starts.
 
     Attributes after ``fit``: ``weights_`` (D,), ``coef_`` (λ), ``objective_`` (Λ at the
-    solution), ``n_iter_`` (alternations, or SLSQP iterations), ``n_trusted_`` (M used),
-    ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``.
+    solution), ``n_iter_`` (alternations, SLSQP or Newton iterations), ``n_trusted_`` (M used),
+    ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``; with the
+    invariants detector also ``rules_`` (the :class:`learners.invariants.RuleTable`'s rules,
+    ``("end", -1, j)`` or ``("after", a, j)``) and ``reasons_`` (per demonstration, the
+    indices into ``rules_`` that it breaks and that explain its exclusion; empty when trusted).
     """
 
-    def __init__(self, features: Any, n_trusted: float | str = "auto", solver: str = "fast", alpha: float = 1e-2,
+    def __init__(self, features: Any, n_trusted: float | str = "auto", detector: str = "likelihood",
+                 solver: str = "fast", alpha: float = 1e-2,
                  skip_idle_steps: bool = False, model_termination: bool = False, refit_features: bool = True,
                  n_restarts: int = 2, n_swap_tries: int = 12, max_iter: int = 50, auto_tolerance: float = 0.6,
                  random_state: int = 0) -> None:
         self.features = features
         self.n_trusted = n_trusted
+        self.detector = detector
         self.solver = solver
         self.alpha = alpha
         self.skip_idle_steps = skip_idle_steps
@@ -237,15 +246,31 @@ class RMaxEnt(_LogLinearPolicy):
         started = time.perf_counter()
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
+        if self.detector not in DETECTORS:
+            raise ValueError(f"detector must be one of {', '.join(DETECTORS)}, got {self.detector!r}")
         _check_alpha(self.alpha)
         if not (isinstance(self.auto_tolerance, Real) and self.auto_tolerance >= 0):
             raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
         if self.n_restarts < 0 or self.n_swap_tries < 0:
             raise ValueError(f"n_restarts and n_swap_tries must be >= 0, got {self.n_restarts}, {self.n_swap_tries}")
+        if self.detector == "invariants":
+            # the rules are read off the demonstrations as given (hesitations and all)
+            table = RuleTable.from_stacked(stack_demos(demos, self.features.n_actions), self.features.n_actions)
         demos, stacked = self._prepare(demos)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
         build = self._builder(demos, stacked)
+        if self.detector == "invariants":
+            detection = detect(table, n_trusted)
+            w = detection.weights
+            problem, feature_map = build(w)
+            lam, n_iter = fit_lambda(problem, w, float(w.sum()), self.alpha)
+            solution = Solution(lam, w, problem.objective(lam, w, float(w.sum()), self.alpha), n_iter, problem,
+                                feature_map)
+            self._store(solution, float(w.sum()), started)
+            self.rules_ = table.rules
+            self.reasons_ = detection.reasons
+            return
         rng = np.random.default_rng(self.random_state)
         if n_trusted is None:
             core_size = math.ceil(n_demos / 2)
@@ -260,30 +285,6 @@ class RMaxEnt(_LogLinearPolicy):
         starts = random_starts(n_demos, n_trusted, self.n_restarts, rng)
         return solve_alternating(build, starts, n_trusted, self.alpha, self.max_iter,
                                  n_swap_tries=self.n_swap_tries)
-
-
-def _unfitted_copy(feature_map: Any) -> Any:
-    """A copy of ``feature_map`` to fit, sharing nothing that a fit changes: the maps of this
-    package assign their fitted attributes afresh (a shallow copy will do, the wrapped map
-    of :class:`TerminationFeatures` copied too); any other map is deep-copied."""
-    if type(feature_map) is TerminationFeatures:
-        return TerminationFeatures(_unfitted_copy(feature_map.base))
-    if type(feature_map) in (PrecedenceFeatures, TPGFeatures, StateActionFeatures):
-        return copy.copy(feature_map)
-    return copy.deepcopy(feature_map)
-
-
-def _graph_key(feature_map: Any) -> Any:
-    """What fully decides the transform of teabot's precedence-graph maps (the map's class,
-    options and graph; through :class:`TerminationFeatures`), or ``None`` for any other map."""
-    wrappers = []
-    while isinstance(feature_map, TerminationFeatures):
-        wrappers.append(type(feature_map))
-        feature_map = feature_map.base
-    if type(feature_map) not in (PrecedenceFeatures, TPGFeatures) or not hasattr(feature_map, "graph_"):
-        return None
-    return (tuple(wrappers), type(feature_map), feature_map.n_actions, feature_map.n_state_dims_,
-            feature_map.n_features_, feature_map.graph_)
 
 
 def check_n_trusted(n_trusted: float | str, n_demos: int) -> float | None:
