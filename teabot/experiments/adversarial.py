@@ -27,7 +27,6 @@ has finished) and prints, per condition, up to which k each learner stays accura
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from dataclasses import dataclass
@@ -36,7 +35,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input
-from teabot.run.output import check_writable_folder, write_results
+from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
@@ -218,12 +217,6 @@ def plot(rows: Sequence[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_csv(rows: Sequence[dict], path: Path) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-
 
 def summary(rows: Sequence[dict]) -> str:
     """Per condition and learner: the largest k up to which mean accuracy stays ≥ 99 %, mean
@@ -278,7 +271,7 @@ def run(args: argparse.Namespace) -> int:
                       learners=_parse_list(args.learners, str, "--learners"))
         check_writable_folder(args.out)
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False, disable=None))
-    written = write_results(args.out, rows, {"results.csv": write_csv, "adversarial.png": plot})
+    written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "adversarial.png": plot})
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

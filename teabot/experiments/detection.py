@@ -22,7 +22,6 @@ and prints exact-detection rates and mean F1 per condition.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from dataclasses import dataclass
@@ -32,7 +31,7 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input
 from teabot.experiments.adversarial import _parse_list
-from teabot.run.output import check_writable_folder, write_results
+from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto", "maxent", "bc")
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
@@ -217,12 +216,6 @@ def plot(rows: Sequence[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def write_csv(rows: Sequence[dict], path: Path) -> None:
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-
 
 def summary(rows: Sequence[dict]) -> str:
     """Per kind, spread and learner: exact-detection rate / mean F1 at each k, and plan success for k < D/2."""
@@ -258,7 +251,7 @@ def run(args: argparse.Namespace) -> int:
         check_writable_folder(args.out)
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="detection", file=sys.stderr, leave=False,
                      disable=None))
-    written = write_results(args.out, rows, {"results.csv": write_csv, "detection.png": plot})
+    written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "detection.png": plot})
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

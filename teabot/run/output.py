@@ -9,11 +9,12 @@ crash or an interrupt never leaves half a file behind.
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 
 
@@ -94,3 +95,15 @@ def write_results(out: Path, rows: Any, writers: Mapping[str, Callable[[Any, Pat
         for temporary in staged.values():
             temporary.unlink(missing_ok=True)
     return list(staged)
+
+
+def csv_writer(columns: Sequence[str]) -> Callable[[Sequence[Mapping[str, Any]], Path], None]:
+    """A writer for :func:`write_results`: the rows as CSV with a header of ``columns``, in that order."""
+
+    def write(rows: Sequence[Mapping[str, Any]], path: Path) -> None:
+        with path.open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(columns))
+            writer.writeheader()
+            writer.writerows(rows)
+
+    return write

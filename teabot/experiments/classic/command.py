@@ -9,12 +9,11 @@ the mean return per learner. The files appear only when the whole sweep has fini
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError, bad_input
-from teabot.run.output import check_writable_folder, write_results
+from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,20 +44,12 @@ def _parse_counts(text: str | None) -> tuple[int, ...]:
         raise UsageError(f"--adversarial must be comma-separated integers, got {text!r}") from None
 
 
-def _write_csv(rows: list[dict], path: Path) -> None:
-    from teabot.experiments.classic.study import COLUMNS
-
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-
 
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from teabot.experiments.classic.plots import plot_fit_times, plot_returns
-    from teabot.experiments.classic.study import ClassicStudy, iter_rows, summary
+    from teabot.experiments.classic.study import COLUMNS, ClassicStudy, iter_rows, summary
 
     options = {} if args.alpha is None else {"alpha": args.alpha}
     with bad_input():
@@ -68,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))
 
-    writers = {"results.csv": _write_csv, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
+    writers = {"results.csv": csv_writer(COLUMNS), "returns.png": plot_returns, "fit_times.png": plot_fit_times}
     written = write_results(args.out, rows, writers)
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
