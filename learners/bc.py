@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import time
 import warnings
-from typing import Sequence
+from typing import Hashable, Sequence
 
 import numpy as np
 
 from learners.demos import Demo, check_states, stack_demos
-from learners.policy import PolicyMixin
+from learners.estimator import DemoEstimator
 from learners.threads import single_blas_thread
 
 # sklearn's early stopping splits off a stratified validation set: it needs every class
@@ -23,7 +23,7 @@ from learners.threads import single_blas_thread
 _MIN_STEPS_PER_CLASS = 2
 
 
-class BehaviorCloning(PolicyMixin):
+class BehaviorCloning(DemoEstimator):
     """Neural-network behaviour cloning (the paper's BC baseline).
 
     Parameters: ``n_actions``; ``hidden_layer_sizes``, ``learning_rate_init``,
@@ -44,8 +44,6 @@ class BehaviorCloning(PolicyMixin):
 
     def __init__(self, n_actions: int, hidden_layer_sizes: tuple[int, ...] = (64,), learning_rate_init: float = 1e-2,
                  max_iter: int = 500, n_iter_no_change: int = 50, random_state: int = 0) -> None:
-        if n_actions < 1:
-            raise ValueError(f"n_actions must be >= 1, got {n_actions}")
         self.n_actions = n_actions
         self.hidden_layer_sizes = hidden_layer_sizes
         self.learning_rate_init = learning_rate_init
@@ -53,11 +51,14 @@ class BehaviorCloning(PolicyMixin):
         self.n_iter_no_change = n_iter_no_change
         self.random_state = random_state
 
-    def fit(self, demos: Sequence[Demo]) -> "BehaviorCloning":
+    def fit(self, demos: Sequence[Demo], groups: Sequence[Hashable] | None = None) -> "BehaviorCloning":
+        """Fit on ``demos``; ``groups`` is ignored (every step counts once)."""
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPClassifier
 
         started = time.perf_counter()
+        if isinstance(self.n_actions, bool) or not isinstance(self.n_actions, (int, np.integer)) or self.n_actions < 1:
+            raise ValueError(f"n_actions must be an integer >= 1, got {self.n_actions!r}")
         stacked = stack_demos(demos, self.n_actions)
         self.n_state_dims_ = stacked.n_state_dims
         self.weights_ = np.ones(stacked.n_demos)
@@ -82,7 +83,7 @@ class BehaviorCloning(PolicyMixin):
         self.fit_seconds_ = time.perf_counter() - started
         return self
 
-    def predict_proba(self, states: np.ndarray) -> np.ndarray:
+    def _predict_proba(self, states: np.ndarray) -> np.ndarray:
         """π_θ(a | s), shape (N, n_actions); actions never demonstrated get probability 0."""
         s = check_states(states, self.n_state_dims_)
         proba = np.zeros((len(s), self.n_actions))

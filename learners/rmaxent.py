@@ -22,16 +22,16 @@ import copy
 import math
 import time
 from numbers import Real
-from typing import Any, Sequence
+from typing import Any, Hashable, Sequence
 
 import numpy as np
 
 from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked, drop_idle_steps,
                             stack_demos)
+from learners.estimator import DemoEstimator
 from learners.invariants import RuleTable, detect
 from learners.loglinear import LogLinearProblem
 from learners.termination import TerminationFeatures, with_stop_stacked, with_stop_steps
-from learners.policy import PolicyMixin
 from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
 
@@ -39,8 +39,8 @@ SOLVERS = ("fast", "sqp")
 DETECTORS = ("invariants", "likelihood")
 
 
-class _LogLinearPolicy(PolicyMixin):
-    """Shared by R-MaxEnt and MaxEnt: the problem set-up and π_λ."""
+class _LogLinearPolicy(DemoEstimator):
+    """Shared by R-MaxEnt and MaxEnt: the problem set-up and π_λ (the protocol of :mod:`learners.estimator`)."""
 
     features: Any
     alpha: float
@@ -99,8 +99,9 @@ class _LogLinearPolicy(PolicyMixin):
 
         return build
 
-    def fit(self, demos: Sequence[Demo]) -> Any:
-        """Fit on ``demos``, a sequence of ``(states (T, d), actions (T,))``; returns ``self``."""
+    def fit(self, demos: Sequence[Demo], groups: Sequence[Hashable] | None = None) -> Any:
+        """Fit on ``demos``, a sequence of ``(states (T, d), actions (T,))``; returns ``self``.
+        ``groups`` (the demonstrators) is accepted for the common protocol and ignored."""
         with single_blas_thread():
             self._fit(demos)
         return self
@@ -118,7 +119,7 @@ class _LogLinearPolicy(PolicyMixin):
         self.demo_loglik_ = solution.problem.demo_loglik(solution.lam)
         self.fit_seconds_ = time.perf_counter() - started
 
-    def predict_proba(self, states: np.ndarray) -> np.ndarray:
+    def _predict_proba(self, states: np.ndarray) -> np.ndarray:
         """π_λ(a | s) for each state, shape (N, n_actions) (with termination modelled: given
         that the demonstrator does not stop)."""
         s = check_states(states, self.features_.n_state_dims_)
