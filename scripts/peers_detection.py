@@ -6,10 +6,10 @@ learner is fitted on the demonstrations (participants as ILEED's demonstrators);
 demonstration is flagged when its weight is below 0.5. Printed per cell: the mean F1 of the
 flags against the labels and, in brackets, the mean ROC AUC of the weights (how well their
 order separates adversaries, whatever the threshold). The learners with an M are given
-M = D − k; all log-linear ones use R-MaxEnt's tea set-up (precedence features, idle steps
-skipped, termination modelled).
+M = D − k; all log-linear ones use R-MaxEnt's tea set-up (idle steps skipped, termination
+modelled), the peers on ``--features`` (R-MaxEnt on its default, precedence features).
 
-    .venv/bin/python scripts/peers_detection.py [--seeds 8]
+    .venv/bin/python scripts/peers_detection.py [--seeds 8] [--features precedence|state-action]
 """
 
 from __future__ import annotations
@@ -32,8 +32,12 @@ D = 36
 TEA = dict(skip_idle_steps=True, model_termination=True)
 
 
+FEATURES = {"precedence": learners.PrecedenceFeatures, "state-action": learners.StateActionFeatures}
+PEER_FEATURES = ["precedence"]
+
+
 def _features() -> Any:
-    return learners.PrecedenceFeatures(len(ACTIONS))
+    return FEATURES[PEER_FEATURES[0]](len(ACTIONS))
 
 
 LEARNERS: dict[str, Callable[[int, int], Any]] = {
@@ -49,7 +53,12 @@ LEARNERS: dict[str, Callable[[int, int], Any]] = {
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=8)
-    seeds = range(1000, 1000 + parser.parse_args().seeds)
+    parser.add_argument("--features", choices=sorted(FEATURES), default="precedence",
+                        help="the peers' feature map (R-MaxEnt keeps its tea default)")
+    args = parser.parse_args()
+    seeds = range(1000, 1000 + args.seeds)
+    PEER_FEATURES[0] = args.features
+    print(f"peers on {args.features} features")
     started = time.perf_counter()
     seconds = {name: 0.0 for name in LEARNERS}
     for kind in KINDS:
