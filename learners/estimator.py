@@ -14,6 +14,10 @@
   0.5), and ``fit_seconds_``. Before ``fit``, ``predict_proba`` raises
   :class:`sklearn.exceptions.NotFittedError`.
 * Bad input raises ``ValueError`` naming the problem.
+
+The log-linear learners (R-MaxEnt, MaxEnt and the peers ILEED, ExpertAdversaryEM,
+SegmentFilter, TrimmedBC) take a feature map (:mod:`learners.features`; it knows
+``n_actions``) as their first parameter; BehaviorCloning takes ``n_actions``.
 """
 
 from __future__ import annotations
