@@ -23,7 +23,7 @@ from sklearn.metrics import f1_score, roc_auc_score
 
 import learners
 from tasks import ACTIONS, generate_study
-from teabot.learning import FLAG_BELOW, demo_arrays, make_learner
+from teabot.run.learning import TRUST_THRESHOLD, demo_arrays, make_learner
 
 KINDS = ("missing", "cold")
 SPREADS = ("random", "systematic")
@@ -63,7 +63,7 @@ def main() -> None:
     seconds = {name: 0.0 for name in LEARNERS}
     for kind in KINDS:
         for spread in SPREADS:
-            print(f"\n{kind}, {spread}: mean F1 of flags (weight < {FLAG_BELOW}) [mean ROC AUC], {len(seeds)} seeds")
+            print(f"\n{kind}, {spread}: mean F1 of flags (weight < {TRUST_THRESHOLD}) [mean ROC AUC], {len(seeds)} seeds")
             print(f"{'learner':16s}" + "".join(f"{'k = ' + str(k):>16s}" for k in KS))
             cells: dict[str, list[str]] = {name: [] for name in LEARNERS}
             for k in KS:
@@ -77,7 +77,7 @@ def main() -> None:
                         learner = make(D - k, seed).fit(arrays, groups)
                         seconds[name] += learner.fit_seconds_
                         weights = learner.weights_
-                        scores[name].append((f1_score(labels, weights < FLAG_BELOW, zero_division=0),
+                        scores[name].append((f1_score(labels, weights < TRUST_THRESHOLD, zero_division=0),
                                              roc_auc_score(labels, -weights)))
                 for name in LEARNERS:
                     f1, auc = np.mean(scores[name], axis=0)

@@ -10,7 +10,7 @@ from sklearn.exceptions import NotFittedError
 
 import learners
 from tasks import ACTIONS, generate_study
-from teabot.learning import demo_arrays, plan_makes_tea, plan_tea
+from teabot.run.learning import demo_arrays, plan_makes_tea, plan_tea
 
 N_ACTIONS = len(ACTIONS)
 D = 36
