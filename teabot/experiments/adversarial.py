@@ -19,8 +19,8 @@ hesitation rate, every learner is fitted and scored on:
 Learners: ``rmaxent`` (precedence features, hesitations skipped, M = D − k known; M = 1 when
 every demonstration is adversarial), ``rmaxent-auto`` (the same, M estimated),
 ``rmaxent-paper`` (the paper's per-action TPG features, every step counted, M = D − k),
-``maxent`` and ``maxent-paper`` (the same two feature sets, w ≡ 1), ``bc`` (the MLP).
-Writes ``results.csv`` and ``adversarial.png`` into ``--out`` (only once the whole sweep
+``maxent`` and ``maxent-paper`` (the same two feature sets, w ≡ 1), ``bc`` (the MLP); also
+the peers and plug-ins of :mod:`teabot.experiments.contestants`. Writes ``results.csv`` and ``adversarial.png`` into ``--out`` (only once the whole sweep
 has finished) and prints, per condition, up to which k each learner stays accurate.
 """
 
@@ -35,12 +35,13 @@ from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.experiments.contestants import CONTESTANTS, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
 HESITATIONS = (0.0, 0.1, 0.2)
-LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "maxent", "maxent-paper", "bc")
+LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "maxent", "maxent-paper", "bc")  # the default set
 ACCURATE = 0.99  # "holds at full accuracy" in the printed summary
 COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner", "n_trusted", "precision", "recall",
            "plan_ok", "accuracy", "expected_accuracy", "fit_seconds")
@@ -61,7 +62,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--kind", choices=KINDS, default="missing",
                         help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
     parser.add_argument("--learners", default=",".join(LEARNERS),
-                        help=f"comma-separated subset of {', '.join(LEARNERS)}")
+                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
+                             f"(docs/learners.md; default {','.join(LEARNERS)})")
     parser.set_defaults(func=run)
 
 
@@ -90,8 +92,7 @@ class Sweep:
         if self.kind not in KINDS:
             raise ValueError(f"unknown kind {self.kind!r}; known: {', '.join(KINDS)}")
         for learner in self.learners:
-            if learner not in LEARNERS:
-                raise ValueError(f"unknown learner {learner!r}; known: {', '.join(LEARNERS)}")
+            check_contestant(learner)
         if not (self.hesitations and self.spreads and self.learners):
             raise ValueError("nothing to run: give at least one hesitation rate, spread and learner")
 
@@ -102,22 +103,6 @@ class Sweep:
     @property
     def n_fits(self) -> int:
         return len(self.spreads) * len(self.hesitations) * self.seeds * len(self.ks) * len(self.learners)
-
-
-def learner_factory(name: str) -> Callable[[int, int], Any]:
-    """``make(k, seed)`` for a learner name of :data:`LEARNERS` (k: adversarial among :data:`N_DEMOS`)."""
-    from teabot.run.learning import make_learner
-
-    known = lambda k: max(N_DEMOS - k, 1)  # noqa: E731 - M = 0 is no problem to solve
-    factories: dict[str, Callable[[int, int], Any]] = {
-        "rmaxent": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed),
-        "rmaxent-auto": lambda k, seed: make_learner("rmaxent", n_trusted="auto", seed=seed),
-        "rmaxent-paper": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed, features="tpg"),
-        "maxent": lambda k, seed: make_learner("maxent"),
-        "maxent-paper": lambda k, seed: make_learner("maxent", features="tpg"),
-        "bc": lambda k, seed: make_learner("bc", seed=seed),
-    }
-    return factories[name]
 
 
 def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
@@ -158,7 +143,7 @@ def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:
     from tasks import generate_study
     from teabot.run.learning import fit_learner
 
-    factories = {name: learner_factory(name) for name in sweep.learners}
+    factories = {name: contestant(name, N_DEMOS) for name in sweep.learners}
     for spread in sweep.spreads:
         for hesitation in sweep.hesitations:
             for seed in range(sweep.seeds):

@@ -11,10 +11,11 @@ flagged when its weight is below :data:`teabot.run.learning.TRUST_THRESHOLD`; sc
 * ``exact`` — the flagged set is the set of wrong demonstrations (at k = 0: nothing flagged);
 * ``plan_ok`` — the learner's plan from the empty cup makes correct tea.
 
-Learners: ``rmaxent`` (the default: invariants of the majority, M = D − k known),
-``rmaxent-auto`` (the same, M not given), ``rmaxent-paper`` (the paper's Fig. 2:
-per-action TPG features, every step counted, likelihood weights, M = D − k) and
-``rmaxent-paper-auto``; ``maxent`` and ``bc`` trust everyone and are there for their plans.
+Learners (:mod:`teabot.experiments.contestants`): ``rmaxent`` (the default: invariants of
+the majority, M = D − k known), ``rmaxent-auto`` (the same, M not given), ``rmaxent-paper``
+(the paper's Fig. 2: per-action TPG features, every step counted, likelihood weights,
+M = D − k) and ``rmaxent-paper-auto``, the peers ``ileed``, ``em``, ``segments``, ``itlm``,
+and any plug-in ``module:callable``; ``maxent`` and ``bc`` trust everyone.
 Writes ``results.csv`` and ``detection.png`` into ``--out`` once the sweep has finished,
 and prints exact-detection rates and mean F1 per condition.
 """
@@ -31,9 +32,9 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input
 from teabot.experiments.adversarial import _parse_list
+from teabot.experiments.contestants import CONTESTANTS, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
-LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto", "maxent", "bc")
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
 DEFAULT_KS = (0, 1, 3, 6, 9, 12, 15, 17, 24)
 COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed", "k", "learner", "n_trusted",
@@ -55,7 +56,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
     parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
     parser.add_argument("--learners", default=",".join(DEFAULT_LEARNERS),
-                        help=f"comma-separated subset of {', '.join(LEARNERS)} (default {','.join(DEFAULT_LEARNERS)})")
+                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
+                             f"(docs/learners.md; default {','.join(DEFAULT_LEARNERS)})")
     parser.set_defaults(func=run)
 
 
@@ -83,11 +85,11 @@ class DetectionSweep:
                    f"a hesitation rate is a probability in [0, 1], got {list(self.hesitations)}")]
         checks += [(kind in KINDS, f"unknown kind {kind!r}; known: {', '.join(KINDS)}") for kind in self.kinds]
         checks += [(s in SPREADS, f"unknown spread {s!r}; known: {', '.join(SPREADS)}") for s in self.spreads]
-        checks += [(name in LEARNERS, f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
-                   for name in self.learners]
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        for name in self.learners:
+            check_contestant(name)
         if not (self.kinds and self.spreads and self.hesitations and self.learners and self.studied_ks):
             raise ValueError("nothing to run: give at least one kind, spread, hesitation rate, learner and k <= D")
 
@@ -103,22 +105,6 @@ class DetectionSweep:
     def n_fits(self) -> int:
         return (len(self.kinds) * len(self.spreads) * len(self.hesitations) * self.seeds * len(self.studied_ks)
                 * len(self.learners))
-
-
-def learner_factory(name: str, n_demos: int) -> Callable[[int, int], Any]:
-    """``make(k, seed)`` for a learner of :data:`LEARNERS` on a study of ``n_demos`` with k wrong."""
-    from teabot.run.learning import make_learner
-
-    known = lambda k: max(n_demos - k, 1)  # noqa: E731 - M = 0 is no problem to solve
-    factories: dict[str, Callable[[int, int], Any]] = {
-        "rmaxent": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed),
-        "rmaxent-auto": lambda k, seed: make_learner("rmaxent", n_trusted="auto", seed=seed),
-        "rmaxent-paper": lambda k, seed: make_learner("rmaxent", n_trusted=known(k), seed=seed, features="tpg"),
-        "rmaxent-paper-auto": lambda k, seed: make_learner("rmaxent", n_trusted="auto", seed=seed, features="tpg"),
-        "maxent": lambda k, seed: make_learner("maxent"),
-        "bc": lambda k, seed: make_learner("bc", seed=seed),
-    }
-    return factories[name]
 
 
 def detection_scores(weights: Sequence[float], labels: Sequence[str | None]) -> dict[str, float]:
@@ -146,7 +132,7 @@ def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:
     from tasks import generate_study
     from teabot.run.learning import fit_learner, plan_makes_tea, plan_tea
 
-    factories = {name: learner_factory(name, sweep.n_demos) for name in sweep.learners}
+    factories = {name: contestant(name, sweep.n_demos) for name in sweep.learners}
     for kind in sweep.kinds:
         for spread in sweep.spreads:
             for hesitation in sweep.hesitations:

@@ -15,7 +15,10 @@ import numpy as np
 import learners
 from tasks import ACTIONS, BITS, EMPTY_CUP, Demonstration, State, is_correct, is_terminal, transition
 
-LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc")
+# R-MaxEnt, its baselines, then the robust-imitation peers (learners.ileed, .mixture, .segments, .trimmed).
+LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc", "ileed", "em", "segments", "itlm")
+# Learners given the number to trust, M (the others weigh demonstrations by themselves).
+TAKES_M: tuple[str, ...] = ("rmaxent", "em", "itlm")
 SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
 # An upper bound on a sensible plan: every action once, stirs in between, a few spare.
 MAX_PLAN_STEPS = 3 * len(ACTIONS)
@@ -70,15 +73,18 @@ def make_features(kind: str) -> Any:
 
 def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast", seed: int = 0,
                  features: str = "precedence", **options: Any) -> Any:
-    """A fresh, unfitted learner: ``rmaxent`` (trusting ``n_trusted``), ``maxent`` or ``bc``.
+    """A fresh, unfitted learner: a name of :data:`LEARNERS` (``n_trusted`` goes to those of
+    :data:`TAKES_M`), or a plug-in ``"module:callable"`` (:func:`load_plugin`).
 
     The log-linear learners use the ``features`` family (:data:`FEATURES`; ``precedence``
     also skips the steps that leave the state unchanged and models termination);
     ``options`` go to the estimator's constructor. Raises ``ValueError`` for an unknown
-    name, solver or family.
+    name, solver or family, or a plug-in that does not load.
     """
+    if is_plugin(name):
+        return load_plugin(name)(n_actions=len(ACTIONS), n_trusted=n_trusted, seed=seed)
     if name not in LEARNERS:
-        raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
+        raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}, or module:callable")
     if solver not in SOLVERS:
         raise ValueError(f"unknown solver {solver!r}; known: {', '.join(SOLVERS)}")
     if name != "bc":
@@ -97,13 +103,55 @@ def build_learner(name: str, n_actions: int, features: Callable[[], Any], n_trus
     """The estimator called ``name`` (of :data:`LEARNERS`) for any task: ``features()`` makes the
     feature map of the log-linear ones, ``options`` go to the estimator's constructor. Shared by
     :func:`make_learner` (tea) and the classic-control study."""
-    if name == "bc":
-        return learners.BehaviorCloning(n_actions, random_state=seed, **options)
-    if name == "maxent":
-        return learners.MaxEnt(features(), **options)
-    if name == "rmaxent":
-        return learners.RMaxEnt(features(), n_trusted=n_trusted, random_state=seed, **options)
-    raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
+    constructors: dict[str, Callable[[], Any]] = {
+        "bc": lambda: learners.BehaviorCloning(n_actions, random_state=seed, **options),
+        "maxent": lambda: learners.MaxEnt(features(), **options),
+        "rmaxent": lambda: learners.RMaxEnt(features(), n_trusted=n_trusted, random_state=seed, **options),
+        "ileed": lambda: learners.ILEED(features(), random_state=seed, **options),
+        "em": lambda: learners.ExpertAdversaryEM(features(), n_trusted=n_trusted, random_state=seed, **options),
+        "segments": lambda: learners.SegmentFilter(features(), random_state=seed, **options),
+        "itlm": lambda: learners.TrimmedBC(features(), n_trusted=n_trusted, random_state=seed, **options),
+    }
+    if name not in constructors:
+        raise ValueError(f"unknown learner {name!r}; known: {', '.join(LEARNERS)}")
+    return constructors[name]()
+
+
+def is_plugin(name: str) -> bool:
+    """Whether a learner name is a plug-in, ``module:callable``."""
+    return ":" in name
+
+
+def load_plugin(spec: str) -> Callable[..., Any]:
+    """The factory of a plug-in learner ``"module:callable"``, checked: it is called as
+    ``factory(n_actions=..., n_trusted=..., seed=...)`` and must return an unfitted estimator with
+    ``fit`` and ``predict_proba`` (see ``docs/learners.md``). ``ValueError`` saying what is wrong."""
+    import importlib
+
+    module_name, _, attribute = spec.partition(":")
+    if not module_name or not attribute:
+        raise ValueError(f"a plug-in learner is module:callable, got {spec!r}")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # an import error of any kind is the user's module: say which and why
+        raise ValueError(f"learner {spec!r}: cannot import {module_name!r} ({type(exc).__name__}: {exc})") from None
+    factory = getattr(module, attribute, None)
+    if not callable(factory):
+        raise ValueError(f"learner {spec!r}: {module_name} has no callable {attribute!r}")
+
+    def checked(**arguments: Any) -> Any:
+        try:
+            learner = factory(**arguments)
+        except Exception as exc:  # the user's factory: its failure is their input's, said in one line
+            raise ValueError(f"learner {spec!r}: {attribute}({', '.join(f'{k}=...' for k in arguments)}) raised "
+                             f"{type(exc).__name__}: {exc}") from None
+        missing = [m for m in ("fit", "predict_proba") if not callable(getattr(learner, m, None))]
+        if missing:
+            raise ValueError(f"learner {spec!r} returned {type(learner).__name__}, which has no "
+                             f"{' and no '.join(missing)}")
+        return learner
+
+    return checked
 
 
 def describe_rule(rule: tuple[str, int, int]) -> str:
@@ -124,8 +172,21 @@ def flag_reasons(learner: Any) -> list[list[str]]:
 
 
 def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:
-    """``learner.fit`` on the demonstrations' arrays (the labels are never looked at)."""
-    return learner.fit(demo_arrays(demos))
+    """``learner.fit`` on the demonstrations' arrays (the labels are never looked at), with the
+    participants as ``groups`` where the learner's ``fit`` takes them (ILEED models each one);
+    returns the learner, its ``fit_seconds_`` set when it does not time itself."""
+    import inspect
+    import time
+
+    arrays = demo_arrays(demos)
+    started = time.perf_counter()
+    if "groups" in inspect.signature(learner.fit).parameters:
+        learner.fit(arrays, groups=[demo.participant for demo in demos])
+    else:
+        learner.fit(arrays)
+    if not hasattr(learner, "fit_seconds_"):  # a plug-in that does not time itself
+        learner.fit_seconds_ = time.perf_counter() - started
+    return learner
 
 
 def plan_tea(policy: Any, start: Sequence[int] = EMPTY_CUP) -> list[str]:

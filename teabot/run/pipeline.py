@@ -57,14 +57,20 @@ class RunConfig:
     record: bool = True
 
     def __post_init__(self) -> None:
-        from teabot.run.learning import LEARNERS  # noqa: PLC0415 - the learners load only for a run
+        from teabot.run.learning import LEARNERS, TAKES_M, is_plugin, load_plugin  # noqa: PLC0415 - loaded for a run
 
         if self.seed < 0:
             raise ConfigError("seed", f"must be >= 0, got {self.seed}")
         for name in ("participants", "trials", "max_attempts"):
             if getattr(self, name) < 1:
                 raise ConfigError(name, f"must be >= 1, got {getattr(self, name)}")
-        for name, known in (("kind", KINDS), ("spread", SPREADS), ("source", SOURCES), ("learner", LEARNERS)):
+        if is_plugin(self.learner):
+            try:
+                load_plugin(self.learner)
+            except ValueError as exc:
+                raise ConfigError("learner", str(exc)) from None
+        for name, known in (("kind", KINDS), ("spread", SPREADS), ("source", SOURCES),
+                            ("learner", LEARNERS if not is_plugin(self.learner) else (self.learner,))):
             if getattr(self, name) not in known:
                 raise ConfigError(name, f"must be one of {', '.join(known)}, got {getattr(self, name)!r}")
         n_demos = self.participants * self.trials
@@ -74,8 +80,9 @@ class RunConfig:
         object.__setattr__(self, "adversarial", adversarial)
         if self.trusted is None:
             object.__setattr__(self, "trusted", max(n_demos - adversarial, 1))
-        elif self.learner != "rmaxent":
-            raise ConfigError("trusted", f"is R-MaxEnt's; the {self.learner} learner trusts every demonstration")
+        elif self.learner not in TAKES_M and not is_plugin(self.learner):
+            raise ConfigError("trusted", f"is for the learners given M ({', '.join(TAKES_M)}, plug-ins); "
+                                         f"the {self.learner} learner weighs the demonstrations itself")
         elif self.trusted != "auto" and not (isinstance(self.trusted, int) and 1 <= self.trusted <= n_demos):
             raise ConfigError("trusted", f"{self.trusted}: must be in 1..{n_demos} (the number of demonstrations)")
 

@@ -24,7 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("learn", help="fit a learner to a demonstration file; print weights, flags and the plan",
                             description=__doc__.splitlines()[0])
     parser.add_argument("file", type=Path, metavar="FILE.jsonl", help="demonstrations in the teabot-demo/1 format")
-    parser.add_argument("--learner", choices=LEARNERS, default="rmaxent", help="the learner (default rmaxent)")
+    parser.add_argument("--learner", default="rmaxent", metavar="NAME|module:callable",
+                        help=f"the learner: {', '.join(LEARNERS)} (default rmaxent), or a plug-in module:callable "
+                             "(docs/learners.md)")
     parser.add_argument("--trusted", default="auto", metavar="M|auto",
                         help="R-MaxEnt's number of trusted demonstrations M (0 < M <= D), or 'auto' (default)")
     parser.add_argument("--solver", choices=SOLVERS, default="fast",
@@ -54,8 +56,8 @@ def parse_trusted(text: str) -> float | str:
 def run(args: argparse.Namespace) -> int:
     from learners.rmaxent import check_n_trusted
     from tasks import DemoFileError, read_demos
-    from teabot.run.learning import (TRUST_THRESHOLD, distrusted, fit_learner, flag_reasons, make_learner,
-                                     plan_makes_tea, plan_tea)
+    from teabot.run.learning import (TAKES_M, TRUST_THRESHOLD, distrusted, fit_learner, flag_reasons, is_plugin,
+                                     make_learner, plan_makes_tea, plan_tea)
 
     trusted = parse_trusted(args.trusted)
     if not args.file.is_file():
@@ -64,11 +66,12 @@ def run(args: argparse.Namespace) -> int:
         demos = read_demos(args.file)
     if not demos:
         raise UsageError(f"{args.file} holds no demonstrations")
-    if args.learner == "rmaxent":
-        with bad_input():
+    with bad_input():
+        if args.learner in TAKES_M or is_plugin(args.learner):
             check_n_trusted(trusted, len(demos))
-    learner = fit_learner(make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
-                                       features=args.features), demos)
+        unfitted = make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
+                                features=args.features)
+    learner = fit_learner(unfitted, demos)
     plan = plan_tea(learner)
     weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
     flagged = distrusted(weights)
@@ -80,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         "flagged": flagged,
         "plan": plan,
         "plan_makes_tea": plan_makes_tea(plan),
-        "objective": float(learner.objective_),
+        "objective": float(learner.objective_) if hasattr(learner, "objective_") else None,
         "fit_seconds": float(learner.fit_seconds_),
         "reasons": reasons,
     }
@@ -94,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' + why if w < TRUST_THRESHOLD else ''}")
     print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
           f"{', '.join(flagged) or 'none'}")
-    print(f"objective {report['objective']:.6f}, fitted in {report['fit_seconds'] * 1000:.1f} ms")
+    objective = "" if report["objective"] is None else f"objective {report['objective']:.6f}, "
+    print(f"{objective}fitted in {report['fit_seconds'] * 1000:.1f} ms")
     print(f"plan from the empty cup: {' -> '.join(plan) or '(nothing)'}  "
           f"({'makes' if report['plan_makes_tea'] else 'does NOT make'} correct tea)")
     return EXIT_OK

@@ -43,7 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--spread", choices=SPREADS, default="random",
         help="adversaries at random, or whole participants making the same mistake (default random)",
     )
-    parser.add_argument("--learner", choices=LEARNERS, default="rmaxent", help="the learner (default rmaxent)")
+    parser.add_argument("--learner", default="rmaxent", metavar="NAME|module:callable",
+                        help=f"the learner: {', '.join(LEARNERS)} (default rmaxent), or a plug-in module:callable "
+                             "(docs/learners.md)")
     parser.add_argument(
         "--trusted",
         default=None,
