@@ -60,10 +60,12 @@ def test_learn_missing_or_bad_file_exits_2(tmp_path: Path, capsys) -> None:
     assert "bad.jsonl" in capsys.readouterr().err
 
 
-def test_learn_unknown_learner_is_a_usage_error() -> None:
-    with pytest.raises(SystemExit) as exit_info:
-        main(["learn", "x.jsonl", "--learner", "gail"])
-    assert exit_info.value.code == 2
+def test_learn_unknown_learner_is_a_usage_error(tmp_path, capsys) -> None:
+    study = tmp_path / "study.jsonl"
+    assert main(["demos", "--out", str(study), "--seed", "1"]) == 0
+    capsys.readouterr()
+    assert main(["learn", str(study), "--learner", "gail"]) == 2
+    assert "unknown learner 'gail'" in capsys.readouterr().err
 
 
 def test_planning_from_correct_demonstrations_makes_tea() -> None:

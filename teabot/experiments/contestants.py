@@ -17,11 +17,11 @@ CONTESTANTS: tuple[str, ...] = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rma
 
 
 def check_contestant(name: str) -> None:
-    """``ValueError`` unless ``name`` is a contestant or a plug-in that loads."""
-    from teabot.run.learning import is_plugin, load_plugin
+    """``ValueError`` unless ``name`` is a contestant or a plug-in that loads and builds a learner."""
+    from teabot.run.learning import is_plugin, make_learner
 
     if is_plugin(name):
-        load_plugin(name)
+        make_learner(name, n_trusted="auto", seed=0)  # imports it, calls it once, checks what it returns
     elif name not in CONTESTANTS:
         raise ValueError(f"unknown learner {name!r}; known: {', '.join(CONTESTANTS)}, or module:callable")
 

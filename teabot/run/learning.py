@@ -189,9 +189,25 @@ def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:
     return learner
 
 
+class Greedy:
+    """``predict`` for a policy that offers only ``predict_proba`` (a plug-in): the most likely
+    action, ties to the lowest index, as :class:`learners.policy.PolicyMixin` does."""
+
+    def __init__(self, policy: Any) -> None:
+        self.policy = policy
+
+    def predict(self, states: np.ndarray) -> np.ndarray:
+        return np.argmax(self.policy.predict_proba(states), axis=1)
+
+
+def greedy(policy: Any) -> Any:
+    """``policy`` itself where it has ``predict``, else a :class:`Greedy` over its ``predict_proba``."""
+    return policy if callable(getattr(policy, "predict", None)) else Greedy(policy)
+
+
 def plan_tea(policy: Any, start: Sequence[int] = EMPTY_CUP) -> list[str]:
     """The policy's plan from ``start`` through the symbolic model, as action names."""
-    indices = learners.plan(policy, tuple(start), lambda s, a: transition(s, ACTIONS[a]), is_terminal,
+    indices = learners.plan(greedy(policy), tuple(start), lambda s, a: transition(s, ACTIONS[a]), is_terminal,
                             MAX_PLAN_STEPS)
     return [ACTIONS[a] for a in indices]
 

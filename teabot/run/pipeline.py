@@ -57,7 +57,7 @@ class RunConfig:
     record: bool = True
 
     def __post_init__(self) -> None:
-        from teabot.run.learning import LEARNERS, TAKES_M, is_plugin, load_plugin  # noqa: PLC0415 - loaded for a run
+        from teabot.run.learning import LEARNERS, TAKES_M, is_plugin, make_learner  # noqa: PLC0415 - loaded for a run
 
         if self.seed < 0:
             raise ConfigError("seed", f"must be >= 0, got {self.seed}")
@@ -66,7 +66,7 @@ class RunConfig:
                 raise ConfigError(name, f"must be >= 1, got {getattr(self, name)}")
         if is_plugin(self.learner):
             try:
-                load_plugin(self.learner)
+                make_learner(self.learner, n_trusted="auto", seed=0)  # imports it, calls it once, checks the result
             except ValueError as exc:
                 raise ConfigError("learner", str(exc)) from None
         for name, known in (("kind", KINDS), ("spread", SPREADS), ("source", SOURCES),
@@ -122,7 +122,9 @@ class Learned:
 
         from tasks import ACTIONS
 
-        return ACTIONS[int(self.learner.predict(np.asarray([state], dtype=float))[0])]
+        from teabot.run.learning import greedy
+
+        return ACTIONS[int(greedy(self.learner).predict(np.asarray([state], dtype=float))[0])]
 
 
 @dataclass
