@@ -31,10 +31,13 @@ def test_small_sweep_writes_results_plot_and_table(tmp_path: Path, capsys) -> No
 
 def test_scores_of_the_flags() -> None:
     labels = ["adversarial", "correct", "adversarial", "correct"]
-    assert detection_scores([0, 1, 0, 1], labels) == {"precision": 1.0, "recall": 1.0, "f1": 1.0, "exact": 1}
+    assert detection_scores([0, 1, 0, 1], labels) == {"precision": 1.0, "recall": 1.0, "f1": 1.0, "exact": 1,
+                                                      "auc": 1.0}
     half = detection_scores([0, 0, 1, 1], labels)
     assert (half["precision"], half["recall"], half["f1"], half["exact"]) == (0.5, 0.5, 0.5, 0)
     assert detection_scores([1, 1, 1, 1], labels)["f1"] == 0.0
+    ranked = detection_scores([0.6, 0.9, 0.7, 0.8], labels)  # nothing flagged, but the wrong ones weigh less
+    assert ranked["f1"] == 0.0 and ranked["auc"] == 1.0
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -9,6 +9,9 @@ flagged when its weight is below :data:`teabot.run.learning.TRUST_THRESHOLD`; sc
 * ``precision``, ``recall``, ``f1`` of the flags (precision is empty when nothing is
   flagged, recall and F1 when there is nothing to find);
 * ``exact`` — the flagged set is the set of wrong demonstrations (at k = 0: nothing flagged);
+* ``auc`` — how well the weights *rank* the wrong demonstrations below the correct ones
+  (ROC AUC of 1 − weight; empty when there is only one class): a learner whose weights never
+  cross the threshold can still order them;
 * ``plan_ok`` — the learner's plan from the empty cup makes correct tea.
 
 Learners (:mod:`teabot.experiments.contestants`): ``rmaxent`` (the default: invariants of
@@ -38,7 +41,7 @@ from teabot.run.output import check_writable_folder, csv_writer, write_results
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
 DEFAULT_KS = (0, 1, 3, 6, 9, 12, 15, 17, 24)
 COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed", "k", "learner", "n_trusted",
-           "precision", "recall", "f1", "exact", "plan_ok", "fit_seconds")
+           "precision", "recall", "f1", "exact", "auc", "plan_ok", "fit_seconds")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,8 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--spreads", default=",".join(SPREADS), help="comma-separated spreads (default random,systematic)")
     parser.add_argument("--hesitation", default="0.1", help="comma-separated hesitation rates (default 0.1)")
     parser.add_argument("--k", default=",".join(map(str, DEFAULT_KS)),
-                        help=f"comma-separated numbers of wrong demonstrations (default {','.join(map(str, DEFAULT_KS))}; "
-                             "values above D are left out)")
+                        help=f"comma-separated numbers of wrong demonstrations (default {','.join(map(str, DEFAULT_KS))}: "
+                             "k = D is left out by default, with no correct demonstration there is nothing to "
+                             "detect; values above D are left out)")
     parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
     parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
     parser.add_argument("--learners", default=",".join(DEFAULT_LEARNERS),
@@ -124,7 +128,13 @@ def detection_scores(weights: Sequence[float], labels: Sequence[str | None]) -> 
         f1 = 0.0
     else:
         f1 = 2 * precision * recall / (precision + recall)
-    return {"precision": precision, "recall": recall, "f1": f1, "exact": int(np.array_equal(flagged, wrong))}
+    auc = math.nan
+    if 0 < wrong.sum() < len(wrong):
+        from sklearn.metrics import roc_auc_score
+
+        auc = float(roc_auc_score(wrong, 1.0 - np.asarray(weights, dtype=float)))
+    return {"precision": precision, "recall": recall, "f1": f1, "exact": int(np.array_equal(flagged, wrong)),
+            "auc": auc}
 
 
 def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:
@@ -160,47 +170,57 @@ def _select(rows: Sequence[dict], **where: Any) -> list[dict]:
     return [row for row in rows if all(row[key] == value for key, value in where.items())]
 
 
+# One colour, marker and line style per learner, so that no curve hides another.
+STYLES = [("tab:blue", "o", "-"), ("tab:orange", "s", "--"), ("tab:green", "^", "-."), ("tab:red", "D", ":"),
+          ("tab:purple", "v", "-"), ("tab:brown", "P", "--"), ("tab:pink", "X", "-."), ("tab:grey", "*", ":"),
+          ("tab:olive", "<", "-"), ("tab:cyan", ">", "--")]
+
+
 def plot(rows: Sequence[dict], path: Path) -> None:
-    """Per (kind, spread): mean F1 and exact-detection rate against k, one line style per learner."""
+    """Per (kind, spread): F1, exact detection and plan success against k, the mean over seeds
+    with ± one standard deviation shaded; one style per learner, one legend."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
     conditions = list(dict.fromkeys((row["kind"], row["spread"]) for row in rows))
     learners = list(dict.fromkeys(row["learner"] for row in rows))
-    styles = [("tab:blue", "o", "-"), ("tab:orange", "s", "--"), ("tab:green", "^", "-."), ("tab:red", "D", ":"),
-              ("tab:purple", "v", "-"), ("tab:brown", "P", "--")]
     n_demos = rows[0]["participants"] * rows[0]["trials"]
     seeds = len({row["seed"] for row in rows})
-    fig, axes = plt.subplots(2, len(conditions), figsize=(3.6 * len(conditions), 6.0), sharex=True, sharey=True,
-                             squeeze=False)
+    metrics = (("f1", "F1"), ("exact", "exact detection"), ("plan_ok", "plan makes tea"))
+    fig, axes = plt.subplots(len(metrics), len(conditions), figsize=(3.6 * len(conditions), 2.6 * len(metrics) + 0.8),
+                             sharex=True, sharey=True, squeeze=False)
     for j, (kind, spread) in enumerate(conditions):
-        for i, (metric, label) in enumerate((("f1", "mean F1"), ("exact", "exact detection"))):
+        for i, (metric, label) in enumerate(metrics):
             ax = axes[i][j]
             for n, learner in enumerate(learners):
                 chosen = _select(rows, kind=kind, spread=spread, learner=learner)
                 ks = sorted({row["k"] for row in chosen})
-                values = [_mean(_select(chosen, k=k), metric) for k in ks]
-                colour, marker, line = styles[n % len(styles)]
-                ax.plot(ks, values, color=colour, marker=marker, linestyle=line, markersize=4, label=learner)
+                per_k = [[row[metric] for row in _select(chosen, k=k) if not math.isnan(row[metric])] for k in ks]
+                mean = np.array([np.mean(v) if v else np.nan for v in per_k])
+                spread_sd = np.array([np.std(v) if v else np.nan for v in per_k])
+                colour, marker, line = STYLES[n % len(STYLES)]
+                ax.plot(ks, mean, color=colour, marker=marker, linestyle=line, markersize=4, label=learner)
+                ax.fill_between(ks, mean - spread_sd, mean + spread_sd, color=colour, alpha=0.12, linewidth=0)
             ax.axvline(n_demos / 2, color="grey", linestyle=":", linewidth=1)
             ax.set_ylim(-0.05, 1.05)
             ax.grid(alpha=0.3)
             if i == 0:
                 ax.set_title(f"{kind}, {spread}", fontsize=10)
-            else:
+            if i == len(metrics) - 1:
                 ax.set_xlabel(f"wrong demonstrations k (of {n_demos})")
             if j == 0:
                 ax.set_ylabel(label)
     handles, names = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, names, loc="lower center", ncol=len(learners), fontsize=8, frameon=False)
-    fig.suptitle(f"Detection over {seeds} seeds per point ({rows[0]['participants']} participants × "
-                 f"{rows[0]['trials']} trials); '-auto': M not given", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    fig.legend(handles, names, loc="lower center", ncol=min(len(learners), 6), fontsize=8, frameon=False)
+    fig.suptitle(f"{seeds} seeds per point, {rows[0]['participants']} participants × {rows[0]['trials']} trials; "
+                 "M = D − k given except '-auto' (and the learners that weigh by themselves: ileed, segments, "
+                 "maxent, bc); shaded: ± 1 sd over seeds", fontsize=9)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
     fig.savefig(path, dpi=110, format="png")
     plt.close(fig)
-
 
 
 def summary(rows: Sequence[dict]) -> str:
