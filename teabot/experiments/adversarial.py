@@ -171,36 +171,49 @@ def mean_curve(rows: Sequence[dict], column: str, **where: Any) -> tuple[list[in
 
 
 def plot(rows: Sequence[dict], path: Path) -> None:
-    """Per-step accuracy (%) vs the number of adversarial demonstrations: spreads × hesitation rates."""
+    """Per spread (rows of panels: per-step accuracy, P(correct action), recall, plan success)
+    and hesitation rate (columns), against k: the mean over seeds, ± 1 sd shaded, a style per learner."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from teabot.experiments.styles import plot_mean_band, wrapped
+
     spreads = list(dict.fromkeys(row["spread"] for row in rows))
     hesitations = list(dict.fromkeys(row["hesitation"] for row in rows))
     learners = list(dict.fromkeys(row["learner"] for row in rows))
-    panels = [(spread, metric) for spread in spreads for metric in ("accuracy", "expected_accuracy")]
-    fig, axes = plt.subplots(len(panels), len(hesitations), figsize=(4.2 * len(hesitations), 3.2 * len(panels)),
+    metrics = (("accuracy", "accuracy (%)"), ("expected_accuracy", "P(correct action) (%)"),
+               ("recall", "recall (%)"), ("plan_ok", "plan makes tea (%)"))
+    panels = [(spread, metric) for spread in spreads for metric in metrics]
+    fig, axes = plt.subplots(len(panels), len(hesitations), figsize=(4.2 * len(hesitations), 2.6 * len(panels) + 0.8),
                              sharex=True, sharey=True, squeeze=False)
-    for i, (spread, metric) in enumerate(panels):
+    for i, (spread, (metric, label)) in enumerate(panels):
         for j, hesitation in enumerate(hesitations):
             ax = axes[i][j]
-            for learner in learners:
-                ks, acc = mean_curve(rows, metric, spread=spread, hesitation=hesitation, learner=learner)
-                ax.plot(ks, [100 * a for a in acc], marker=".", label=learner)
+            for n, learner in enumerate(learners):
+                chosen = [row for row in rows if row["spread"] == spread and row["hesitation"] == hesitation
+                          and row["learner"] == learner]
+                ks = sorted({row["n_adversarial"] for row in chosen})
+                plot_mean_band(ax, ks, [[row[metric] for row in chosen if row["n_adversarial"] == k] for k in ks],
+                               n, learner, scale=100.0, dodge=0.12)
             ax.axvline(N_DEMOS / 2, color="grey", linestyle=":", linewidth=1)
-            ax.set_title(f"{spread} adversaries, hesitation {hesitation:.0%}", fontsize=10)
+            ax.set_title(f"{spread}, hesitation {hesitation:.0%}", fontsize=9)
+            ax.set_ylim(-5, 105)
             ax.grid(alpha=0.3)
             if i == len(panels) - 1:
                 ax.set_xlabel(f"number of adversarial demonstrations (of {N_DEMOS})")
             if j == 0:
-                ax.set_ylabel("accuracy (%)" if metric == "accuracy" else "P(correct action) (%)")
-    axes[0][0].legend(fontsize=8, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110, format="png")
+                ax.set_ylabel(label, fontsize=9)
+    handles, names = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=min(len(learners), 6), fontsize=8, frameon=False)
+    seeds = len({row["seed"] for row in rows})
+    fig.suptitle(wrapped(f"Fig. 8, {rows[0]['kind']} mistakes: {seeds} seeds per point; M = 36 − k given except "
+                         "'-auto' and the learners that weigh by themselves; recall is empty where nothing is "
+                         "wrong (k = 0); shaded: ± 1 sd over seeds", 45 * len(hesitations)), fontsize=9)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.97))
+    fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
-
 
 
 def summary(rows: Sequence[dict]) -> str:

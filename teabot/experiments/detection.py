@@ -170,12 +170,6 @@ def _select(rows: Sequence[dict], **where: Any) -> list[dict]:
     return [row for row in rows if all(row[key] == value for key, value in where.items())]
 
 
-# One colour, marker and line style per learner, so that no curve hides another.
-STYLES = [("tab:blue", "o", "-"), ("tab:orange", "s", "--"), ("tab:green", "^", "-."), ("tab:red", "D", ":"),
-          ("tab:purple", "v", "-"), ("tab:brown", "P", "--"), ("tab:pink", "X", "-."), ("tab:grey", "*", ":"),
-          ("tab:olive", "<", "-"), ("tab:cyan", ">", "--")]
-
-
 def plot(rows: Sequence[dict], path: Path) -> None:
     """Per (kind, spread): F1, exact detection and plan success against k, the mean over seeds
     with ± one standard deviation shaded; one style per learner, one legend."""
@@ -183,7 +177,8 @@ def plot(rows: Sequence[dict], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
+
+    from teabot.experiments.styles import plot_mean_band, wrapped
 
     conditions = list(dict.fromkeys((row["kind"], row["spread"]) for row in rows))
     learners = list(dict.fromkeys(row["learner"] for row in rows))
@@ -198,12 +193,8 @@ def plot(rows: Sequence[dict], path: Path) -> None:
             for n, learner in enumerate(learners):
                 chosen = _select(rows, kind=kind, spread=spread, learner=learner)
                 ks = sorted({row["k"] for row in chosen})
-                per_k = [[row[metric] for row in _select(chosen, k=k) if not math.isnan(row[metric])] for k in ks]
-                mean = np.array([np.mean(v) if v else np.nan for v in per_k])
-                spread_sd = np.array([np.std(v) if v else np.nan for v in per_k])
-                colour, marker, line = STYLES[n % len(STYLES)]
-                ax.plot(ks, mean, color=colour, marker=marker, linestyle=line, markersize=4, label=learner)
-                ax.fill_between(ks, mean - spread_sd, mean + spread_sd, color=colour, alpha=0.12, linewidth=0)
+                plot_mean_band(ax, ks, [[row[metric] for row in _select(chosen, k=k)] for k in ks], n, learner,
+                               dodge=0.2)
             ax.axvline(n_demos / 2, color="grey", linestyle=":", linewidth=1)
             ax.set_ylim(-0.05, 1.05)
             ax.grid(alpha=0.3)
@@ -215,9 +206,9 @@ def plot(rows: Sequence[dict], path: Path) -> None:
                 ax.set_ylabel(label)
     handles, names = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower center", ncol=min(len(learners), 6), fontsize=8, frameon=False)
-    fig.suptitle(f"{seeds} seeds per point, {rows[0]['participants']} participants × {rows[0]['trials']} trials; "
-                 "M = D − k given except '-auto' (and the learners that weigh by themselves: ileed, segments, "
-                 "maxent, bc); shaded: ± 1 sd over seeds", fontsize=9)
+    fig.suptitle(wrapped(f"{seeds} seeds per point, {rows[0]['participants']} participants × {rows[0]['trials']} "
+                         "trials; M = D − k given except '-auto' (and the learners that weigh by themselves: ileed, "
+                         "segments, maxent, bc); shaded: ± 1 sd over seeds", 40 * len(conditions)), fontsize=9)
     fig.tight_layout(rect=(0, 0.06, 1, 0.95))
     fig.savefig(path, dpi=110, format="png")
     plt.close(fig)

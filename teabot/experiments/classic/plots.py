@@ -30,10 +30,19 @@ def _by_learner(rows: Sequence[dict], column: str, robust: bool) -> dict[str, tu
 
 
 def _plot_curves(axes, rows: Sequence[dict], column: str, robust: bool = False) -> None:
-    for learner, (ks, centre, error) in _by_learner(rows, column, robust).items():
-        axes.errorbar(ks, centre, yerr=error, marker="o", capsize=3, label=learner)
-    axes.set_xlabel("number of adversarial demonstrations")
+    from teabot.experiments.styles import STYLES
+
+    for n, (learner, (ks, centre, error)) in enumerate(_by_learner(rows, column, robust).items()):
+        colour, marker, line = STYLES[n % len(STYLES)]
+        axes.plot(ks, centre, color=colour, marker=marker, linestyle=line, label=learner)
+        axes.fill_between(ks, centre - error[0], centre + error[1], color=colour, alpha=0.15, linewidth=0)
+    axes.set_xlabel("number of adversarial demonstrations (of 6; at 6 R-MaxEnt trusts M = 1)")
     axes.grid(alpha=0.3)
+
+
+def _title(rows: Sequence[dict], what: str) -> str:
+    seeds = len({row["seed"] for row in rows})
+    return f"{rows[0]['env']}: {what} ({seeds} seeds; R-MaxEnt given M = 6 − k)"
 
 
 def plot_returns(rows: Sequence[dict], path: Path) -> None:
@@ -46,20 +55,20 @@ def plot_returns(rows: Sequence[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    env = rows[0]["env"]
     fig, (returns, accuracy) = plt.subplots(1, 2, figsize=(11, 4.2))
     _plot_curves(returns, rows, "return_mean")
     for column, style in (("expert_return", "k--"), ("random_return", "k:")):
         returns.axhline(np.mean([row[column] for row in rows]), color=style[0], linestyle=style[1:],
                         label=column.replace("_return", ""))
-    returns.set_ylabel("average return (mean ± sd over seeds)")
-    returns.set_title(f"{env}: return")
-    returns.legend()
+    returns.set_ylabel("average return (mean, ± sd shaded)")
+    returns.set_title(_title(rows, "return"), fontsize=10)
     _plot_curves(accuracy, rows, "accuracy")
     accuracy.set_ylabel("accuracy on held-out expert states")
     accuracy.set_ylim(-0.02, 1.02)
-    accuracy.set_title(f"{env}: accuracy")
-    fig.tight_layout()
+    accuracy.set_title(_title(rows, "accuracy"), fontsize=10)
+    handles, names = returns.get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower center", ncol=len(names), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -75,11 +84,13 @@ def plot_fit_times(rows: Sequence[dict], path: Path) -> None:
     fig, axes = plt.subplots(figsize=(5.5, 4.2))
     _plot_curves(axes, rows, "fit_seconds", robust=True)
     axes.set_yscale("log")
-    for axis_formatter in (axes.yaxis.set_major_formatter, axes.yaxis.set_minor_formatter):
-        axis_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-    axes.set_ylabel("fit time [s] (median, quartiles)")
-    axes.set_title(f"{rows[0]['env']}: time to fit")
-    axes.legend()
+    # labelled decades and no labels on the minor ticks (they overlapped)
+    axes.yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10))
+    axes.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    axes.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    axes.set_ylabel("fit time [s] (median, quartiles shaded)")
+    axes.set_title(_title(rows, "time to fit"), fontsize=10)
+    axes.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
