@@ -64,3 +64,14 @@ def test_a_plugin_that_does_not_load_is_one_line_and_exit_2(spec: str, message: 
     out = tmp_path / "never"
     assert main(["experiment", "detection", "--out", str(out), "--learners", spec]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+def test_plugged_in_learner_and_a_peer_run_in_the_classic_study(plugin: str, tmp_path: Path) -> None:
+    out = tmp_path / "classic"
+    assert main(["experiment", "classic", "--env", "mountaincar", "--out", str(out), "--seeds", "1",
+                 "--adversarial", "0", "--episodes", "1", "--learners", f"itlm,{plugin}"]) == 0
+    with (out / "results.csv").open() as handle:
+        assert {row["learner"] for row in csv.DictReader(handle)} == {"itlm", plugin}
+    assert main(["experiment", "classic", "--env", "mountaincar", "--out", str(tmp_path / "never"),
+                 "--learners", "gail"]) == 2
+    assert not (tmp_path / "never").exists()

@@ -32,6 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--alpha", type=float, default=None,
                         help="L2 weight on lambda for rmaxent and maxent (default 1e-4: near the paper's unregularised problem)")
     parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes per policy (default 20)")
+    parser.add_argument("--learners", default="rmaxent,maxent,bc",
+                        help="comma-separated learners: rmaxent, maxent, bc (default), the peers ileed, em, segments, "
+                             "itlm, or module:callable plug-ins (docs/learners.md)")
     parser.set_defaults(func=run)
 
 
@@ -54,7 +57,9 @@ def run(args: argparse.Namespace) -> int:
     options = {} if args.alpha is None else {"alpha": args.alpha}
     with bad_input():
         study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
-                             n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes, **options)
+                             n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes,
+                             learners=tuple(name.strip() for name in args.learners.split(",") if name.strip()),
+                             **options)
         check_writable_folder(args.out)
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))

@@ -32,7 +32,8 @@ from teabot.experiments.classic.demo_sets import DemoSet, demo_set, expert_demos
 from teabot.experiments.classic.evaluation import accuracy, episode_returns, random_policy
 from teabot.experiments.classic.gym_tasks import ClassicTask, Policy, get_task
 
-LEARNER_NAMES: tuple[str, ...] = ("rmaxent", "maxent", "bc")
+LEARNER_NAMES: tuple[str, ...] = ("rmaxent", "maxent", "bc")  # the default; also the peers and plug-ins
+PEERS: tuple[str, ...] = ("ileed", "em", "segments", "itlm")
 FEATURE_NAMES: tuple[str, ...] = ("onehot", "rbf")
 COLUMNS: tuple[str, ...] = (
     "env", "learner", "n_adversarial", "seed", "trusted_expert", "trusted_adversarial",
@@ -70,9 +71,14 @@ class ClassicStudy:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (np.isfinite(self.alpha) and self.alpha >= 0):
             raise ValueError(f"alpha must be a finite number >= 0, got {self.alpha}")
-        unknown = set(self.learners) - set(LEARNER_NAMES)
+        from teabot.run.learning import is_plugin, load_plugin
+
+        unknown = {name for name in self.learners if name not in LEARNER_NAMES + PEERS and not is_plugin(name)}
         if unknown or not self.learners:
-            raise ValueError(f"unknown learners {sorted(unknown)} (known: {', '.join(LEARNER_NAMES)})")
+            raise ValueError(f"unknown learners {sorted(unknown)} (known: {', '.join(LEARNER_NAMES + PEERS)}, "
+                             "or module:callable)")
+        for name in filter(is_plugin, self.learners):
+            load_plugin(name)(n_actions=get_task(self.env).n_actions, n_trusted="auto", seed=0)
         if any(not 0 <= k <= self.n_demos for k in self.n_adversarial):
             raise ValueError(f"numbers of adversarial demonstrations must lie in 0 ... {self.n_demos}")
 
@@ -90,14 +96,16 @@ def make_learner(name: str, features: str, n_actions: int, n_trusted_demos: int,
                  alpha: float = DEFAULT_ALPHA) -> Any:
     """An unfitted learner called ``name`` (see the module docstring), on the feature family
     ``features`` of :data:`FEATURE_NAMES` (built by :data:`teabot.run.learning.FEATURE_MAPS`)."""
-    from teabot.run.learning import FEATURE_MAPS, build_learner
+    from teabot.run.learning import FEATURE_MAPS, build_learner, is_plugin, load_plugin
 
     if features not in FEATURE_NAMES:
         raise ValueError(f"unknown features {features!r} (known: {', '.join(FEATURE_NAMES)})")
-    if name not in LEARNER_NAMES:
-        raise ValueError(f"unknown learner {name!r} (known: {', '.join(LEARNER_NAMES)})")
+    if is_plugin(name):
+        return load_plugin(name)(n_actions=n_actions, n_trusted=n_trusted_demos, seed=seed)
+    if name not in LEARNER_NAMES + PEERS:
+        raise ValueError(f"unknown learner {name!r} (known: {', '.join(LEARNER_NAMES + PEERS)})")
     # R-MaxEnt's feature map is fitted once on all demonstrations: the solver solves exactly Fig. 2.
-    options = {"rmaxent": {"alpha": alpha, "refit_features": False}, "maxent": {"alpha": alpha}, "bc": {}}[name]
+    options = {"rmaxent": {"alpha": alpha, "refit_features": False}, "bc": {}}.get(name, {"alpha": alpha})
     return build_learner(name, n_actions, lambda: FEATURE_MAPS[features](n_actions, seed),
                          n_trusted=n_trusted_demos, seed=seed, **options)
 
@@ -138,7 +146,9 @@ def _setup(task: ClassicTask, study: ClassicStudy, seed: int) -> _SeedSetup:
 
 def _greedy_policy(task: ClassicTask, learner: Any) -> Policy:
     """The learner's most likely action, on the normalised states it was fitted on."""
-    return lambda states: learner.predict(task.normalise(states))
+    from teabot.run.learning import greedy
+
+    return lambda states: greedy(learner).predict(task.normalise(states))
 
 
 def run_study(study: ClassicStudy) -> list[dict]:
