@@ -35,7 +35,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input
-from teabot.experiments.contestants import CONTESTANTS, check_contestant, contestant
+from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
@@ -61,9 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="comma-separated spreads (default random,systematic)")
     parser.add_argument("--kind", choices=KINDS, default="missing",
                         help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
-    parser.add_argument("--learners", default=",".join(LEARNERS),
-                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
-                             f"(docs/learners.md; default {','.join(LEARNERS)})")
+    add_learners_argument(parser, LEARNERS)
     parser.set_defaults(func=run)
 
 

@@ -10,10 +10,18 @@ every step counted), ``maxent`` / ``maxent-paper`` (w ≡ 1), ``bc`` (the MLP), 
 
 from __future__ import annotations
 
-from typing import Any, Callable
+import argparse
+from typing import Any, Callable, Sequence
 
 CONTESTANTS: tuple[str, ...] = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto", "maxent",
                                 "maxent-paper", "bc", "ileed", "em", "segments", "itlm")
+
+
+def add_learners_argument(parser: argparse.ArgumentParser, default: Sequence[str]) -> None:
+    """A study's ``--learners``: comma-separated contestants or plug-ins."""
+    parser.add_argument("--learners", default=",".join(default),
+                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
+                             f"(docs/learners.md; default {','.join(default)})")
 
 
 def check_contestant(name: str) -> None:

@@ -35,7 +35,7 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input
 from teabot.experiments.adversarial import _parse_list
-from teabot.experiments.contestants import CONTESTANTS, check_contestant, contestant
+from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
@@ -59,9 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "detect; values above D are left out)")
     parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
     parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
-    parser.add_argument("--learners", default=",".join(DEFAULT_LEARNERS),
-                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
-                             f"(docs/learners.md; default {','.join(DEFAULT_LEARNERS)})")
+    add_learners_argument(parser, DEFAULT_LEARNERS)
     parser.set_defaults(func=run)
 
 
