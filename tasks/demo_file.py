@@ -8,9 +8,14 @@ ends. The same demonstrations therefore always give the same bytes, and
 The reader is strict: a line that is not exactly a demonstration (truncated JSON, a
 missing or unknown key, a wrong format tag, a state that is not six 0/1 integers, an
 unknown action, a duplicate id, a symbolic demonstration whose states do not follow
-the model, a label the correctness predicate contradicts, a blank line, an empty file)
-raises :class:`DemoFileError` naming the file, the line and the problem, and nothing
-of that file is returned.
+the model, a label the correctness predicate contradicts, a blank line, an empty file,
+text that is not Unicode, or a line beyond the limits below) raises :class:`DemoFileError`
+naming the file, the line and the problem, and nothing of that file is returned. It reads
+in time linear in the file's size.
+
+Limits, so that a hostile or broken file is an error and not a crash or a hang:
+:data:`MAX_LINE_BYTES` per line, :data:`MAX_NESTING` levels of arrays and objects,
+:data:`MAX_STEPS` steps per demonstration.
 """
 
 from __future__ import annotations
@@ -28,6 +33,9 @@ FORMAT = "teabot-demo/1"
 REQUIRED_KEYS: tuple[str, ...] = ("format", "id", "participant", "label", "source", "steps", "final_state")
 OPTIONAL_KEYS: tuple[str, ...] = ("meta",)
 STEP_KEYS: frozenset[str] = frozenset({"state", "action"})
+MAX_LINE_BYTES = 4 * 1024 * 1024  # a demonstration of MAX_STEPS steps is about 0.6 MB
+MAX_NESTING = 64  # a line is nested 3 deep; meta may nest, but not without bound (Python's parser recurses)
+MAX_STEPS = 10_000
 
 
 class DemoFileError(ValueError):
@@ -120,7 +128,16 @@ def parse_line(raw: bytes) -> Demonstration:
         raise ValueError(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     if not text.strip():
         raise ValueError("blank line (every line must hold one demonstration)")
+    if len(raw) > MAX_LINE_BYTES:
+        raise ValueError(f"line of {len(raw)} bytes, longer than the limit of {MAX_LINE_BYTES}")
+    depth = _nesting(text)
+    if depth > MAX_NESTING:
+        raise ValueError(f"arrays and objects nested {depth} deep, more than the limit of {MAX_NESTING}")
     record = _load_json(text)
+    try:
+        json.dumps(record, ensure_ascii=False).encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("a string holds a lone surrogate (\\ud800-\\udfff): not Unicode text") from None
     if not isinstance(record, dict):
         raise ValueError(f"a line must be a JSON object, got {type(record).__name__}")
     missing = [k for k in REQUIRED_KEYS if k not in record]
@@ -134,6 +151,8 @@ def parse_line(raw: bytes) -> Demonstration:
     steps = record["steps"]
     if not isinstance(steps, list) or not steps:
         raise ValueError("steps must be a non-empty list")
+    if len(steps) > MAX_STEPS:
+        raise ValueError(f"{len(steps)} steps, more than the limit of {MAX_STEPS}")
     parsed_steps = [_parse_step(i, step) for i, step in enumerate(steps)]
     final_state = _parse_bits("final_state", record["final_state"])
     meta = record.get("meta", {})
@@ -155,17 +174,40 @@ def _load_json(text: str) -> Any:
         raise ValueError(f"non-standard JSON constant {name}")
 
     def no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-        keys = [k for k, _ in pairs]
-        for k in keys:
-            if keys.count(k) > 1:
-                raise ValueError(f"duplicate key {k!r} in one object")
-        return dict(pairs)
+        record = dict(pairs)
+        if len(record) < len(pairs):
+            seen: set[str] = set()
+            duplicate = next(k for k, _ in pairs if k in seen or seen.add(k))
+            raise ValueError(f"duplicate key {duplicate!r} in one object")
+        return record
 
     try:
         return json.loads(text, parse_constant=reject_constant, object_pairs_hook=no_duplicate_keys)
     except json.JSONDecodeError as exc:
         kind = "truncated JSON" if exc.pos >= len(text.rstrip()) else "invalid JSON"
         raise ValueError(f"{kind}: {exc.msg} at column {exc.colno}") from None
+
+
+def _nesting(text: str) -> int:
+    """How deep arrays and objects nest in a JSON text (brackets inside strings do not count)."""
+    depth = deepest = 0
+    in_string = escaped = False
+    for char in text:
+        if in_string:
+            if escaped:
+                escaped = False
+            elif char == "\\":
+                escaped = True
+            elif char == '"':
+                in_string = False
+        elif char == '"':
+            in_string = True
+        elif char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth -= 1
+    return deepest
 
 
 def _parse_step(index: int, step: Any) -> Step:

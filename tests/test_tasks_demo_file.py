@@ -230,3 +230,72 @@ def test_the_reader_fails_only_with_demo_file_error(tmp_path: Path, line: str) -
         read_demos(path)
     except DemoFileError as exc:
         assert str(exc).startswith(f"{path}:1: ") and "\n" not in str(exc)
+
+
+# --- limits: a hostile line is an error naming the line, never a crash or a hang
+
+
+def _one_line(tmp_path, text: str):
+    path = tmp_path / "hostile.jsonl"
+    path.write_text(text + "\n")
+    return path
+
+
+def _valid_record() -> dict:
+    import json
+
+    from tasks import generate_study
+    from tasks.demo_file import to_line
+
+    return json.loads(to_line(generate_study(seed=1)[0]))
+
+
+@pytest.mark.parametrize("text", [
+    "[" * 100_000,
+    '{"format": "teabot-demo/1", "meta": ' + '{"a": ' * 50_000 + "1" + "}" * 50_000 + "}",
+])
+def test_deep_nesting_is_rejected_by_line(tmp_path, text: str) -> None:
+    with pytest.raises(DemoFileError, match=r"hostile.jsonl:1: arrays and objects nested \d+ deep"):
+        read_demos(_one_line(tmp_path, text))
+
+
+def test_brackets_inside_strings_do_not_count_as_nesting(tmp_path) -> None:
+    import json
+
+    record = _valid_record()
+    record["meta"] = {"note": "[" * 1000 + '"\\' + "{" * 1000}
+    assert read_demos(_one_line(tmp_path, json.dumps(record)))[0].meta == record["meta"]
+
+
+def test_a_hundred_thousand_meta_keys_read_and_a_duplicate_among_them_is_named(tmp_path) -> None:
+    import json
+
+    record = _valid_record()
+    record["meta"] = {f"k{i}": i for i in range(100_000)}
+    assert len(read_demos(_one_line(tmp_path, json.dumps(record)))[0].meta) == 100_000
+    text = json.dumps(record)[:-2] + ', "k99999": 0}}'
+    with pytest.raises(DemoFileError, match="duplicate key 'k99999'"):
+        read_demos(_one_line(tmp_path, text))
+
+
+def test_lone_surrogates_are_not_text(tmp_path) -> None:
+    import json
+
+    text = json.dumps(_valid_record()).replace('"p1-t01"', '"p1-\\ud800"')
+    with pytest.raises(DemoFileError, match="lone surrogate"):
+        read_demos(_one_line(tmp_path, text))
+
+
+def test_too_many_steps_and_too_long_lines_are_rejected(tmp_path) -> None:
+    import json
+
+    from tasks.demo_file import MAX_LINE_BYTES, MAX_STEPS
+
+    record = _valid_record()
+    record["steps"] = record["steps"][:1] * (MAX_STEPS + 1)
+    with pytest.raises(DemoFileError, match=f"{MAX_STEPS + 1} steps, more than the limit"):
+        read_demos(_one_line(tmp_path, json.dumps(record)))
+    record = _valid_record()
+    record["meta"] = {"blob": "x" * MAX_LINE_BYTES}
+    with pytest.raises(DemoFileError, match="longer than the limit"):
+        read_demos(_one_line(tmp_path, json.dumps(record)))
