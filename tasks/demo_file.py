@@ -89,6 +89,9 @@ def write_demos(path: str | os.PathLike[str], demos: Iterable[Demonstration]) ->
             raise ValueError(f"demonstration {demo.id!r}: meta is not plain JSON: {exc}") from exc
     target = Path(path)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes the file private; a study is an ordinary file
     try:
         with os.fdopen(fd, "w", encoding="ascii", newline="\n") as out:
             out.write("\n".join(lines) + "\n")

@@ -98,3 +98,36 @@ def test_the_commands_offer_exactly_the_learning_glues_names() -> None:
     from teabot.run import learning
 
     assert (choices.LEARNERS, choices.SOLVERS, choices.FEATURES) == (learning.LEARNERS, learning.SOLVERS, learning.FEATURES)
+
+
+def test_learn_refuses_what_it_would_ignore(tmp_path, capsys) -> None:
+    study = tmp_path / "study.jsonl"
+    assert main(["demos", "--out", str(study), "--seed", "1"]) == 0
+    capsys.readouterr()
+    assert main(["learn", str(study), "--learner", "bc", "--trusted", "5"]) == 2
+    assert "--trusted is for the learners given M" in capsys.readouterr().err
+    assert main(["learn", str(study), "--seed", "-1"]) == 2
+    assert "--seed must be >= 0" in capsys.readouterr().err
+
+
+def test_a_study_file_gets_the_permissions_of_an_ordinary_file(tmp_path) -> None:
+    import os
+    import stat
+
+    umask = os.umask(0o022)
+    try:
+        assert main(["demos", "--out", str(tmp_path / "study.jsonl"), "--seed", "1"]) == 0
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE((tmp_path / "study.jsonl").stat().st_mode) == 0o644
+
+
+@pytest.mark.parametrize("argv", [
+    ["demos", "--out", ""], ["experiment", "detection", "--out", ""], ["render", "--out", " "],
+    ["experiment", "adversarial", "--out", ""],
+])
+def test_an_empty_out_is_refused_not_the_current_folder(argv, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    assert "empty path" in capsys.readouterr().err

@@ -16,6 +16,7 @@ import argparse
 import importlib
 import sys
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Iterator, Sequence
 
 # The modules that register the subcommands, in the order ``teabot --help`` lists them.
@@ -43,6 +44,13 @@ def bad_input(*errors: type[Exception]) -> Iterator[None]:
         yield
     except errors or (ValueError,) as exc:
         raise UsageError(str(exc)) from None
+
+
+def output_path(text: str) -> Path:
+    """An ``--out`` value: any path but the empty one (which would mean the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must name a file or folder, got an empty path")
+    return Path(text)
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
@@ -51,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("adversarial", help="Fig. 8: tea-making accuracy of R-MaxEnt, MaxEnt and BC vs the "
                                                 "number of adversarial demonstrations",
                             description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
+    parser.add_argument("--out", required=True, type=output_path, help="output directory (created if missing)")
     parser.add_argument("--seeds", type=int, default=3, help="studies per condition, seeds 0 ... N-1 (default 3)")
     parser.add_argument("--k-step", type=int, default=1, help="step in the number of adversarial demonstrations "
                                                              f"0, S, 2S, ... {N_DEMOS} (default 1)")

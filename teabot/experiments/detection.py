@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli import EXIT_OK, bad_input
+from teabot.cli import EXIT_OK, bad_input, output_path
 from teabot.experiments.adversarial import _parse_list
 from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
@@ -47,7 +47,7 @@ COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed", "k"
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("detection", help="how exactly each learner flags the wrong demonstrations",
                             description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
+    parser.add_argument("--out", required=True, type=output_path, help="output directory (created if missing)")
     parser.add_argument("--seeds", type=int, default=8, help="studies per condition (default 8)")
     parser.add_argument("--first-seed", type=int, default=0, help="seeds FIRST ... FIRST + N - 1 (default 0)")
     parser.add_argument("--kinds", default=",".join(KINDS), help="comma-separated mistakes (default missing,cold)")

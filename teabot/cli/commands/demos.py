@@ -24,7 +24,7 @@ from typing import Sequence
 from tasks.adversaries import KINDS, SPREADS
 from tasks.demonstration import Demonstration
 from tasks.task import ACTION_BIT, BIT_INDEX, INGREDIENT_ACTIONS, water_was_hot
-from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 
 # One letter per action for printing orders: K(ettle) W(ater) M(ilk) S(ugar) T(eabag) s(tir).
 ACTION_LETTER: dict[str, str] = {
@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Generate a study of scripted human demonstrations (some adversarial), or check a file.",
     )
     mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--out", type=Path, metavar="FILE.jsonl", help="write the generated study to this .jsonl file")
+    mode.add_argument("--out", type=output_path, metavar="FILE.jsonl", help="write the generated study to this .jsonl file")
     mode.add_argument("--check", type=Path, metavar="FILE", help="validate FILE and print a per-participant summary")
     parser.add_argument("--participants", type=int, default=3, metavar="P", help="number of participants (default 3, the paper's)")
     parser.add_argument("--trials", type=int, default=12, metavar="T", help="trials per participant (default 12, the paper's)")

@@ -15,7 +15,7 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path
 from teabot.run.output import check_writable_folder, write_json_atomically
 
 
@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=0.0,
         help="scale of the human-like motion noise: 0 is the clean script, 1 the documented default human (default 0)",
     )
-    parser.add_argument("--out", type=Path, default=None, help="folder for report.json (and episode.rrd); none: print only")
+    parser.add_argument("--out", type=output_path, default=None, help="folder for report.json (and episode.rrd); none: print only")
     parser.set_defaults(func=run)
 
 

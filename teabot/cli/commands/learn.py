@@ -27,8 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--learner", default="rmaxent", metavar="NAME|module:callable",
                         help=f"the learner: {', '.join(LEARNERS)} (default rmaxent), or a plug-in module:callable "
                              "(docs/learners.md)")
-    parser.add_argument("--trusted", default="auto", metavar="M|auto",
-                        help="R-MaxEnt's number of trusted demonstrations M (0 < M <= D), or 'auto' (default)")
+    parser.add_argument("--trusted", default=None, metavar="M|auto",
+                        help="the number of demonstrations to trust, M (0 < M <= D), or 'auto' (the default), "
+                             "for the learners given M (rmaxent, em, itlm, plug-ins)")
     parser.add_argument("--solver", choices=SOLVERS, default="fast",
                         help="R-MaxEnt's solver: fast (alternating, default) or sqp (SLSQP, the paper's)")
     parser.add_argument("--features", choices=FEATURES, default="precedence",
@@ -59,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
     from teabot.run.learning import (TAKES_M, TRUST_THRESHOLD, distrusted, fit_learner, flag_reasons, is_plugin,
                                      make_learner, plan_makes_tea, plan_tea)
 
-    trusted = parse_trusted(args.trusted)
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    trusted = parse_trusted("auto" if args.trusted is None else args.trusted)
     if not args.file.is_file():
         raise UsageError(f"no such demonstration file: {args.file}")
     with bad_input(DemoFileError):
@@ -69,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
     with bad_input():
         if args.learner in TAKES_M or is_plugin(args.learner):
             check_n_trusted(trusted, len(demos))
+        elif args.trusted is not None:
+            raise UsageError(f"--trusted is for the learners given M ({', '.join(TAKES_M)}, plug-ins); "
+                             f"the {args.learner} learner weighs the demonstrations itself")
         unfitted = make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
                                 features=args.features)
     learner = fit_learner(unfitted, demos)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from tasks import KINDS, SOURCES, SPREADS
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path
 from teabot.cli.choices import LEARNERS
 
 if TYPE_CHECKING:
@@ -57,7 +57,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="demonstrations from the symbolic model (instant) or performed by the simulated YuMi (default symbolic)",
     )
     parser.add_argument("--max-attempts", type=int, default=3, help="tries of one action in one state (default 3)")
-    parser.add_argument("--out", type=Path, default=Path("runs/latest"), help="folder for report.json and episode.rrd")
+    parser.add_argument("--out", type=output_path, default=Path("runs/latest"), help="folder for report.json and episode.rrd")
     parser.add_argument("--no-record", action="store_true", help="do not write the Rerun recording")
     parser.set_defaults(func=run)
 

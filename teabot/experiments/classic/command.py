@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 
@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__.splitlines()[0],
     )
     parser.add_argument("--env", required=True, help="mountaincar | acrobot")
-    parser.add_argument("--out", required=True, type=Path, help="output directory (created if missing)")
+    parser.add_argument("--out", required=True, type=output_path, help="output directory (created if missing)")
     parser.add_argument("--seeds", type=int, default=3, help="repetitions of the sweep, seeds 0 ... N-1 (default 3)")
     parser.add_argument("--features", default="onehot",
                         help="onehot: state ⊗ one-hot action, as in the paper (default); rbf: Gaussian bumps added")
