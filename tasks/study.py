@@ -24,6 +24,10 @@ from tasks.demonstration import Demonstration, steps_from
 from tasks.participants import Participant, make_participants
 from tasks.task import rollout
 
+# The largest study generated: a limit, so that a typo (--trials 100000: 1.4 GB, 78 s) is an
+# error at once, not a long silence; the learners' benchmarks tile studies beyond it.
+MAX_DEMONSTRATIONS = 10_000
+
 # Spawn-key prefixes of the random streams.
 _TRIAL_STREAM, _ADVERSARY_STREAM, _SIM_STREAM = 1, 2, 3
 
@@ -92,6 +96,9 @@ class StudyDesign:
         if self.hesitation is not None and not 0.0 <= self.hesitation <= 1.0:
             raise ValueError(f"the hesitation rate is a probability per action in [0, 1], got {self.hesitation}")
         people = self.people  # checks the participants
+        if len(people) * self.trials > MAX_DEMONSTRATIONS:
+            raise ValueError(f"{len(people)} participants x {self.trials} trials = {len(people) * self.trials} "
+                             f"demonstrations, more than the limit of {MAX_DEMONSTRATIONS}")
         if len({p.name for p in people}) != len(people):
             raise ValueError("participant names must be unique")
         self.mistakes()  # checks adversarial, kind, spread and missing

@@ -41,7 +41,8 @@ def test_rmaxent_flags_the_adversaries_and_stays_accurate_below_half() -> None:
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--seeds", "0"], "--seeds must be in 1 ... 1000"),
+    (["--seeds", "100000"], "--seeds must be in 1 ... 1000"),
     (["--k-step", "0"], "--k-step must be in 1"),
     (["--hesitation", "1.5"], "probability"),
     (["--hesitation", "lots"], "comma-separated"),

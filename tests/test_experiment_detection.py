@@ -41,7 +41,8 @@ def test_scores_of_the_flags() -> None:
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--seeds", "0"], "--seeds must be >= 1"),
+    (["--seeds", "0"], "--seeds must be in 1 ... 1000"),
+    (["--seeds", "100000"], "--seeds must be in 1 ... 1000"),
     (["--kinds", "burnt"], "unknown kind"),
     (["--spreads", "clustered"], "unknown spread"),
     (["--k", "three"], "comma-separated"),

@@ -131,3 +131,19 @@ def test_an_empty_out_is_refused_not_the_current_folder(argv, capsys) -> None:
         main(argv)
     assert exit_info.value.code == 2
     assert "empty path" in capsys.readouterr().err
+
+
+def test_ids_with_control_characters_are_printed_escaped(tmp_path, capsys) -> None:
+    import json as json_module
+
+    study = tmp_path / "study.jsonl"
+    assert main(["demos", "--out", str(study), "--seed", "1"]) == 0
+    lines = study.read_text().splitlines()
+    record = json_module.loads(lines[0])
+    record["id"], record["participant"] = "evil\n\x1b[31mRED", "p\x1b]0;title\x07"
+    study.write_text("\n".join([json_module.dumps(record), *lines[1:]]) + "\n")
+    capsys.readouterr()
+    assert main(["learn", str(study)]) == 0
+    assert main(["demos", "--check", str(study)]) == 0
+    printed = capsys.readouterr().out
+    assert "\x1b" not in printed and "\x07" not in printed and "'evil\\n\\x1b[31mRED'" in printed

@@ -266,3 +266,11 @@ def test_generating_the_papers_study_takes_well_under_a_second() -> None:
         generate_study(adversarial=12, seed=seed)
         times.append(time.perf_counter() - started)
     assert float(np.median(times)) < 0.25
+
+
+def test_a_study_larger_than_the_limit_is_refused_at_once() -> None:
+    from tasks.study import MAX_DEMONSTRATIONS
+
+    with pytest.raises(ValueError, match=f"more than the limit of {MAX_DEMONSTRATIONS}"):
+        generate_study(trials=100_000)
+    assert len(generate_study(participants=10, trials=1000, seed=0)) == MAX_DEMONSTRATIONS

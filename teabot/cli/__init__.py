@@ -46,6 +46,12 @@ def bad_input(*errors: type[Exception]) -> Iterator[None]:
         raise UsageError(str(exc)) from None
 
 
+def shown(text: str) -> str:
+    """``text`` as it may be printed: itself when printable, else Python's escaped form (an id from a
+    file could hold a newline or a terminal escape)."""
+    return text if text.isprintable() else ascii(text)
+
+
 def output_path(text: str) -> Path:
     """An ``--out`` value: any path but the empty one (which would mean the current folder)."""
     if not text.strip():

@@ -35,7 +35,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
-from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
+from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
@@ -77,8 +77,8 @@ class Sweep:
     learners: tuple[str, ...] = LEARNERS
 
     def __post_init__(self) -> None:
-        if self.seeds < 1:
-            raise ValueError(f"--seeds must be >= 1, got {self.seeds}")
+        if not 1 <= self.seeds <= MAX_SEEDS:
+            raise ValueError(f"--seeds must be in 1 ... {MAX_SEEDS}, got {self.seeds}")
         if not 1 <= self.k_step <= N_DEMOS:
             raise ValueError(f"--k-step must be in 1 ... {N_DEMOS}, got {self.k_step}")
         for h in self.hesitations:

@@ -35,7 +35,7 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input, output_path
 from teabot.experiments.adversarial import _parse_list
-from teabot.experiments.contestants import add_learners_argument, check_contestant, contestant
+from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
@@ -78,7 +78,7 @@ class DetectionSweep:
     learners: tuple[str, ...] = DEFAULT_LEARNERS
 
     def __post_init__(self) -> None:
-        checks = [(self.seeds >= 1, f"--seeds must be >= 1, got {self.seeds}"),
+        checks = [(1 <= self.seeds <= MAX_SEEDS, f"--seeds must be in 1 ... {MAX_SEEDS}, got {self.seeds}"),
                   (self.first_seed >= 0, f"--first-seed must be >= 0, got {self.first_seed}"),
                   (self.participants >= 1, f"--participants must be >= 1, got {self.participants}"),
                   (self.trials >= 1, f"--trials must be >= 1, got {self.trials}"),

@@ -24,7 +24,7 @@ from typing import Sequence
 from tasks.adversaries import KINDS, SPREADS
 from tasks.demonstration import Demonstration
 from tasks.task import ACTION_BIT, BIT_INDEX, INGREDIENT_ACTIONS, water_was_hot
-from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path, shown
 
 # One letter per action for printing orders: K(ettle) W(ater) M(ilk) S(ugar) T(eabag) s(tir).
 ACTION_LETTER: dict[str, str] = {
@@ -167,13 +167,13 @@ def summary(demos: Sequence[Demonstration]) -> list[str]:
         pauses = sum(d.actions.count("do_nothing") for d in own)
         actions = sum(len(d.steps) for d in own) - pauses
         lines.append(
-            f"{participant}: {len(own)} demonstrations, {own_labels['correct']} correct, "
+            f"{shown(participant)}: {len(own)} demonstrations, {own_labels['correct']} correct, "
             f"{own_labels['adversarial']} adversarial, {own_labels[None]} unlabelled; "
             f"hesitations {pauses} before {actions} actions ({100 * pauses / max(actions, 1):.1f} % per action)"
         )
         orders = Counter(_order(d) for d in own).most_common()
         lines.append("  orders: " + ", ".join(f"{order} x{n}" for order, n in orders))
-        wrong = [f"{d.id} ({_what_is_wrong(d)})" for d in own if d.label == "adversarial"]
+        wrong = [f"{shown(d.id)} ({_what_is_wrong(d)})" for d in own if d.label == "adversarial"]
         if wrong:
             lines.append("  adversarial: " + ", ".join(wrong))
     return lines

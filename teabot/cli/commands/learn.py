@@ -15,7 +15,7 @@ import json
 import math
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError, bad_input
+from teabot.cli import EXIT_OK, UsageError, bad_input, shown
 from teabot.cli.choices import FEATURES, LEARNERS, SOLVERS
 
 
@@ -96,13 +96,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report))
         return EXIT_OK
-    width = max(len(demo_id) for demo_id in weights)
+    width = max(len(shown(demo_id)) for demo_id in weights)
     for demo in demos:
         w = weights[demo.id]
         why = f" ({'; '.join(reasons[demo.id])})" if demo.id in reasons else ""
-        print(f"{demo.id:<{width}}  {demo.participant:<4} weight {w:.3f}{'  * flagged' + why if w < TRUST_THRESHOLD else ''}")
+        print(f"{shown(demo.id):<{width}}  {shown(demo.participant):<4} weight {w:.3f}{'  * flagged' + why if w < TRUST_THRESHOLD else ''}")
     print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
-          f"{', '.join(flagged) or 'none'}")
+          f"{', '.join(map(shown, flagged)) or 'none'}")
     objective = "" if report["objective"] is None else f"objective {report['objective']:.6f}, "
     print(f"{objective}fitted in {report['fit_seconds'] * 1000:.1f} ms")
     print(f"plan from the empty cup: {' -> '.join(plan) or '(nothing)'}  "

@@ -62,8 +62,10 @@ class ClassicStudy:
 
     def __post_init__(self) -> None:
         get_task(self.env)  # raises on an unknown environment
-        if self.seeds < 1:
-            raise ValueError(f"seeds must be >= 1, got {self.seeds}")
+        from teabot.experiments.contestants import MAX_SEEDS
+
+        if not 1 <= self.seeds <= MAX_SEEDS:
+            raise ValueError(f"seeds must be in 1 ... {MAX_SEEDS}, got {self.seeds}")
         if self.features not in FEATURE_NAMES:
             raise ValueError(f"unknown features {self.features!r} (known: {', '.join(FEATURE_NAMES)})")
         for name in ("n_demos", "n_heldout", "n_eval_episodes"):
