@@ -1,0 +1,41 @@
+"""Learners: task-precedence-graph features, R-MaxEnt, baselines and robust-imitation peers
+(numpy/scipy/scikit-learn).
+
+Nothing in this package knows about tea or MuJoCo. A demonstration is a pair
+``(states (T, d), actions (T,))`` of action indices; see :mod:`learners.demos`. Every
+estimator follows the protocol of :mod:`learners.estimator` (scikit-learn estimators with
+``fit(demos, groups=None)``, ``predict_proba``, ``weights_``).
+"""
+
+from learners.bc import BehaviorCloning
+from learners.demos import Demo, drop_idle_steps
+from learners.estimator import DemoEstimator
+from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
+from learners.ileed import ILEED
+from learners.mixture import ExpertAdversaryEM
+from learners.planning import plan
+from learners.rmaxent import MaxEnt, RMaxEnt
+from learners.segments import SegmentFilter
+from learners.termination import TerminationFeatures
+from learners.tpg import PrecedenceGraph, build_precedence_graph
+from learners.trimmed import TrimmedBC
+
+__all__ = [
+    "BehaviorCloning",
+    "Demo",
+    "DemoEstimator",
+    "ExpertAdversaryEM",
+    "ILEED",
+    "MaxEnt",
+    "PrecedenceFeatures",
+    "PrecedenceGraph",
+    "RMaxEnt",
+    "SegmentFilter",
+    "StateActionFeatures",
+    "TerminationFeatures",
+    "TPGFeatures",
+    "TrimmedBC",
+    "build_precedence_graph",
+    "drop_idle_steps",
+    "plan",
+]

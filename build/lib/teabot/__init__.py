@@ -1,0 +1,45 @@
+"""teabot: the embodiment — a simulated ABB YuMi that makes tea in MuJoCo.
+
+One folder per concept: ``world`` (the scene, its props and ``TeaEnv``), ``state`` (the
+six task bits read off the physics: readout, kettle, stirring), ``robot`` (the YuMi's
+model, the grasp assist and the motion layer), ``primitives`` (one motion primitive per
+action), ``run`` (closed-loop execution, demonstrations performed by the robot, the
+learning glue and the ``teabot run`` pipeline), ``recording`` (Rerun), ``cli`` (the
+``teabot`` command) and ``experiments`` (the paper's studies).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+from typing import Any
+
+
+def _assets() -> Path:
+    """The MJCF files: the checkout's ``assets/`` beside the package, else where a wheel put them
+    (``<prefix>/share/teabot/assets``, see pyproject.toml)."""
+    checkout = Path(__file__).resolve().parent.parent / "assets"
+    if (checkout / "yumi.xml").is_file():
+        return checkout
+    return Path(sys.prefix) / "share" / "teabot" / "assets"
+
+
+ASSETS: Path = _assets()
+
+# Public name -> the module that defines it. Imported on first use, so that MuJoCo and
+# Rerun load only when needed and `teabot learn` and friends start fast.
+_LAZY: dict[str, str] = {
+    "TeaEnv": "teabot.world.env",
+    "Recorder": "teabot.recording.recorder",
+    "ClosedLoopExecutor": "teabot.run.closed_loop",
+    "ClosedLoopEpisode": "teabot.run.closed_loop",
+}
+
+__all__ = ["ASSETS", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'teabot' has no attribute {name!r}")

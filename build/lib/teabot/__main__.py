@@ -1,0 +1,5 @@
+import sys
+
+from teabot.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``teabot`` subcommand; see :mod:`teabot.cli`."""

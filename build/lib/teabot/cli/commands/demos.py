@@ -1,0 +1,196 @@
+"""``teabot demos``: generate a study of scripted human demonstrations, or check a file.
+
+Generate: ``--participants P --trials T`` people with habits (``tasks.participants``),
+``--adversarial K`` of the ``P × T`` demonstrations wrong (a count, or a fraction such
+as ``0.25``), written to ``--out FILE.jsonl`` in the ``teabot-demo/1`` format. With
+``--source sim`` every demonstration is performed by the simulated YuMi and its states
+are read off the physics (minutes, not milliseconds).
+
+Check: ``--check FILE.jsonl`` validates a file strictly and prints a summary per
+participant (counts, labels, orders, hesitations); a bad file is exit code 2 with the
+reader's one-line message.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Sequence
+
+from tasks.adversaries import KINDS, SPREADS
+from tasks.demonstration import Demonstration
+from tasks.task import ACTION_BIT, BIT_INDEX, INGREDIENT_ACTIONS, water_was_hot
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path, shown
+
+# One letter per action for printing orders: K(ettle) W(ater) M(ilk) S(ugar) T(eabag) s(tir).
+ACTION_LETTER: dict[str, str] = {
+    "switch_kettle": "K", "add_water": "W", "add_milk": "M", "add_sugar": "S", "add_teabag": "T", "stir": "s",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "demos",
+        help="generate scripted human demonstrations (some adversarial) or check a demonstration file",
+        description="Generate a study of scripted human demonstrations (some adversarial), or check a file.",
+    )
+    mode = parser.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--out", type=output_path, metavar="FILE.jsonl", help="write the generated study to this .jsonl file")
+    mode.add_argument("--check", type=Path, metavar="FILE", help="validate FILE and print a per-participant summary")
+    parser.add_argument("--participants", type=int, default=3, metavar="P", help="number of participants (default 3, the paper's)")
+    parser.add_argument("--trials", type=int, default=12, metavar="T", help="trials per participant (default 12, the paper's)")
+    parser.add_argument(
+        "--adversarial", default="0", metavar="K",
+        help="adversarial demonstrations: a count 0..P*T, or a fraction with a decimal point, e.g. 0.25 (default 0)",
+    )
+    parser.add_argument("--kind", choices=KINDS, default="missing",
+                        help="missing: ingredients left out (the paper's); cold: water poured before the kettle boiled")
+    parser.add_argument("--spread", choices=SPREADS, default="random",
+                        help="random: any demonstrations; systematic: whole participants repeat the same mistake")
+    parser.add_argument("--missing", type=int, default=1, metavar="N", help="ingredients a 'missing' adversary leaves out (default 1)")
+    parser.add_argument("--hesitation", type=float, default=None, metavar="P",
+                        help="per-action hesitation probability for every participant (default: each one's own)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the study (default 0)")
+    parser.add_argument("--source", choices=("symbolic", "sim"), default="symbolic",
+                        help="symbolic: states from the task model (instant); sim: executed by the simulated YuMi")
+    parser.add_argument("--noise", type=float, default=1.0, metavar="X",
+                        help="multiplies every participant's motion noise in simulation (0: clean motions; default 1)")
+    parser.add_argument("--record", type=Path, default=None, metavar="DIR",
+                        help="with --source sim: write one Rerun recording <id>.rrd per demonstration into DIR")
+    parser.set_defaults(func=run)
+
+
+def parse_adversarial(text: str) -> int | float:
+    """``"6"`` is a count, ``"0.25"`` (anything with a decimal point or exponent) a fraction."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"--adversarial must be a count or a fraction, got {text!r}") from None
+    if not math.isfinite(value):
+        raise UsageError(f"--adversarial must be finite, got {text!r}")
+    return value
+
+
+def validate_out(out: Path) -> Path:
+    if out.is_dir():
+        raise UsageError(f"--out {out} is a folder; give a file name such as {out / 'demos.jsonl'}")
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise UsageError(f"--out {out}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"--out {out}: folder {folder} is not writable")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.check is not None:
+        return check(args.check)
+    return generate(args)
+
+
+def generate(args: argparse.Namespace) -> int:
+    from tasks.demo_file import write_demos
+    from tasks.study import plan_study, symbolic_demonstration
+
+    out = validate_out(args.out)
+    if args.record is not None:
+        if args.source != "sim":
+            raise UsageError("--record needs --source sim (symbolic demonstrations have no motion to record)")
+        if args.record.exists() and not args.record.is_dir():
+            raise UsageError(f"--record {args.record} exists and is not a folder")
+    started = time.perf_counter()
+    with bad_input():  # plan_study raises ValueError on any bad value, before anything is executed or written
+        plan = plan_study(
+            participants=args.participants, trials=args.trials, adversarial=parse_adversarial(args.adversarial),
+            kind=args.kind, spread=args.spread, seed=args.seed, hesitation=args.hesitation,
+            missing=args.missing, noise=args.noise,
+        )
+    if args.source == "symbolic":
+        demos = [symbolic_demonstration(trial) for trial in plan]
+    else:
+        demos = _simulate(plan, args.record)
+    write_demos(out, demos)
+    seconds = time.perf_counter() - started
+    print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
+    print("\n".join(summary(demos)))
+    return EXIT_OK
+
+
+def _simulate(plan: Sequence, record_dir: Path | None) -> list[Demonstration]:
+    from teabot.run.sim_demonstrations import failed_actions, simulate_study
+
+    if record_dir is not None:
+        record_dir.mkdir(parents=True, exist_ok=True)
+
+    def progress(demo: Demonstration) -> None:
+        print(f"  {demo.id}: {_order(demo)} -> {list(demo.final_state)} ({demo.label})", flush=True)
+
+    demos = simulate_study(plan, record_dir=record_dir, on_done=progress)
+    for demo_id, action, reason in failed_actions(demos):
+        print(f"  {demo_id}: {action} failed ({reason}); recorded as the physics left it")
+    return demos
+
+
+def check(path: Path) -> int:
+    from tasks.demo_file import DemoFileError, read_demos
+
+    if not path.is_file():
+        raise UsageError(f"{path}: no such file")
+    with bad_input(DemoFileError):  # the file is the user's input: one line, exit 2
+        demos = read_demos(path)
+    print(f"{path}: valid teabot-demo/1")
+    print("\n".join(summary(demos)))
+    return EXIT_OK
+
+
+def summary(demos: Sequence[Demonstration]) -> list[str]:
+    """Per participant: counts by label, hesitation rate, orders (most frequent first), what went wrong."""
+    sources = ", ".join(f"{n} {s}" for s, n in sorted(Counter(d.source for d in demos).items()))
+    labels = Counter(d.label for d in demos)
+    lines = [
+        f"{len(demos)} demonstrations ({sources}); {labels['correct']} correct, "
+        f"{labels['adversarial']} adversarial, {labels[None]} unlabelled"
+    ]
+    by_participant: dict[str, list[Demonstration]] = {}
+    for demo in demos:
+        by_participant.setdefault(demo.participant, []).append(demo)
+    for participant, own in by_participant.items():
+        own_labels = Counter(d.label for d in own)
+        pauses = sum(d.actions.count("do_nothing") for d in own)
+        actions = sum(len(d.steps) for d in own) - pauses
+        lines.append(
+            f"{shown(participant)}: {len(own)} demonstrations, {own_labels['correct']} correct, "
+            f"{own_labels['adversarial']} adversarial, {own_labels[None]} unlabelled; "
+            f"hesitations {pauses} before {actions} actions ({100 * pauses / max(actions, 1):.1f} % per action)"
+        )
+        orders = Counter(_order(d) for d in own).most_common()
+        lines.append("  orders: " + ", ".join(f"{order} x{n}" for order, n in orders))
+        wrong = [f"{shown(d.id)} ({_what_is_wrong(d)})" for d in own if d.label == "adversarial"]
+        if wrong:
+            lines.append("  adversarial: " + ", ".join(wrong))
+    return lines
+
+
+def _order(demo: Demonstration) -> str:
+    """The demonstration's actions without hesitations, one letter each (see :data:`ACTION_LETTER`)."""
+    return "".join(ACTION_LETTER[a] for a in demo.actions if a != "do_nothing")
+
+
+def _what_is_wrong(demo: Demonstration) -> str:
+    """Why the correctness predicate fails, read from the demonstration itself."""
+    problems = [
+        f"no {a.removeprefix('add_')}" for a in INGREDIENT_ACTIONS if demo.final_state[ACTION_BIT[a]] == 0
+    ]
+    if not water_was_hot(demo.states, demo.actions):
+        problems.append("cold water")
+    if demo.final_state[BIT_INDEX["stirred"]] == 0:
+        problems.append("not stirred last")
+    return ", ".join(problems) or "correct"

@@ -1,0 +1,110 @@
+"""``teabot learn FILE.jsonl``: fit a learner to a demonstration file, show its trust and its plan.
+
+Prints each demonstration's weight (flagged ``*`` when below 0.5: the learner distrusts
+it) and the plan from the empty cup through the symbolic task model. ``--json`` prints
+one JSON object instead: ``weights`` (id → weight), ``flagged`` (ids), ``plan`` (action
+names), ``plan_makes_tea``, ``objective``, ``fit_seconds``, ``n_trusted``, ``reasons``
+(flagged id → the rules it breaks, where the learner says). The labels in the file are
+never shown to the learner.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from teabot.cli import EXIT_OK, UsageError, bad_input, shown
+from teabot.cli.choices import FEATURES, LEARNERS, SOLVERS
+
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("learn", help="fit a learner to a demonstration file; print weights, flags and the plan",
+                            description=__doc__.splitlines()[0])
+    parser.add_argument("file", type=Path, metavar="FILE.jsonl", help="demonstrations in the teabot-demo/1 format")
+    parser.add_argument("--learner", default="rmaxent", metavar="NAME|module:callable",
+                        help=f"the learner: {', '.join(LEARNERS)} (default rmaxent), or a plug-in module:callable "
+                             "(docs/learners.md)")
+    parser.add_argument("--trusted", default=None, metavar="M|auto",
+                        help="the number of demonstrations to trust, M (0 < M <= D), or 'auto' (the default), "
+                             "for the learners given M (rmaxent, em, itlm, plug-ins)")
+    parser.add_argument("--solver", choices=SOLVERS, default="fast",
+                        help="R-MaxEnt's solver: fast (alternating, default) or sqp (SLSQP, the paper's)")
+    parser.add_argument("--features", choices=FEATURES, default="precedence",
+                        help="log-linear features: precedence (shared-weight strict TPG, hesitations skipped; "
+                             "default) or tpg (the paper's per-action TPG features)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the learner's random restarts / network (default 0)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    parser.set_defaults(func=run)
+
+
+def parse_trusted(text: str) -> float | str:
+    """``"auto"`` or a positive finite number (checked against D once the file is read)."""
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"--trusted must be a number or 'auto', got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise UsageError(f"--trusted must be > 0, got {text!r}")
+    return int(value) if value.is_integer() else value
+
+
+def run(args: argparse.Namespace) -> int:
+    from learners.rmaxent import check_n_trusted
+    from tasks import DemoFileError, read_demos
+    from teabot.run.learning import (TAKES_M, TRUST_THRESHOLD, distrusted, fit_learner, flag_reasons, is_plugin,
+                                     make_learner, plan_makes_tea, plan_tea)
+
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    trusted = parse_trusted("auto" if args.trusted is None else args.trusted)
+    if not args.file.is_file():
+        raise UsageError(f"no such demonstration file: {args.file}")
+    with bad_input(DemoFileError):
+        demos = read_demos(args.file)
+    if not demos:
+        raise UsageError(f"{args.file} holds no demonstrations")
+    with bad_input():
+        if args.learner in TAKES_M or is_plugin(args.learner):
+            check_n_trusted(trusted, len(demos))
+        elif args.trusted is not None:
+            raise UsageError(f"--trusted is for the learners given M ({', '.join(TAKES_M)}, plug-ins); "
+                             f"the {args.learner} learner weighs the demonstrations itself")
+        unfitted = make_learner(args.learner, n_trusted=trusted, solver=args.solver, seed=args.seed,
+                                features=args.features)
+    learner = fit_learner(unfitted, demos)
+    plan = plan_tea(learner)
+    weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
+    flagged = distrusted(weights)
+    reasons = {demo.id: why for demo, why in zip(demos, flag_reasons(learner)) if demo.id in flagged and why}
+    report = {
+        "learner": args.learner,
+        "n_trusted": getattr(learner, "n_trusted_", float(len(demos))),
+        "weights": weights,
+        "flagged": flagged,
+        "plan": plan,
+        "plan_makes_tea": plan_makes_tea(plan),
+        "objective": float(learner.objective_) if hasattr(learner, "objective_") else None,
+        "fit_seconds": float(learner.fit_seconds_),
+        "reasons": reasons,
+    }
+    if args.json:
+        print(json.dumps(report))
+        return EXIT_OK
+    width = max(len(shown(demo_id)) for demo_id in weights)
+    for demo in demos:
+        w = weights[demo.id]
+        why = f" ({'; '.join(reasons[demo.id])})" if demo.id in reasons else ""
+        print(f"{shown(demo.id):<{width}}  {shown(demo.participant):<4} weight {w:.3f}{'  * flagged' + why if w < TRUST_THRESHOLD else ''}")
+    print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
+          f"{', '.join(map(shown, flagged)) or 'none'}")
+    objective = "" if report["objective"] is None else f"objective {report['objective']:.6f}, "
+    print(f"{objective}fitted in {report['fit_seconds'] * 1000:.1f} ms")
+    print(f"plan from the empty cup: {' -> '.join(plan) or '(nothing)'}  "
+          f"({'makes' if report['plan_makes_tea'] else 'does NOT make'} correct tea)")
+    return EXIT_OK

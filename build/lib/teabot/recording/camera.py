@@ -1,0 +1,126 @@
+"""The recorder's camera: an offscreen renderer drawn cheaply, and frames drawn when the recording closes."""
+
+from __future__ import annotations
+
+import copy
+import io
+from typing import Iterator
+
+import mujoco
+import numpy as np
+import rerun as rr
+from PIL import Image
+
+from teabot.recording.buffers import TIMELINE
+
+PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
+# The camera's copy of the model is drawn coarser than MuJoCo's defaults (see make_renderer):
+RENDER_SLICES, RENDER_STACKS = 8, 6  # tessellation of spheres, capsules and cylinders (default 28, 16)
+RENDER_BOX_QUADS = 1  # quads per box face side (default 4: per-vertex lighting on a finer grid)
+RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor's 5 cm made 14 400 quads)
+
+
+def jpeg_image(pixels: np.ndarray, quality: int) -> rr.EncodedImage:
+    """An RGB image (H, W, 3) uint8 as a JPEG for Rerun.
+
+    What ``rr.Image(pixels).compress(quality)`` gives, encoded by Pillow straight from the
+    array: half the CPU time per frame (≈0.5 ms at 320×240), as no raw image is built first.
+    """
+    encoded = io.BytesIO()
+    Image.fromarray(pixels).save(encoded, format="JPEG", quality=quality)
+    return rr.EncodedImage(contents=encoded.getvalue(), media_type="image/jpeg")
+
+
+def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
+    """The camera ``name``; by default the ``overview`` camera, the first one, or a free camera."""
+    if name is not None:
+        camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        if camera < 0:
+            raise ValueError(f"the model has no camera named {name!r}")
+        return camera
+    preferred = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, PREFERRED_CAMERA)
+    if preferred >= 0 or model.ncam > 0:
+        return max(preferred, 0)
+    free = mujoco.MjvCamera()
+    mujoco.mjv_defaultFreeCamera(model, free)
+    return free
+
+
+def make_renderer(
+    model: mujoco.MjModel, name: str | None, size: tuple[int, int]
+) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
+    """An offscreen renderer of ``model`` and the camera it looks through (see :func:`_pick_camera`).
+
+    The renderer draws from a copy of the model with coarser tessellation of round
+    shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
+    offscreen buffer of just the image's size, and no shadows (hence no shadow map to
+    allocate) or reflections. On a CPU (Mesa llvmpipe), where every vertex is lit and
+    every pixel shaded in software, a frame of this scene costs ≈4 ms of CPU at 320×240
+    instead of ≈160 ms with MuJoCo's defaults (≈8 ms with only the tessellation,
+    sampling and shadows cut), for a picture that shows the same.
+    """
+    height, width = size
+    model = copy.copy(model)
+    quality = model.vis.quality
+    quality.numslices, quality.numstacks, quality.numquads = RENDER_SLICES, RENDER_STACKS, RENDER_BOX_QUADS
+    quality.offsamples = 0
+    quality.shadowsize = 0
+    planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+    model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
+    model.vis.global_.offwidth, model.vis.global_.offheight = width, height
+    camera = _pick_camera(model, name)
+    renderer = mujoco.Renderer(model, height, width)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+    return renderer, camera
+
+
+class DeferredCamera:
+    """Camera frames taken during the episode and drawn when the recording closes.
+
+    :meth:`take` keeps only what the picture depends on, the joint positions (and mocap
+    poses); :meth:`pictures` restores each into a scratch ``MjData``, recomputes what the
+    renderer reads (body, geom, camera and light frames, tendon paths) and renders it —
+    the same picture as rendering the live data at that tick. Drawn back to back, a frame
+    costs the CPU renderer (Mesa llvmpipe) ≈3.5 ms instead of ≈5.5 ms between physics
+    steps, where its caches and threads have gone cold, and the physics runs with no
+    renderer beside it. The renderer itself is made at once, so a bad camera or a broken
+    EGL fails before the episode, not after it.
+    """
+
+    def __init__(self, model: mujoco.MjModel, name: str | None, size: tuple[int, int], jpeg_quality: int) -> None:
+        self.model = model
+        self.renderer, self.camera = make_renderer(model, name, size)
+        self.jpeg_quality = jpeg_quality
+        self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def take(self, t: float, data: mujoco.MjData) -> None:
+        """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
+        self.frames.append((t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy()))
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """The camera's picture of ``data`` now, (H, W, 3) uint8."""
+        self.renderer.update_scene(data, camera=self.camera)
+        return self.renderer.render()
+
+    def pictures(self) -> Iterator[tuple[float, np.ndarray]]:
+        """``(t, picture)`` for every frame taken, in order; forgets them."""
+        frames, self.frames = self.frames, []
+        scratch = mujoco.MjData(self.model)
+        for t, qpos, mocap_pos, mocap_quat in frames:
+            scratch.qpos[:], scratch.mocap_pos[:], scratch.mocap_quat[:] = qpos, mocap_pos, mocap_quat
+            mujoco.mj_kinematics(self.model, scratch)
+            mujoco.mj_comPos(self.model, scratch)  # subtree centres, which tracking cameras follow
+            mujoco.mj_camlight(self.model, scratch)
+            mujoco.mj_tendon(self.model, scratch)
+            yield t, self.render(scratch)
+
+    def draw(self, stream: rr.RecordingStream) -> None:
+        """Render every frame taken and log it, JPEG-compressed, at its time to ``camera``."""
+        for t, picture in self.pictures():
+            stream.set_time(TIMELINE, duration=t)
+            stream.log("camera", jpeg_image(picture, self.jpeg_quality))
+
+    def close(self) -> None:
+        """Free the renderer's GL context (frames not yet drawn are lost)."""
+        self.renderer.close()

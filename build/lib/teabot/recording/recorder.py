@@ -1,0 +1,354 @@
+"""The Rerun recorder: one episode of the simulated YuMi written to a ``.rrd`` file.
+
+A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_observer``
+(called every control tick) and writes, without a viewer or a network:
+
+- ``world/...``: the scene's geometry once (static), each geom in the frame of its body,
+  and per sample only the world pose of each body (``Transform3D``) — a body's geometry
+  never has to be re-sent, and a body that has not moved (resting props, sleeping
+  particles) is not logged again;
+- ``robot/joints/{left,right}`` (rad) and ``robot/gripper_opening`` (m, the sum of the
+  two finger joints) as time series;
+- ``state/bits/<bit>`` (a lane per bit of the task state, read off the physics) and
+  ``state/temperature/{kettle,cup}`` (°C of the kettle's water and of the water in the cup);
+- ``action/current`` (the action being executed) and ``action/log`` (a text log of
+  every start and outcome), fed by the executor through :meth:`Recorder.action_started`
+  and :meth:`Recorder.action_finished`;
+- ``learner/weights`` (a bar chart of the weight of each demonstration, static) and
+  ``learner/summary`` (which demonstrations were flagged);
+- ``camera``: an offscreen render (``mujoco.Renderer``, EGL) at a modest rate, JPEG; a
+  frame is kept as the joint positions of its tick and drawn when the recorder closes;
+- a default blueprint laying these out.
+
+Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
+joints) is buffered and sent in column batches (``send_columns``), a simulated minute at
+a time, and camera frames are drawn back to back at the end: that is what keeps the cost
+of recording small next to the physics (on the 2-core machine ≈0.17 s per episode, most
+of it the software renderer's start, plus ≈0.13 s per simulated minute).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import time
+from pathlib import Path
+from types import TracebackType
+from typing import Any, Callable, Concatenate, ParamSpec, Protocol, Sequence, TypeVar
+
+import mujoco
+import numpy as np
+import rerun as rr
+
+from tasks.task import ACTIONS, BITS
+from teabot.recording.blueprint import default_blueprint
+from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer
+from teabot.recording.camera import DeferredCamera
+from teabot.recording.geometry import entity_name, xyzw, geometry_archetypes, visible_geoms
+
+ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
+SIDES: dict[str, str] = {"l": "left", "r": "right"}
+IDLE = "idle"  # the action lane between two actions
+BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
+ACTION_RGBA = (0xE53935FF, 0x1E88E5FF, 0xFDD835FF, 0xFFFFFFFF, 0x8D6E63FF, 0x8E24AAFF, 0x616161FF)  # by ACTIONS
+
+
+class RecordableEnv(Protocol):
+    """What the recorder reads from an environment (``teabot.TeaEnv`` provides it)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    kettle: Any  # the heating model; ``kettle.temperature_`` is its water's temperature (°C)
+
+    @property
+    def sim_time(self) -> float: ...
+
+    def add_observer(self, callback: Any) -> None: ...
+
+    def remove_observer(self, callback: Any) -> None: ...
+
+    def state(self) -> tuple[int, ...]: ...
+
+    def water_temperature(self) -> float | None: ...
+
+
+Params = ParamSpec("Params")
+Result = TypeVar("Result")
+
+
+def _timed(method: Callable[Concatenate[Recorder, Params], Result]) -> Callable[Concatenate[Recorder, Params], Result]:
+    """Add the wall time of a :class:`Recorder` method to its ``wall_seconds`` (the run's ``record`` stage)."""
+
+    @functools.wraps(method)
+    def timed(self: Recorder, *args: Params.args, **kwargs: Params.kwargs) -> Result:
+        started = time.perf_counter()
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self.wall_seconds += time.perf_counter() - started
+
+    return timed
+
+
+class Recorder:
+    """Writes one episode of ``env`` to the Rerun file ``path`` (see the module docstring).
+
+    Parameters
+    ----------
+    path: the ``.rrd`` file. It is written as ``path`` + ``.partial`` and renamed on
+        :meth:`close`, so a file under ``path`` is always a complete recording.
+    env: the environment; the recorder registers itself with ``env.add_observer``.
+    pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
+    state_hz: rate at which the six bits and the temperatures are read.
+    camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
+        of recording on a CPU renderer, hence the low default (a frame every 4 simulated s).
+    camera_size: (height, width) of the camera image in pixels.
+    camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
+        (the whole robot and table), else the model's first camera, else a free camera.
+    jpeg_quality: quality of the JPEG-compressed camera frames.
+    flush_every: number of buffered pose samples after which they are sent (the default is
+        a simulated minute at 25 Hz). Sending costs ≈0.3 ms per moving body and batch
+        whatever its length, so few long batches are cheap; what waits is ≈5 kB a sample.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        env: RecordableEnv,
+        *,
+        pose_hz: float = 25.0,
+        state_hz: float = 5.0,
+        camera_hz: float = 0.25,
+        camera_size: tuple[int, int] = (240, 320),
+        camera: str | None = None,
+        jpeg_quality: int = 80,
+        flush_every: int = 1500,
+        application_id: str = "teabot",
+    ) -> None:
+        self.path = Path(path)
+        if not self.path.parent.is_dir():
+            raise ValueError(f"cannot record to {self.path}: folder {self.path.parent} does not exist")
+        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self.env = env
+        self.model = env.model
+        self.pose_rate = RateLimiter(pose_hz)
+        self.state_rate = RateLimiter(state_hz)
+        self.camera_rate = RateLimiter(camera_hz)
+        self.flush_every = flush_every
+        self.closed = False
+        started = time.perf_counter()
+
+        # The camera first: an unknown camera name fails before any file is opened.
+        self.camera = DeferredCamera(self.model, camera, camera_size, jpeg_quality) if camera_hz > 0 else None
+        self.stream = rr.RecordingStream(application_id)
+        # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
+        self.stream.set_log_time_enabled(False)
+        self.stream.set_log_tick_enabled(False)
+        self.stream.save(self.partial_path, default_blueprint=default_blueprint())
+        self.moving_bodies, self.body_paths = self._log_geometry()
+        self._log_lane_styles()
+        self.poses = PoseBuffer(self.moving_bodies)
+        self.joints = JointBuffer(self._joint_groups())
+        self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
+        self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
+        self.last_bits: tuple[int, ...] | None = None
+        self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
+        env.add_observer(self.observe)
+        self.observe(env)  # the initial frame
+
+    # -- static content -------------------------------------------------------------
+    def _log_geometry(self) -> tuple[list[int], dict[int, str]]:
+        """Log every visible geom once, in its body's frame; return the bodies that move.
+
+        A body welded to the world (``body_weldid == 0``) never moves: it gets one static
+        pose, from the model's rest configuration. A moving body's pose is logged per sample.
+        """
+        model = self.model
+        geoms_of_body: dict[int, list[int]] = {}
+        for g in visible_geoms(model):
+            geoms_of_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
+        rest = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, rest)
+        moving, paths = [], {}
+        for body, geoms in sorted(geoms_of_body.items()):
+            name = "fixed" if body == 0 else entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
+            path = f"world/{name}"  # the world body's own geoms (floor, table) are world/fixed
+            for key, archetype in geometry_archetypes(model, geoms).items():
+                self.stream.log(f"{path}/{key}", archetype, static=True)
+            if model.body_weldid[body] == 0:
+                pose = rr.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
+                self.stream.log(path, pose, static=True)
+            else:
+                moving.append(body)
+                paths[body] = path
+        self.stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        return moving, paths
+
+    def _log_lane_styles(self) -> None:
+        """How the state-timeline lanes draw their values: a bit as off/on, an action by name."""
+        bit_style = rr.StateConfiguration(values=["0", "1"], labels=["0", "1"], colors=[BIT_OFF_RGBA, BIT_ON_RGBA])
+        for name in BITS:
+            self.stream.log(f"state/bits/{name}", bit_style, static=True)
+        self.stream.log(
+            "action/current",
+            rr.StateConfiguration(values=[*ACTIONS, IDLE], colors=[*ACTION_RGBA, BIT_OFF_RGBA]),
+            static=True,
+        )
+
+    def _joint_groups(self) -> dict[str, np.ndarray]:
+        """Plotted entity -> qpos addresses (series, k) for :class:`JointBuffer`; a series is the sum over k.
+
+        The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
+        Groups whose joints the model lacks are left out, so any model can be recorded.
+        """
+        model = self.model
+
+        def address(name: str) -> int | None:
+            joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            return int(model.jnt_qposadr[joint]) if joint >= 0 else None
+
+        groups: dict[str, np.ndarray] = {}
+        for suffix, side in SIDES.items():
+            arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
+            if None not in arm:
+                groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
+                names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
+                self.stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
+        fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
+        if all(None not in pair for pair in fingers):
+            groups["robot/gripper_opening"] = np.array(fingers)
+            self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
+        return groups
+
+    # -- per tick ---------------------------------------------------------------------
+    @_timed
+    def observe(self, env: RecordableEnv) -> None:
+        """The observer callback: sample what is due at the current simulated time."""
+        t = float(env.sim_time)
+        if self.pose_rate.due(t):
+            self._sample_kinematics(t)
+        if self.state_rate.due(t):
+            self._log_state(t)
+        if self.camera is not None and self.camera_rate.due(t):
+            self.camera.take(t, env.data)
+
+    def _sample_kinematics(self, t: float) -> None:
+        data = self.env.data
+        self.poses.sample(t, data.xpos, data.xquat)
+        self.joints.sample(t, data.qpos)
+        if len(self.poses) >= self.flush_every:
+            self._flush()
+
+    def _log_state(self, t: float) -> None:
+        bits = tuple(self.env.state())
+        if bits != self.last_bits:  # a lane is logged on change only
+            self.stream.set_time(TIMELINE, duration=t)
+            for i, (name, bit) in enumerate(zip(BITS, bits)):
+                if self.last_bits is None or self.last_bits[i] != bit:
+                    self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
+            self.last_bits = bits
+        self.kettle_temperatures.append(t, self.env.kettle.temperature_)
+        temperature = self.env.water_temperature()
+        if temperature is not None:
+            self.cup_temperatures.append(t, temperature)
+
+    def _flush(self) -> None:
+        """Send the buffered poses, joint positions and temperatures as column batches."""
+        if len(self.poses):
+            self._send_poses()
+        self.joints.send(self.stream)
+        self.kettle_temperatures.send(self.stream)
+        self.cup_temperatures.send(self.stream)
+
+    def _send_poses(self) -> None:
+        """One ``Transform3D`` column batch per body, holding only the samples at which it moved."""
+        times, positions, quaternions, moved = self.poses.drain()
+        for column, body in enumerate(self.moving_bodies):
+            rows = moved[:, column]
+            if rows.any():
+                self.stream.send_columns(
+                    self.body_paths[body],
+                    indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
+                    columns=rr.Transform3D.columns(
+                        translation=positions[rows, column], quaternion=xyzw(quaternions[rows, column])
+                    ),
+                )
+
+    # -- what the executor and the learner tell it -------------------------------------
+    @_timed
+    def action_started(self, action: str, attempt: int = 1) -> None:
+        """Mark the start of ``action`` (its ``attempt``-th try) at the current simulated time."""
+        self._at_now()
+        self.stream.log("action/current", rr.StateChange(state=action))
+        retry = f" (attempt {attempt})" if attempt > 1 else ""
+        self.stream.log("action/log", rr.TextLog(f"{action}{retry} started", level=rr.TextLogLevel.INFO))
+
+    @_timed
+    def action_finished(self, action: str, outcome: Any) -> None:
+        """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
+        self._at_now()
+        self.stream.log("action/current", rr.StateChange(state=IDLE))
+        if outcome.ok:
+            text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
+        else:
+            text, level = f"{action} FAILED ({outcome.reason}) -> {list(outcome.state_after)}", rr.TextLogLevel.WARN
+        self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
+
+    @_timed
+    def note(self, text: str, level: str = rr.TextLogLevel.INFO) -> None:
+        """A line in the action log (e.g. the verdict of a run) at the current simulated time."""
+        self._at_now()
+        self.stream.log("action/log", rr.TextLog(text, level=level))
+
+    @_timed
+    def log_weights(
+        self,
+        ids: Sequence[str],
+        weights: Sequence[float],
+        flagged: Sequence[str] = (),
+        labels: Sequence[str | None] | None = None,
+    ) -> None:
+        """The learner's weight of each demonstration (static bar chart) and a table of them."""
+        if len(ids) != len(weights):
+            raise ValueError(f"{len(ids)} demonstration ids but {len(weights)} weights")
+        self.stream.log("learner/weights", rr.BarChart(np.asarray(weights, dtype=float)), static=True)
+        labels = labels if labels is not None else [None] * len(ids)
+        rows = [
+            f"| {i} | {demo} | {w:.3f} | {'yes' if demo in flagged else ''} | {label or ''} |"
+            for i, (demo, w, label) in enumerate(zip(ids, weights, labels))
+        ]
+        table = "\n".join(["| bar | demonstration | weight | flagged | label |", "|---|---|---|---|---|", *rows])
+        self.stream.log("learner/summary", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN), static=True)
+
+    def _at_now(self) -> None:
+        self.stream.set_time(TIMELINE, duration=float(self.env.sim_time))
+
+    # -- the end ----------------------------------------------------------------------
+    @_timed
+    def close(self) -> Path:
+        """Log the final frame, send everything, and move the finished file to :attr:`path`."""
+        if self.closed:
+            return self.path
+        self.env.remove_observer(self.observe)
+        t = float(self.env.sim_time)
+        self._sample_kinematics(t)
+        self._log_state(t)
+        if self.camera is not None:
+            self.camera.take(t, self.env.data)
+            self.camera.draw(self.stream)
+            self.camera.close()
+        self._flush()
+        self.closed = True
+        self.stream.flush()
+        self.stream.disconnect()
+        os.replace(self.partial_path, self.path)
+        return self.path
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, traceback: TracebackType | None
+    ) -> None:
+        # Close even when the episode raised: the recording of what happened is still wanted.
+        self.close()

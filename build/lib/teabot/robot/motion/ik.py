@@ -1,0 +1,221 @@
+"""Differential inverse kinematics for both YuMi arms with mink.
+
+The IK runs on a *robot-only* copy of ``assets/yumi.xml``, placed where the robot stands in
+the scene, plus a plane for the table top. The scene's props (free joints) and particles
+never enter the IK: a scene-sized configuration would make every forward-kinematics call pay
+for a hundred particle bodies, and freezing their 6-DoF coordinates would add constraint
+rows to every QP. Joints are mapped between the two models by name, so the configuration
+here is exactly the 14 arm joints. The fingers are rigid in this copy (their joints, tendon,
+equality and actuators are removed): the IK moves arms, the gripper actuator moves fingers.
+
+Each IK step (every ``ik_period`` control ticks of :class:`teabot.robot.motion.ArmMotion`) solves one QP
+over the joint displacement ``dq`` (daqp, given the problem in the compact form of
+:mod:`teabot.robot.motion.qp`)::
+
+    min  sum_i || W_i (J_i dq - e_i) ||^2 + damping ||dq||^2
+    s.t. q_min <= q + dq <= q_max                 (ConfigurationLimit, gain 0.95)
+         |dq_j| <= v_max_j * dt                   (VelocityLimit, fact-sheet speeds scaled)
+         n . (J_b - J_a) dq <= k (d - d_min)       (CollisionAvoidanceLimit per geom pair)
+
+with one ``FrameTask`` per TCP site and a low-weight ``PostureTask`` that resolves each arm's
+redundancy (7 joints, 6-D task) toward the "work" pose.
+
+mink's collision bound is written as a velocity, ``gain * (d - d_min) / dt``, but enters the QP as
+a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step closes at most a
+fraction ``k`` of the remaining gap, independent of the control rate. Clearances: 2 cm between the
+arms (links 2..7 and grippers), 5 mm from links 3..7 and the gripper to the body and the table top,
+and 5 mm from the flange and gripper to the same arm's links 1..4 (self-collision).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Mapping
+
+import mink
+import mujoco
+import numpy as np
+
+from teabot import robot
+from teabot.robot.motion.qp import CompactIK
+
+_DAMPING = 1e-4  # Levenberg-Marquardt damping of the QP (rad^-2 weight on dq)
+_TABLE_PLANE = "ik_table_top"
+_SEARCH_STEP = 0.08  # rad: the largest joint step of one offline IK iteration
+_GAP_CLOSED_PER_STEP = 0.5  # fraction k of the gap beyond the clearance one IK step may close
+_BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
+
+
+def _arm_geoms(arm: str, first_link: int) -> list[str]:
+    """Collision geoms of one arm from ``yumi_link_<first_link>`` out to the fingers."""
+    links = [f"yumi_link_{i}_{arm}" for i in range(first_link, 8)]
+    return [*links, robot.gripper_body_name(arm), f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"]
+
+
+def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0) -> mujoco.MjModel:
+    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane.
+
+    Args:
+        base_pos: (3,) world position of ``yumi_body``.
+        base_quat: (4,) world orientation of ``yumi_body`` (w, x, y, z).
+        table_height: world z of the table top.
+    """
+    spec = mujoco.MjSpec.from_file(str(robot.YUMI_XML))
+    for element in [*spec.actuators, *spec.tendons, *spec.equalities, *spec.keys]:
+        spec.delete(element)
+    for arm in robot.ARMS:
+        for name in robot.finger_joint_names(arm):
+            spec.delete(spec.joint(name))
+    body = spec.body("yumi_body")
+    body.pos = np.asarray(base_pos, dtype=float)
+    body.quat = np.asarray(base_quat, dtype=float)
+    spec.worldbody.add_geom(
+        name=_TABLE_PLANE, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], pos=[0, 0, table_height]
+    )
+    return spec.compile()
+
+
+@lru_cache(maxsize=8)
+def _shared_ik_model(base_pos: tuple[float, ...], base_quat: tuple[float, ...], table_height: float) -> mujoco.MjModel:
+    """:func:`build_ik_model`, compiled once per robot placement: the primitives build a
+    motion layer per action, and the IK only reads its model (each ``mink.Configuration``
+    has its own ``MjData``)."""
+    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height)
+
+
+class DualArmIK:
+    """mink IK over both arms (one configuration, a FrameTask per TCP, a PostureTask).
+
+    Args:
+        base_pos, base_quat: world pose of ``yumi_body`` in the scene.
+        control_dt: the period (s) one :meth:`step` integrates over (``ArmMotion`` passes its
+            IK period, ``ik_period * control_dt``).
+        speed_scale: fraction of the fact-sheet joint speeds the IK may use (smoothness).
+        table_height: world z of the table top.
+    """
+
+    def __init__(
+        self,
+        base_pos: np.ndarray,
+        base_quat: np.ndarray,
+        *,
+        control_dt: float = 0.02,
+        speed_scale: float = 0.5,
+        table_height: float = 0.0,
+    ) -> None:
+        self.model = _shared_ik_model(tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height))
+        self.configuration = mink.Configuration(self.model)
+        self.control_dt = control_dt
+        self.qpos_index = {
+            arm: np.array([self.model.joint(j).qposadr[0] for j in robot.arm_joint_names(arm)]) for arm in robot.ARMS
+        }
+        self.dof_index = {
+            arm: np.array([self.model.joint(j).dofadr[0] for j in robot.arm_joint_names(arm)]) for arm in robot.ARMS
+        }
+        self.frame_tasks = {
+            arm: mink.FrameTask(
+                robot.tcp_site_name(arm), "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-3
+            )
+            for arm in robot.ARMS
+        }
+        self.posture_task = mink.PostureTask(self.model, cost=1e-3)
+        self.posture_task.set_target(self.pack({arm: robot.pose("work", arm) for arm in robot.ARMS}))
+        self.tasks = [*self.frame_tasks.values(), self.posture_task]
+
+        speeds = {
+            name: speed_scale * speed
+            for arm in robot.ARMS
+            for name, speed in zip(robot.arm_joint_names(arm), robot.JOINT_SPEED)
+        }
+        # (geom pairs, clearance, detection distance) in m. The fingertips must come down to 5 mm
+        # above the table top (a sugar cube's grasp puts them 10 mm above it), not through it.
+        surroundings = [(_arm_geoms(arm, 3), [*_BODY_GEOMS, _TABLE_PLANE]) for arm in robot.ARMS]
+        # Self-collision: the hand folding back onto its own forearm or upper arm.
+        own_arm = [(_arm_geoms(arm, 7), [f"yumi_link_{i}_{arm}" for i in (1, 2, 3, 4)]) for arm in robot.ARMS]
+        avoidance = [
+            ([(_arm_geoms("l", 2), _arm_geoms("r", 2))], 0.02, 0.06),
+            ([*surroundings, *own_arm], 0.005, 0.04),
+        ]
+        collision_limits = [
+            mink.CollisionAvoidanceLimit(
+                self.model,
+                pairs,
+                gain=_GAP_CLOSED_PER_STEP * control_dt,
+                minimum_distance_from_collisions=clearance,
+                collision_detection_distance=detection,
+            )
+            for pairs, clearance, detection in avoidance
+        ]
+        joint_limits = mink.ConfigurationLimit(self.model)
+        self.qp = CompactIK(
+            self.configuration, [joint_limits, mink.VelocityLimit(self.model, speeds)], collision_limits, _DAMPING
+        )
+        # Offline convergence takes larger steps, but at most _SEARCH_STEP rad per joint and
+        # iteration: a link then moves less than the collision detection distance per step,
+        # so it cannot tunnel through the other arm.
+        search_speeds = {name: _SEARCH_STEP / control_dt for name in speeds}
+        self.search_qp = CompactIK(
+            self.configuration,
+            [joint_limits, mink.VelocityLimit(self.model, search_speeds)],
+            collision_limits,
+            _DAMPING,
+        )
+
+    # --- joint vector <-> per-arm angles -------------------------------------------------
+
+    def pack(self, arm_angles: Mapping[str, np.ndarray]) -> np.ndarray:
+        """A configuration vector from per-arm angles (missing arms: current values)."""
+        q = self.configuration.q
+        for arm, angles in arm_angles.items():
+            q[self.qpos_index[arm]] = angles
+        return q
+
+    def joint_positions(self, arm: str) -> np.ndarray:
+        return self.configuration.data.qpos[self.qpos_index[arm]].copy()
+
+    def set_joint_positions(self, arm_angles: Mapping[str, np.ndarray]) -> None:
+        self.configuration.update(self.pack(arm_angles))
+
+    # --- tasks ------------------------------------------------------------------------
+
+    def tcp_pose(self, arm: str) -> mink.SE3:
+        """World pose of the arm's TCP in the IK configuration."""
+        return self.configuration.get_transform_frame_to_world(robot.tcp_site_name(arm), "site")
+
+    def set_target(self, arm: str, target: mink.SE3) -> None:
+        self.frame_tasks[arm].set_target(target)
+
+    def hold_targets(self) -> None:
+        """Make each TCP's target its current pose (an arm without a goal holds still)."""
+        for arm in robot.ARMS:
+            self.frame_tasks[arm].set_target_from_configuration(self.configuration)
+
+    def tcp_error(self, arm: str) -> tuple[float, float]:
+        """(position error in m, orientation error in rad) of the arm's TCP to its target."""
+        error = self.frame_tasks[arm].compute_error(self.configuration)
+        return float(np.linalg.norm(error[:3])), float(np.linalg.norm(error[3:]))
+
+    # --- solving ----------------------------------------------------------------------
+
+    def step(self) -> np.ndarray:
+        """One speed-limited IK step of ``control_dt``: solve the QP, integrate, and return the
+        joint velocity (nv,) of the step."""
+        velocity = self.qp.solve(self.configuration, self.tasks, self.control_dt)
+        self.configuration.integrate_inplace(velocity, self.control_dt)
+        return velocity
+
+    def converge(self, arms: tuple[str, ...], tolerance: float, angle_tolerance: float, max_iterations: int) -> bool:
+        """Iterate the IK, in joint steps of up to ``_SEARCH_STEP`` rad, until every listed TCP is
+        within tolerance of its target (True) or the iterations run out (False). Joint limits
+        and collision avoidance apply. Changes the configuration."""
+        for _ in range(max_iterations):
+            if all(self.within(arm, tolerance, angle_tolerance) for arm in arms):
+                return True
+            velocity = self.search_qp.solve(self.configuration, self.tasks, self.control_dt)
+            self.configuration.integrate_inplace(velocity, self.control_dt)
+        return all(self.within(arm, tolerance, angle_tolerance) for arm in arms)
+
+    def within(self, arm: str, tolerance: float, angle_tolerance: float) -> bool:
+        """Whether the arm's TCP in the IK configuration is within tolerance of its target."""
+        position_error, angle_error = self.tcp_error(arm)
+        return position_error <= tolerance and angle_error <= angle_tolerance

@@ -1,0 +1,330 @@
+"""``teabot run`` as a function: learn to make tea from untrustworthy demonstrations, then make it.
+
+The main job, end to end (:func:`run_tea`): generate a study of demonstrations (some
+adversarial), fit a learner, show the weight it gives each demonstration and which ones it
+distrusts (and, from the labels, whether it was right), plan from the empty cup, and make
+the tea on the simulated YuMi **closed-loop** — after every primitive the state is read off
+the physics and the policy picks the next action, so a failed or partial action is retried
+or replanned (bounded). With an ``out`` folder it writes ``out/report.json`` and, unless
+``record`` is off, the Rerun recording ``out/episode.rrd``.
+
+    from teabot.run.pipeline import RunConfig, run_tea
+    result = run_tea(RunConfig(seed=1, adversarial=6, record=False))
+    result.success, result.report["executed"]
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from tasks import KINDS, SOURCES, SPREADS
+
+Echo = Callable[[str], None]  # where the progress lines go (``print`` by default, ``None``: nowhere)
+_print = functools.partial(print, flush=True)
+
+
+class ConfigError(ValueError):
+    """A bad :class:`RunConfig` field: ``field`` names it, ``problem`` says what is wrong with it."""
+
+    def __init__(self, field: str, problem: str) -> None:
+        super().__init__(f"{field} {problem}")
+        self.field = field
+        self.problem = problem
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One run. ``adversarial=None`` is a third of the ``participants × trials`` demonstrations;
+    ``trusted=None`` is R-MaxEnt's M = D − K (``"auto"`` estimates it); ``out=None`` writes no
+    files. An impossible value raises :class:`ConfigError` (a ``ValueError``) naming the field."""
+
+    seed: int = 0
+    participants: int = 3
+    trials: int = 12
+    adversarial: int | None = None
+    kind: str = "missing"
+    spread: str = "random"
+    learner: str = "rmaxent"
+    trusted: int | str | None = None
+    source: str = "symbolic"
+    max_attempts: int = 3
+    out: Path | None = None
+    record: bool = True
+
+    def __post_init__(self) -> None:
+        from teabot.run.learning import LEARNERS, TAKES_M, is_plugin, make_learner  # noqa: PLC0415 - loaded for a run
+
+        if self.seed < 0:
+            raise ConfigError("seed", f"must be >= 0, got {self.seed}")
+        for name in ("participants", "trials", "max_attempts"):
+            if getattr(self, name) < 1:
+                raise ConfigError(name, f"must be >= 1, got {getattr(self, name)}")
+        if is_plugin(self.learner):
+            try:
+                make_learner(self.learner, n_trusted="auto", seed=0)  # imports it, calls it once, checks the result
+            except ValueError as exc:
+                raise ConfigError("learner", str(exc)) from None
+        for name, known in (("kind", KINDS), ("spread", SPREADS), ("source", SOURCES),
+                            ("learner", LEARNERS if not is_plugin(self.learner) else (self.learner,))):
+            if getattr(self, name) not in known:
+                raise ConfigError(name, f"must be one of {', '.join(known)}, got {getattr(self, name)!r}")
+        n_demos = self.participants * self.trials
+        adversarial = round(n_demos / 3) if self.adversarial is None else self.adversarial
+        if not 0 <= adversarial <= n_demos:
+            raise ConfigError("adversarial", f"{adversarial}: the study has {n_demos} demonstrations, K must be in 0..{n_demos}")
+        object.__setattr__(self, "adversarial", adversarial)
+        if self.trusted is None:
+            object.__setattr__(self, "trusted", max(n_demos - adversarial, 1))
+        elif self.learner not in TAKES_M and not is_plugin(self.learner):
+            raise ConfigError("trusted", f"is for the learners given M ({', '.join(TAKES_M)}, plug-ins); "
+                                         f"the {self.learner} learner weighs the demonstrations itself")
+        elif self.trusted != "auto" and not (isinstance(self.trusted, int) and 1 <= self.trusted <= n_demos):
+            raise ConfigError("trusted", f"{self.trusted}: must be in 1..{n_demos} (the number of demonstrations)")
+
+    @property
+    def n_demos(self) -> int:
+        return self.participants * self.trials
+
+
+class Stopwatch:
+    """Wall-clock seconds per named stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - started
+
+
+@dataclass(frozen=True)
+class Learned:
+    """What the fitted learner says: its weights, whom it distrusts, its plan and policy."""
+
+    learner: Any
+    weights: dict[str, float]
+    flagged: list[str]
+    plan: list[str]
+    plan_makes_tea: bool
+
+    def policy(self, state: tuple[int, ...]) -> str:
+        """The most likely action in ``state`` (ties: the lowest index, as the planner breaks them)."""
+        import numpy as np
+
+        from tasks import ACTIONS
+
+        from teabot.run.learning import greedy
+
+        return ACTIONS[int(greedy(self.learner).predict(np.asarray([state], dtype=float))[0])]
+
+
+@dataclass
+class RunResult:
+    """What :func:`run_tea` did: the demonstrations, what was learned, the episode, the report."""
+
+    config: RunConfig
+    demos: list[Any]
+    learned: Learned
+    episode: Any  # teabot.run.closed_loop.ClosedLoopEpisode
+    report: dict[str, Any]
+    recording: Path | None = None
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        """The tea was made, with hot water."""
+        return bool(self.episode.success)
+
+
+def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
+    """Generate, fit, plan, execute closed-loop and report (see the module docstring).
+
+    ``echo`` gets the progress lines (``None``: silent). Returns a :class:`RunResult`; its
+    ``report`` is what ``report.json`` holds.
+    """
+    say: Echo = echo if echo is not None else (lambda line: None)
+    clock = Stopwatch()
+    learner_text = config.learner + (f" (M = {config.trusted})" if config.learner == "rmaxent" else "")
+    say(
+        f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
+        f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
+    )
+    with clock.stage("generate"):
+        demos = generate_demonstrations(config, say)
+    say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
+    learned = learn(config, demos, clock, say)
+    episode, recorder = execute(config, learned, demos, clock, say)
+    report = build_report(config, demos, learned, episode, recorder, clock)
+    if config.out is not None:
+        from teabot.run.output import write_json_atomically
+
+        write_json_atomically(config.out / "report.json", report)
+    summarise(episode, clock.seconds, config, recorder, say)
+    return RunResult(config, demos, learned, episode, report, recorder.path if recorder is not None else None,
+                     clock.seconds)
+
+
+def generate_demonstrations(config: RunConfig, say: Echo) -> list[Any]:
+    """The study: symbolic (the transition model) or performed by the simulated YuMi."""
+    from tasks import generate_study, plan_study
+
+    study = dict(
+        participants=config.participants, trials=config.trials, adversarial=config.adversarial,
+        kind=config.kind, spread=config.spread, seed=config.seed,
+    )
+    if config.source == "symbolic":
+        return generate_study(**study)
+    from teabot.run.sim_demonstrations import simulate_study
+
+    def progress(demo: Any) -> None:
+        say(f"    {demo.id}: {' '.join(demo.actions)} -> {list(demo.final_state)} ({demo.label})")
+
+    return simulate_study(plan_study(**study), on_done=progress)
+
+
+def detection_summary(flagged: set[str], adversarial: set[str]) -> str:
+    """How the distrusted set compares with the labels (which the learner never saw)."""
+    from teabot.run.learning import TRUST_THRESHOLD
+
+    caught, wrongly, missed = flagged & adversarial, flagged - adversarial, adversarial - flagged
+    verdict = "exactly the adversarial ones" if flagged == adversarial else "not exactly the adversarial ones"
+    return (
+        f"distrusts {len(flagged)} (weight < {TRUST_THRESHOLD}): {verdict} — caught {len(caught)}/{len(adversarial)} "
+        f"adversarial, {len(wrongly)} correct ones distrusted"
+        + (f"; missed: {', '.join(sorted(missed))}" if missed else "")
+        + (f"; wrongly distrusted: {', '.join(sorted(wrongly))}" if wrongly else "")
+    )
+
+
+def weight_lines(demos: list[Any], weights: list[float]) -> list[str]:
+    """One line per participant; ``*`` marks a demonstration labelled adversarial."""
+    by_participant: dict[str, list[str]] = {}
+    for demo, weight in zip(demos, weights):
+        mark = "*" if demo.label == "adversarial" else " "
+        by_participant.setdefault(demo.participant, []).append(f"{weight:4.2f}{mark}")
+    lines = [f"    {participant:<4} {' '.join(cells)}".rstrip() for participant, cells in by_participant.items()]
+    return [*lines, "    (* labelled adversarial; the learner never sees labels)"]
+
+
+def learn(config: RunConfig, demos: list[Any], clock: Stopwatch, say: Echo) -> Learned:
+    """Fit the learner (stage ``fit``), show the weights, and plan from the empty cup (``plan``)."""
+    from tasks import EMPTY_CUP
+    from teabot.run.learning import distrusted, fit_learner, make_learner, plan_makes_tea, plan_tea
+
+    with clock.stage("fit"):
+        learner = fit_learner(make_learner(config.learner, n_trusted=config.trusted, seed=config.seed), demos)
+    weights = {demo.id: float(w) for demo, w in zip(demos, learner.weights_)}
+    flagged = distrusted(weights)
+    say(f"[2/4] fitted {config.learner} in {clock.seconds['fit']:.2f} s; weight of each demonstration:")
+    for line in weight_lines(demos, list(weights.values())):
+        say(line)
+    say(f"    {detection_summary(set(flagged), {d.id for d in demos if d.label == 'adversarial'})}")
+    with clock.stage("plan"):
+        plan = plan_tea(learner)
+    makes_tea = plan_makes_tea(plan)
+    verdict = "makes tea in the symbolic model" if makes_tea else "does NOT make tea in the symbolic model"
+    say(f"[3/4] plan from {list(EMPTY_CUP)}: {' -> '.join(plan) or '(nothing)'} ({verdict})")
+    return Learned(learner, weights, flagged, plan, makes_tea)
+
+
+def step_line(step: Any) -> str:
+    """A line of progress per executed primitive."""
+    outcome = step.outcome
+    verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
+    name = step.action + (f" (attempt {step.attempt})" if step.attempt > 1 else "")
+    return f"    {name:<24} {verdict:<24} {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated"
+
+
+def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch, say: Echo) -> tuple[Any, Any]:
+    """Make the tea closed-loop on a fresh scene, recorded when ``config.record`` and ``config.out``.
+
+    Stage ``execute`` is the closed loop less the recorder's own time, which is stage ``record``.
+    Returns the :class:`teabot.run.closed_loop.ClosedLoopEpisode` and the recorder (or ``None``).
+    """
+    from teabot.run.closed_loop import ClosedLoopExecutor
+    from teabot.world.env import TeaEnv
+
+    if config.out is not None:
+        config.out.mkdir(parents=True, exist_ok=True)
+    say(f"[4/4] making tea on the simulated YuMi, closed loop (scene seed {config.seed}):")
+    with clock.stage("execute"):
+        env = TeaEnv(seed=config.seed)
+        recorder = open_recorder(config, env)
+        with recorder if recorder is not None else nullcontext():
+            if recorder is not None:
+                labels = [d.label for d in demos]
+                recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged, labels)
+            executor = ClosedLoopExecutor(learned.policy, max_attempts=config.max_attempts)
+            episode = executor.run(env, listener=recorder, on_step=lambda step: say(step_line(step)))
+            if recorder is not None:
+                recorder.note(
+                    f"{'TEA MADE' if episode.success else 'NO TEA'}: {episode.stop_reason}",
+                    level="INFO" if episode.success else "WARN",
+                )
+    clock.seconds["record"] = recorder.wall_seconds if recorder is not None else 0.0
+    clock.seconds["execute"] -= clock.seconds["record"]
+    return episode, recorder
+
+
+def open_recorder(config: RunConfig, env: Any) -> Any:
+    """The Rerun recorder of the episode, when ``config.record`` and there is an ``out`` folder."""
+    if not config.record or config.out is None:
+        return None
+    started = time.perf_counter()
+    from teabot.recording import Recorder  # imports rerun-sdk: ≈0.25 s in a fresh process
+
+    imported = time.perf_counter() - started
+    recorder = Recorder(config.out / "episode.rrd", env)
+    recorder.wall_seconds += imported  # stage "record" holds the import too, not "execute"
+    return recorder
+
+
+def build_report(
+    config: RunConfig, demos: list[Any], learned: Learned, episode: Any, recorder: Any, clock: Stopwatch
+) -> dict[str, Any]:
+    """``report.json``: the outcome, what was executed, what the learner concluded, the timings."""
+    return {
+        "success": episode.success,
+        "stop_reason": episode.stop_reason,
+        "final_state": list(episode.final_state),
+        "water_temperature": episode.water_temperature,
+        "plan": learned.plan,
+        "plan_makes_tea": learned.plan_makes_tea,
+        "executed": [step.to_dict() for step in episode.steps],
+        "weights": learned.weights,
+        "flagged": learned.flagged,
+        "adversarial_ids": [d.id for d in demos if d.label == "adversarial"],
+        "learner": config.learner,
+        "trusted": config.trusted,
+        "seed": config.seed,
+        "study": {
+            "participants": config.participants, "trials": config.trials, "adversarial": config.adversarial,
+            "kind": config.kind, "spread": config.spread, "source": config.source,
+        },
+        "recording": str(recorder.path) if recorder is not None else None,
+        "timings": {name: round(seconds, 4) for name, seconds in clock.seconds.items()},
+    }
+
+
+def summarise(episode: Any, seconds: dict[str, float], config: RunConfig, recorder: Any, say: Echo) -> None:
+    simulated = sum(step.outcome.sim_time for step in episode.steps)
+    temperature = "no water" if episode.water_temperature is None else f"water {episode.water_temperature:.1f} °C"
+    headline = "TEA MADE" if episode.success else f"NO TEA ({episode.stop_reason})"
+    say(
+        f"{headline}: final state {list(episode.final_state)}, {temperature}; "
+        f"{len(episode.steps)} actions ({episode.retries} retries), {simulated:.1f} s simulated"
+    )
+    say("    wall time: " + ", ".join(f"{name} {value:.2f} s" for name, value in seconds.items()))
+    if config.out is not None:
+        say(f"    report: {config.out / 'report.json'}")
+    if recorder is not None:
+        say(f"    recording: {recorder.path} — open it with: rerun {recorder.path}")
