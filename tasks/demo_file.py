@@ -88,7 +88,7 @@ def write_demos(path: str | os.PathLike[str], demos: Iterable[Demonstration]) ->
         except (TypeError, ValueError) as exc:
             raise ValueError(f"demonstration {demo.id!r}: meta is not plain JSON: {exc}") from exc
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".teabot-", suffix=".tmp")  # short: the name may be long
     umask = os.umask(0)
     os.umask(umask)
     os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes the file private; a study is an ordinary file

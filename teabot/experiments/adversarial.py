@@ -265,7 +265,7 @@ def run(args: argparse.Namespace) -> int:
                       hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                       spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
                       learners=_parse_list(args.learners, str, "--learners"))
-        check_writable_folder(args.out)
+        check_writable_folder(args.out, files=("results.csv", "adversarial.png"))
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False, disable=None))
     written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "adversarial.png": plot})
     print(summary(rows))

@@ -243,7 +243,7 @@ def run(args: argparse.Namespace) -> int:
                                hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                                ks=_parse_list(args.k, int, "--k"), participants=args.participants,
                                trials=args.trials, learners=_parse_list(args.learners, str, "--learners"))
-        check_writable_folder(args.out)
+        check_writable_folder(args.out, files=("results.csv", "detection.png"))
     rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="detection", file=sys.stderr, leave=False,
                      disable=None))
     written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "detection.png": plot})

@@ -22,14 +22,37 @@ class UnwritableFolder(ValueError):
     """An output folder that is not, and cannot be made, a writable folder."""
 
 
-def check_writable_folder(out: Path, option: str = "--out") -> Path:
-    """``out`` if it is, or can be created as, a writable folder; nothing is left behind.
+# The longest file name a folder takes (ext4, tmpfs, most others).
+NAME_MAX = 255
 
-    Writability is probed by creating and removing a temporary file in the nearest folder
-    that exists (permission bits alone say nothing when running as root).
+
+def check_names(path: Path, option: str = "--out") -> Path:
+    """``path`` unless one of its names is longer than a folder takes (a stat of it would fail)."""
+    for part in path.parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise UnwritableFolder(f"{option} {path}: the name {part[:20]}... is longer than {NAME_MAX} bytes")
+    return path
+
+
+def check_writable_folder(out: Path, option: str = "--out", files: Sequence[str] = ()) -> Path:
+    """``out`` if it is, or can be created as, a writable folder into which the named ``files``
+    can be written; nothing is left behind.
+
+    Checked before any work, so that a run never does everything and then fails to save it:
+    a name too long for a folder, a dangling link, a path through a file, each of ``files``
+    existing as something other than a file (a folder called ``report.json``), and writability,
+    probed by creating and removing a temporary file in the nearest folder that exists
+    (permission bits alone say nothing when running as root).
     """
+    check_names(out, option)
+    if out.is_symlink() and not out.exists():
+        raise UnwritableFolder(f"{option} {out} is a link to nothing ({os.readlink(out)})")
     if out.exists() and not out.is_dir():
         raise UnwritableFolder(f"{option} {out} exists and is not a folder")
+    for name in files:
+        target = out / name
+        if (target.exists() or target.is_symlink()) and not target.is_file():
+            raise UnwritableFolder(f"{option} {out}: {target} exists and is not a file")
     existing = out.absolute()
     while not existing.exists():
         existing = existing.parent
@@ -43,10 +66,30 @@ def check_writable_folder(out: Path, option: str = "--out") -> Path:
     return out
 
 
+def check_writable_file(path: Path, option: str = "--out") -> Path:
+    """``path`` if a file can be written there: every name at most :data:`NAME_MAX` bytes, not a
+    folder (or a link to nothing), in a folder that exists and takes a file (probed, as for folders)."""
+    check_names(path, option)
+    if path.is_dir():
+        raise UnwritableFolder(f"{option} {path} is a folder, not a file")
+    if path.is_symlink() and not path.exists():
+        raise UnwritableFolder(f"{option} {path} is a link to nothing ({os.readlink(path)})")
+    folder = path.parent
+    if not folder.is_dir():
+        raise UnwritableFolder(f"{option} {path}: folder {folder} does not exist")
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".teabot-probe-"):
+            pass
+    except OSError as exc:
+        raise UnwritableFolder(f"{option} {path}: cannot write into {folder} ({exc.strerror})") from None
+    return path
+
+
 def _new_temporary(folder: Path, name: str, suffix: str) -> Path:
     """An empty file in ``folder`` with the permissions a plain ``open`` would give it
     (``mkstemp`` makes it private, which a results file should not be)."""
-    fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=f".partial{suffix}")
+    # a short prefix: the target's own name may be as long as a folder allows
+    fd, temporary = tempfile.mkstemp(dir=folder, prefix=".teabot-", suffix=f".partial{suffix}")
     umask = os.umask(0)
     os.umask(umask)
     os.fchmod(fd, 0o666 & ~umask)

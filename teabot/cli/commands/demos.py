@@ -80,14 +80,13 @@ def parse_adversarial(text: str) -> int | float:
 
 
 def validate_out(out: Path) -> Path:
-    if out.is_dir():
-        raise UsageError(f"--out {out} is a folder; give a file name such as {out / 'demos.jsonl'}")
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise UsageError(f"--out {out}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise UsageError(f"--out {out}: folder {folder} is not writable")
-    return out
+    from teabot.run.output import check_names, check_writable_file
+
+    with bad_input():
+        check_names(out)  # first: a stat of a name too long fails
+        if out.is_dir():
+            raise UsageError(f"--out {out} is a folder; give a file name such as {out / 'demos.jsonl'}")
+        return check_writable_file(out)
 
 
 def run(args: argparse.Namespace) -> int:

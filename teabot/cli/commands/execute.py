@@ -66,7 +66,7 @@ def validate_out(out: Path | None) -> Path | None:
     if out is None:
         return None
     with bad_input():
-        return check_writable_folder(out)
+        return check_writable_folder(out, files=("report.json", "episode.rrd"))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError, output_path
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 
 DEFAULT_CAMERA = "overview"
 
@@ -31,8 +31,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.out.suffix.lower() != ".png":
         raise UsageError(f"--out must be a .png file, got {str(args.out)!r}")
-    if not args.out.parent.is_dir():
-        raise UsageError(f"--out: directory {str(args.out.parent)!r} does not exist")
+    from teabot.run.output import UnwritableFolder, check_writable_file
+
+    with bad_input(UnwritableFolder):
+        check_writable_file(args.out)
     if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
         raise UsageError(f"--width/--height must be within 16..1920 x 16..1080, got {args.width} x {args.height}")
     if not 0 <= args.settle <= 60:

@@ -86,7 +86,7 @@ def validate(args: argparse.Namespace) -> RunConfig:
     except ConfigError as exc:
         raise UsageError(f"--{exc.field.replace('_', '-')} {exc.problem}") from None
     with bad_input():
-        check_writable_folder(args.out)
+        check_writable_folder(args.out, files=("report.json", "episode.rrd"))
     return config
 
 

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
                              n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes,
                              learners=tuple(name.strip() for name in args.learners.split(",") if name.strip()),
                              **options)
-        check_writable_folder(args.out)
+        check_writable_folder(args.out, files=("results.csv", "returns.png", "fit_times.png"))
     total = study.seeds * len(study.sweep) * len(study.learners)
     rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))
 

@@ -1,0 +1,58 @@
+"""Output paths that pass a glance but would fail after the work: refused before it (part of #17).
+
+Each case is one line on stderr, exit 2, and nothing written or changed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from teabot.cli import main
+
+
+def _collide(tmp_path: Path, name: str) -> Path:
+    out = tmp_path / "out"
+    (out / name).mkdir(parents=True)
+    return out
+
+
+@pytest.mark.parametrize("argv, name", [
+    (["run", "--no-record", "--max-attempts", "1"], "report.json"),
+    (["run"], "episode.rrd"),
+    (["execute", "--actions", "do_nothing"], "report.json"),
+    (["experiment", "detection", "--seeds", "1", "--k", "0"], "detection.png"),
+    (["experiment", "adversarial", "--seeds", "1", "--k-step", "36"], "results.csv"),
+    (["experiment", "classic", "--env", "mountaincar", "--seeds", "1"], "fit_times.png"),
+])
+def test_a_folder_where_a_result_file_goes_is_refused_before_the_work(argv, name, tmp_path, capsys) -> None:
+    out = _collide(tmp_path, name)
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{out / name} exists and is not a file" in err and err.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == [name]
+
+
+def test_a_dangling_link_and_names_too_long_are_refused(tmp_path, capsys) -> None:
+    link = tmp_path / "link"
+    link.symlink_to(tmp_path / "nowhere")
+    assert main(["experiment", "detection", "--out", str(link)]) == 2
+    assert "is a link to nothing" in capsys.readouterr().err
+    for argv in (["experiment", "detection", "--out", str(tmp_path / ("d" * 256))],
+                 ["demos", "--out", str(tmp_path / ("f" * 250 + ".jsonl"))],
+                 ["render", "--out", str(tmp_path / ("r" * 252 + ".png"))]):
+        assert main(argv) == 2
+        assert "is longer than 255 bytes" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link"]
+
+
+def test_a_name_as_long_as_a_folder_takes_is_written(tmp_path) -> None:
+    target = tmp_path / ("s" * 249 + ".jsonl")  # 255 bytes: the temporary name must not be longer
+    assert main(["demos", "--out", str(target), "--seed", "1"]) == 0
+    assert target.is_file() and sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+
+
+def test_render_into_a_folder_named_like_the_picture_is_refused(tmp_path, capsys) -> None:
+    (tmp_path / "scene.png").mkdir()
+    assert main(["render", "--out", str(tmp_path / "scene.png")]) == 2
+    assert "is a folder, not a file" in capsys.readouterr().err
