@@ -56,3 +56,14 @@ def test_render_into_a_folder_named_like_the_picture_is_refused(tmp_path, capsys
     (tmp_path / "scene.png").mkdir()
     assert main(["render", "--out", str(tmp_path / "scene.png")]) == 2
     assert "is a folder, not a file" in capsys.readouterr().err
+
+
+def test_a_new_run_clears_the_files_of_an_earlier_one_in_its_folder(tmp_path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("report.json", "episode.rrd", "episode.rrd.partial"):
+        (out / name).write_text("an earlier run")
+    (out / "notes.txt").write_text("mine")
+    assert main(["execute", "--actions", "do_nothing", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["episode.rrd", "notes.txt", "report.json"]
+    assert (out / "report.json").read_text() != "an earlier run" and (out / "notes.txt").read_text() == "mine"

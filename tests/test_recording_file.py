@@ -135,3 +135,17 @@ def test_an_unknown_camera_is_refused_before_any_file_is_written(
     with pytest.raises(ValueError, match="no camera named 'selfie'"):
         Recorder(tmp_path / "x.rrd", recorded[2], camera="selfie")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupted_episode_leaves_a_partial_recording_not_a_complete_looking_one(tmp_path: Path) -> None:
+    from teabot.world.env import TeaEnv
+
+    path = tmp_path / "episode.rrd"
+    env = TeaEnv(seed=0)
+    with pytest.raises(KeyboardInterrupt):
+        with Recorder(path, env, camera_hz=0) as recorder:
+            env.step(50)
+            raise KeyboardInterrupt
+    assert not path.exists() and recorder.partial_path.is_file()
+    assert recorder.close() == recorder.partial_path  # closing again changes nothing
+    assert "/state/bits/water_hot" in recording_summary(recorder.partial_path)  # readable, the last state in it

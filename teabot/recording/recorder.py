@@ -96,7 +96,9 @@ class Recorder:
     Parameters
     ----------
     path: the ``.rrd`` file. It is written as ``path`` + ``.partial`` and renamed on
-        :meth:`close`, so a file under ``path`` is always a complete recording.
+        :meth:`close`, so a file under ``path`` is always a complete recording; an episode that
+        raised or was interrupted (``with Recorder(...)`` left by an exception, Ctrl-C included)
+        leaves the ``.partial`` file, readable as far as it got.
     env: the environment; the recorder registers itself with ``env.add_observer``.
     pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
     state_hz: rate at which the six bits and the temperatures are read.
@@ -325,10 +327,12 @@ class Recorder:
 
     # -- the end ----------------------------------------------------------------------
     @_timed
-    def close(self) -> Path:
-        """Log the final frame, send everything, and move the finished file to :attr:`path`."""
+    def close(self, complete: bool = True) -> Path:
+        """Log the final frame, send everything, and move the finished file to :attr:`path`; the
+        path of the file. ``complete=False`` (the episode was interrupted or raised): the file
+        keeps its ``.partial`` name, so that a truncated recording never looks like a whole one."""
         if self.closed:
-            return self.path
+            return self.path if self.path.exists() else self.partial_path
         self.env.remove_observer(self.observe)
         t = float(self.env.sim_time)
         self._sample_kinematics(t)
@@ -341,6 +345,8 @@ class Recorder:
         self.closed = True
         self.stream.flush()
         self.stream.disconnect()
+        if not complete:
+            return self.partial_path
         os.replace(self.partial_path, self.path)
         return self.path
 
@@ -350,5 +356,6 @@ class Recorder:
     def __exit__(
         self, exc_type: type[BaseException] | None, exc: BaseException | None, traceback: TracebackType | None
     ) -> None:
-        # Close even when the episode raised: the recording of what happened is still wanted.
-        self.close()
+        # Close even when the episode raised or was interrupted: what happened is still wanted,
+        # as episode.rrd.partial.
+        self.close(complete=exc_type is None)

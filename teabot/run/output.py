@@ -150,3 +150,14 @@ def csv_writer(columns: Sequence[str]) -> Callable[[Sequence[Mapping[str, Any]],
             writer.writerows(rows)
 
     return write
+
+
+# What a run or an execution writes into its folder: a folder holds the files of one run.
+RUN_FILES: tuple[str, ...] = ("report.json", "episode.rrd", "episode.rrd.partial")
+
+
+def clear_previous_run(folder: Path) -> None:
+    """Remove the files of an earlier run from ``folder`` as a new one starts, so that an
+    interrupted run never leaves its partial recording beside another run's report."""
+    for name in RUN_FILES:
+        (folder / name).unlink(missing_ok=True)

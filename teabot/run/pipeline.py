@@ -254,7 +254,10 @@ def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwa
     from teabot.world.env import TeaEnv
 
     if config.out is not None:
+        from teabot.run.output import clear_previous_run
+
         config.out.mkdir(parents=True, exist_ok=True)
+        clear_previous_run(config.out)
     say(f"[4/4] making tea on the simulated YuMi, closed loop (scene seed {config.seed}):")
     with clock.stage("execute"):
         env = TeaEnv(seed=config.seed)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path
-from teabot.run.output import check_writable_folder, write_json_atomically
+from teabot.run.output import check_writable_folder, clear_previous_run, write_json_atomically
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     env = TeaEnv(seed=args.seed)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
+        clear_previous_run(out)
     executed = []
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
     with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
