@@ -67,3 +67,11 @@ def test_a_new_run_clears_the_files_of_an_earlier_one_in_its_folder(tmp_path) ->
     assert main(["execute", "--actions", "do_nothing", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["episode.rrd", "notes.txt", "report.json"]
     assert (out / "report.json").read_text() != "an earlier run" and (out / "notes.txt").read_text() == "mine"
+
+
+@pytest.mark.parametrize("argv", [["execute", "--actions", "do_nothing", "--seed", "-1"],
+                                  ["render", "--out", "x.png", "--seed", "-1"]])
+def test_a_negative_seed_is_refused_by_name(argv, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2 and "--seed: must be >= 0" in capsys.readouterr().err

@@ -52,6 +52,17 @@ def shown(text: str) -> str:
     return text if text.isprintable() else ascii(text)
 
 
+def seed_value(text: str) -> int:
+    """A ``--seed``: a whole number >= 0 (numpy's seeds are)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
 def output_path(text: str) -> Path:
     """An ``--out`` value: any path but the empty one (which would mean the current folder)."""
     if not text.strip():
@@ -84,6 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless by default: the recorder and render draw offscreen
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

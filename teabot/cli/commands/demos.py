@@ -103,8 +103,10 @@ def generate(args: argparse.Namespace) -> int:
     if args.record is not None:
         if args.source != "sim":
             raise UsageError("--record needs --source sim (symbolic demonstrations have no motion to record)")
-        if args.record.exists() and not args.record.is_dir():
-            raise UsageError(f"--record {args.record} exists and is not a folder")
+        from teabot.run.output import check_writable_folder
+
+        with bad_input():
+            check_writable_folder(args.record, option="--record")
     started = time.perf_counter()
     with bad_input():  # plan_study raises ValueError on any bad value, before anything is executed or written
         plan = plan_study(

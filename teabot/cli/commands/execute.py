@@ -15,7 +15,7 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, seed_value
 from teabot.run.output import check_writable_folder, clear_previous_run, write_json_atomically
 
 
@@ -30,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         required=True,
         help=f"comma-separated action names, run in order; known: {','.join(ACTIONS)}",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the scene layout and of the motion noise (default 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="seed of the scene layout and of the motion noise (default 0)")
     parser.add_argument(
         "--noise",
         type=float,

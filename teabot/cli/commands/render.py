@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
+from teabot.cli import EXIT_OK, UsageError, bad_input, output_path, seed_value
 
 DEFAULT_CAMERA = "overview"
 
@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Render the tea scene (seeded layout, after it settles) offscreen with EGL to a PNG file.",
     )
     parser.add_argument("--out", required=True, type=output_path, help="PNG file to write")
-    parser.add_argument("--seed", type=int, default=0, help="layout seed (default: 0)")
+    parser.add_argument("--seed", type=seed_value, default=0, help="layout seed (default: 0)")
     parser.add_argument("--camera", default=DEFAULT_CAMERA, help=f"camera of the arena (default: {DEFAULT_CAMERA})")
     parser.add_argument("--width", type=int, default=1280, help="image width in pixels (default: 1280)")
     parser.add_argument("--height", type=int, default=720, help="image height in pixels (default: 720)")
