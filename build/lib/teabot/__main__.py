@@ -1,5 +1,0 @@
-import sys
-
-from teabot.cli import main
-
-sys.exit(main())

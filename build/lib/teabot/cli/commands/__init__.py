@@ -1,1 +1,0 @@
-"""One module per ``teabot`` subcommand; see :mod:`teabot.cli`."""

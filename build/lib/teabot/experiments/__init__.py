@@ -1,1 +1,0 @@
-"""The paper's studies: the tea-making adversarial sweep and the classic-control one."""
