@@ -6,8 +6,11 @@ segments of :mod:`teabot.primitives.segments`. It reads every object pose off th
 physics when it starts. :func:`execute` runs one and returns an
 :class:`~teabot.primitives.outcome.Outcome` whose ``ok`` the physics decides: the
 action's bit went to 1 in ``env.state()`` and the primitive's own checks passed.
-Physical failures never raise; the arm lets go of what it holds and returns to the
-"work" pose.
+Physical failures never raise: the arm backs out of its contacts, sets down what it holds
+where it was taken and returns to the "work" pose (:func:`~teabot.primitives.recovery.recover`);
+when it cannot, the outcome's reason is ``stuck``. A retry (the same action from the same
+state after it failed there) draws a different approach: the primitives read
+:attr:`Hand.variant`.
 """
 
 from __future__ import annotations
@@ -18,13 +21,15 @@ from typing import Any, Callable
 import numpy as np
 
 from tasks.task import ACTION_BIT, validate_action
+from teabot.world.props import IK_OBSTACLES, PROP_MARGIN
 from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.drop import add_sugar, add_teabag
 from teabot.primitives.idle import do_nothing
-from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, TIMEOUT, Outcome
+from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, STUCK, TIMEOUT, Outcome
 from teabot.primitives.pour import add_milk, add_water
-from teabot.primitives.segments import ActionFailed, Hand, recover
+from teabot.primitives.recovery import recover
+from teabot.primitives.segments import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
 
@@ -60,6 +65,20 @@ BIT_NOT_SET: dict[str, str] = {
 # world knows nothing of the primitives' motion layer), and weakly: the entry goes with its
 # env (the ArmMotion reaches its env through a weak proxy, or the entry would keep it alive).
 _MOTIONS: weakref.WeakKeyDictionary[Any, ArmMotion] = weakref.WeakKeyDictionary()
+# env -> (sim time of its last action, {(state, action): failures there}): how many times
+# an action has already failed from a state in this episode (a reset, which turns the clock
+# back, forgets them).
+_FAILURES: weakref.WeakKeyDictionary[Any, tuple[float, dict[tuple[tuple[int, ...], str], int]]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _failures(env: Any) -> dict[tuple[tuple[int, ...], str], int]:
+    time, failures = _FAILURES.get(env, (0.0, {}))
+    if env.sim_time < time:
+        failures = {}
+    _FAILURES[env] = (env.sim_time, failures)
+    return failures
 
 
 def motion_for(env: Any) -> ArmMotion:
@@ -71,7 +90,9 @@ def motion_for(env: Any) -> ArmMotion:
     if motion is not None:
         motion.resume()
         return motion
-    motion = ArmMotion(weakref.proxy(env), speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED)
+    obstacles = tuple((o.body, o.shape, o.size, o.pos) for o in IK_OBSTACLES)
+    motion = ArmMotion(weakref.proxy(env), speed_scale=JOINT_SPEED_SCALE, max_angular_speed=MAX_ANGULAR_SPEED,
+                       obstacles=obstacles, obstacle_margin=PROP_MARGIN)
     _MOTIONS[env] = motion
     return motion
 
@@ -95,16 +116,25 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     motion_noise = as_noise(noise, env.rng)
     motion = motion_for(env)
     arm, primitive = PRIMITIVES[action]
-    hand = Hand(env, motion, arm, motion_noise)
     state_before = env.state()
+    failures = _failures(env)
+    key = (tuple(state_before), action)
+    hand = Hand(env, motion, arm, motion_noise, variant=failures.get(key, 0))
     start = env.sim_time
     reason: str | None = None
+    detail: str | None = None
     try:
         primitive(hand)
     except ActionFailed as failure:
-        reason = failure.reason
-        recover(hand)
+        reason, detail = failure.reason, failure.detail
+        stuck = recover(hand)
+        if stuck is not None:
+            first = reason if detail is None else f"{reason}: {detail}"
+            reason, detail = STUCK, f"after {first}, {stuck}"
     state_after = env.state()
     if reason is None and action in ACTION_BIT and not state_after[ACTION_BIT[action]]:
         reason = BIT_NOT_SET[action]
-    return Outcome(reason is None, reason, state_before, state_after, env.sim_time - start)
+    if reason is not None:
+        failures[key] = failures.get(key, 0) + 1
+    _FAILURES[env] = (env.sim_time, failures)
+    return Outcome(reason is None, reason, state_before, state_after, env.sim_time - start, detail)

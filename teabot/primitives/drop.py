@@ -42,22 +42,26 @@ GRIP_GAP = {TEABAG.name: 0.026, "sugar": 0.032}  # m: opening before the grasp (
 RELEASE_GAP = 0.04
 
 
-def sugar_cube_to_take(env: Any) -> str:
-    """The cube still in the bowl closest to the bowl's centre (the easiest to pinch)."""
+RETRY_GRASP_SHIFT = 0.003  # m along the grasp site's y, per retry variant (Hand.vary)
+
+
+def sugar_cube_to_take(env: Any, variant: int = 0) -> str:
+    """The cube still in the bowl closest to the bowl's centre (the easiest to pinch); a
+    retry (``variant`` k) takes the next one out, round the cubes left."""
     bowl = site_pose(env, SUGAR_BOWL.inner).translation()
     radius = env.model.site(SUGAR_BOWL.inner).size[0]
     distance = {cube: float(np.linalg.norm(body_pose(env, cube).translation()[:2] - bowl[:2])) for cube in SUGAR_CUBES}
     in_bowl = [cube for cube in SUGAR_CUBES if distance[cube] < radius]
     if not in_bowl:  # nothing left to take
         raise ActionFailed(GRASP_FAILED)
-    return min(in_bowl, key=distance.__getitem__)
+    return sorted(in_bowl, key=distance.__getitem__)[variant % len(in_bowl)]
 
 
 def drop_into_cup(hand: Hand, prop: str, gap: float, height: float) -> None:
     """Pick ``prop`` and let go of it with its origin ``height`` above the cup's rim."""
     start_at_work(hand)
     env = hand.env
-    pick(hand, prop, grasp_site(prop), gap)
+    pick(hand, prop, grasp_site(prop), gap, shift=(0.0, hand.vary(RETRY_GRASP_SHIFT), 0.0))
     held = body_pose(env, prop)
     rise = TRANSIT_Z - hand.tcp().translation()[2]
     carried_z = held.translation()[2] + rise
@@ -77,4 +81,4 @@ def add_teabag(hand: Hand) -> None:
 
 def add_sugar(hand: Hand) -> None:
     """Take a sugar cube from the bowl and drop it into the cup."""
-    drop_into_cup(hand, sugar_cube_to_take(hand.env), GRIP_GAP["sugar"], DROP_HEIGHT["sugar"])
+    drop_into_cup(hand, sugar_cube_to_take(hand.env, hand.variant), GRIP_GAP["sugar"], DROP_HEIGHT["sugar"])

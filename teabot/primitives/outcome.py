@@ -16,6 +16,7 @@ NOT_STIRRED = "not_stirred"  # the spoon's path did not complete a turn inside t
 NOT_PUT_BACK = "not_put_back"  # the container was not standing upright where it was taken from
 TIMEOUT = "timeout"  # a bounded wait (the kettle's boil) ran out
 COLLISION = "collision"  # the motion layer stopped an arm: it touched the other arm, or an arm link (not the gripper) touched something
+STUCK = "stuck"  # after a failure the robot could not get back to a state to start the next action from (detail: why, the contact)
 
 REASONS: tuple[str, ...] = (
     UNREACHABLE,
@@ -28,6 +29,7 @@ REASONS: tuple[str, ...] = (
     NOT_PUT_BACK,
     TIMEOUT,
     COLLISION,
+    STUCK,
 )
 
 
@@ -38,6 +40,8 @@ class Outcome:
     ``ok`` is decided by the physics (the action's bit in ``env.state()`` went to 1, plus
     the primitive's sanity checks); ``reason`` is ``None`` when ``ok`` and one of
     :data:`REASONS` otherwise. ``sim_time`` is the simulated time the action took (s).
+    ``detail`` says more about a failure where there is more to say: the contact that stopped
+    an arm, and for :data:`STUCK` what failed first and what kept the robot from recovering.
     """
 
     ok: bool
@@ -45,6 +49,7 @@ class Outcome:
     state_before: tuple[int, ...]
     state_after: tuple[int, ...]
     sim_time: float
+    detail: str | None = None
 
     def __post_init__(self) -> None:
         if self.ok != (self.reason is None):
@@ -52,12 +57,20 @@ class Outcome:
         if self.reason is not None and self.reason not in REASONS:
             raise ValueError(f"unknown failure reason {self.reason!r}; known: {', '.join(REASONS)}")
 
+    @property
+    def stuck(self) -> bool:
+        """The robot could not recover: no later action can start from here."""
+        return self.reason == STUCK
+
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (states as lists of ints)."""
-        return {
+        """A JSON-ready dict (states as lists of ints; ``detail`` only when there is one)."""
+        out = {
             "ok": self.ok,
             "reason": self.reason,
             "state_before": list(self.state_before),
             "state_after": list(self.state_after),
             "sim_time": round(float(self.sim_time), 4),
         }
+        if self.detail is not None:
+            out["detail"] = self.detail
+        return out

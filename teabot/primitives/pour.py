@@ -68,6 +68,10 @@ RELEASE_GAP = 0.036
 PUT_BACK_TOLERANCE = 0.02  # m from where it was taken
 UPRIGHT_TOLERANCE = math.radians(8.0)
 LIQUID_BIT = {KETTLE.name: BIT_INDEX["cup_water"], MILK_JUG.name: BIT_INDEX["cup_milk"]}
+# What a retry varies (multiples of these, see Hand.vary): the pour heading, and where along
+# the bail bar (its y) the fingers take it.
+RETRY_HEADING = math.radians(8.0)
+RETRY_GRASP_SHIFT = 0.004  # m
 
 
 def pour(hand: Hand, container: str) -> None:
@@ -76,20 +80,32 @@ def pour(hand: Hand, container: str) -> None:
     env = hand.env
     held_liquid = where_the_liquid_is(env, container)[1]  # what was in the container to begin with
     prop = PROP_BY_NAME[container]
-    original = pick(hand, container, prop.grasp, GRASP_GAP)
+    original = pick(hand, container, prop.grasp, GRASP_GAP, shift=(0.0, hand.vary(RETRY_GRASP_SHIFT), 0.0), hover=LIFT)
     spout = original.inverse() @ site_pose(env, prop.spout)  # spout in the container's frame
     lift(hand, LIFT)
 
-    pivot, tilt_axis, spout_at_pivot = pour_geometry(env, POUR_HEADING[hand.arm], spout)
+    heading = POUR_HEADING[hand.arm] + math.copysign(1.0, POUR_HEADING[hand.arm]) * hand.vary(RETRY_HEADING)
+    pivot, tilt_axis, spout_at_pivot = pour_geometry(env, heading, spout)
     full = hand.noise.angle(POUR_TILT)
     to_flow = arc(PRE_TILT, FLOW_TILT, TILT_STEP)
     flowing = arc(FLOW_TILT, full, FLOW_STEP)[1:]
     transport(hand, raised(spout_at_pivot, HOVER))
+
+    def tilt_back() -> None:
+        """Recovery in mid-pour: turn the container back upright about the same line, then
+        up to where it turned to its pour heading."""
+        now = upright_tilt(body_pose(env, container))
+        if now > PRE_TILT:
+            tilt_about(hand, pivot, tilt_axis, spout_at_pivot, arc(now, PRE_TILT, TILT_STEP)[1:])
+        transport(hand, raised(spout_at_pivot, HOVER))
+
+    hand.unwind = tilt_back
     tilt_about(hand, pivot, tilt_axis, spout_at_pivot, to_flow)
     tilt_about(hand, pivot, tilt_axis, spout_at_pivot, flowing, speed=FLOW_SPEED)
     hand.wait(hand.noise.duration(POUR_HOLD))
     tilt_about(hand, pivot, tilt_axis, spout_at_pivot, arc(full, PRE_TILT, TILT_STEP)[1:])
     transport(hand, raised(spout_at_pivot, HOVER))
+    hand.unwind = None
 
     put_back(hand, original, hover=LIFT)
     release(hand, RELEASE_GAP)

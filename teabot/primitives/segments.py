@@ -12,7 +12,14 @@ segment starts. A held object's pose follows from the TCP's by the grasp offset
 pose ``T*`` means moving the TCP to ``T* T_tcp_obj^-1``.
 
 A segment that fails physically raises :class:`ActionFailed` with one of the reasons of
-:mod:`teabot.primitives.outcome`; :func:`teabot.primitives.execute` turns it into an outcome.
+:mod:`teabot.primitives.outcome`; :func:`teabot.primitives.execute` turns it into an outcome
+after :func:`teabot.primitives.recovery.recover` has brought the robot back to a state the next action can start from:
+out of the contacts it is in, what it holds set down upright where it was taken, the hand
+open, the arm in the "work" pose (or, when that cannot be done, an outcome ``stuck``).
+
+While a hand handles a prop (from the moment it reaches for it), the IK's stand-in for that
+prop (:data:`teabot.world.props.IK_OBSTACLES`) is left out; the others keep the arm links
+at a margin.
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ from teabot.robot import grasp
 from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
-from teabot.world.props import CUP_INNER
+from teabot.world.props import CUP_INNER, SUGAR_BOWL, SUGAR_CUBES
 
 # TCP height (world z, m) for moving between props with an empty hand: the pads' tips clear
 # the tallest prop (the spoon in its holder, 0.19 m).
@@ -45,12 +52,19 @@ WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is broug
 CLOSED = 0.0
 
 
-class ActionFailed(Exception):
-    """A physical failure inside a primitive, named by one of the outcome reasons."""
+# A retry draws the k-th of these multiples of a primitive's variation step (the first
+# attempt the nominal approach).
+VARIANTS = (0.0, 1.0, -1.0, 2.0, -2.0)
 
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
+
+class ActionFailed(Exception):
+    """A physical failure inside a primitive, named by one of the outcome reasons; ``detail``
+    says more where the physics told more (the contact that stopped an arm)."""
+
+    def __init__(self, reason: str, detail: str | None = None) -> None:
+        super().__init__(reason if detail is None else f"{reason} ({detail})")
         self.reason = reason
+        self.detail = detail
 
 
 # --- poses read off the physics ---------------------------------------------------------
@@ -117,6 +131,24 @@ class Hand:
     home: mink.SE3 = field(default_factory=mink.SE3.identity)  # the TCP in "work" (set by start_at_work)
     held: str | None = None
     grasp_offset: mink.SE3 = field(default_factory=mink.SE3.identity)  # T_tcp_obj
+    variant: int = 0  # 0 on a first attempt; k on the k-th retry of an action from one state
+    held_from: mink.SE3 | None = None  # where the held object stood before it was lifted
+    held_hover: float = TRANSIT_Z  # m above held_from the held object is carried back at
+    handled: set[str] = field(default_factory=set)  # props this action reaches for (no IK margin)
+    # Undoes what a primitive is in the middle of (e.g. tilts a container back upright);
+    # recover() calls it first.
+    unwind: Any = None
+
+    def vary(self, step: float) -> float:
+        """This attempt's multiple of ``step``: 0 on a first attempt, then +step, -step, ..."""
+        return VARIANTS[self.variant % len(VARIANTS)] * step
+
+    def handle(self, prop: str) -> None:
+        """The hand reaches for ``prop``: the IK keeps no margin from it (nor, for a sugar
+        cube, from the bowl it lies in)."""
+        self.handled.add(prop)
+        if prop in SUGAR_CUBES:
+            self.handled.add(SUGAR_BOWL.name)
 
     # -- reading ------------------------------------------------------------------------
 
@@ -140,6 +172,7 @@ class Hand:
         """Move the TCP straight to ``target``; raise :class:`ActionFailed` if the motion layer
         cannot. ``precise`` moves (to or at an object) get less waypoint noise and must settle."""
         position = self.noise.waypoint(target.translation(), PRECISE_NOISE if precise else 1.0)
+        self.motion.ignored_obstacles = frozenset(self.handled)
         result = self.motion.move_tcp(
             self.arm,
             position,
@@ -148,7 +181,7 @@ class Hand:
             tolerance=PLACE_TOLERANCE if precise else VIA_TOLERANCE,
         )
         if not result.ok:
-            raise ActionFailed(result.reason)
+            raise ActionFailed(result.reason, result.contact)
         self.check_held()
 
     def push(self, target: mink.SE3, speed: float) -> None:
@@ -168,7 +201,7 @@ class Hand:
     def set_gap(self, gap: float) -> None:
         result = self.motion.set_gripper(self.arm, gap)
         if not result.ok:
-            raise ActionFailed(result.reason)
+            raise ActionFailed(result.reason, result.contact)
 
     def wait(self, seconds: float) -> None:
         self.motion.hold(seconds)
@@ -203,7 +236,7 @@ def start_at_work(hand: Hand) -> None:
     if far:
         result = hand.motion.move_to_pose("work")
         if not result.ok:
-            raise ActionFailed(result.reason)
+            raise ActionFailed(result.reason, result.contact)
     hand.home = hand.tcp()
 
 
@@ -233,13 +266,22 @@ def take(hand: Hand, prop: str) -> None:
     hand.grasp_offset = hand.tcp().inverse() @ body_pose(hand.env, prop)
 
 
-def pick(hand: Hand, prop: str, site: str, gap: float, clearance: float = 0.05) -> mink.SE3:
-    """Approach, pre-grasp and grasp ``prop`` at its grasp ``site``; returns the prop's pose
-    just before it was lifted (where it will be put back)."""
-    goal = approach(hand, site_pose(hand.env, site), clearance)
+def pick(hand: Hand, prop: str, site: str, gap: float, clearance: float = 0.05, *,
+         shift: Sequence[float] = (0.0, 0.0, 0.0), hover: float | None = None) -> mink.SE3:
+    """Approach, pre-grasp and grasp ``prop`` at its grasp ``site`` (moved by ``shift``, m,
+    in the site's frame: a retry grasps a little elsewhere); returns the prop's pose just
+    before it was lifted (where it will be put back, carried ``hover`` above it; default:
+    the transit height)."""
+    hand.handle(prop)
+    frame = site_pose(hand.env, site)
+    frame = with_translation(frame, frame.translation() + frame.rotation().apply(np.asarray(shift, dtype=float)))
+    goal = approach(hand, frame, clearance)
     pre_grasp(hand, goal, gap)
     take(hand, prop)
-    return body_pose(hand.env, prop)
+    original = body_pose(hand.env, prop)
+    hand.held_from = original
+    hand.held_hover = TRANSIT_Z - original.translation()[2] if hover is None else hover
+    return original
 
 
 def lift(hand: Hand, height: float) -> None:
@@ -302,16 +344,4 @@ def go_home(hand: Hand) -> None:
     hand.move(hand.home, FAST)
     result = hand.motion.move_joints(hand.arm, robot.pose("work", hand.arm))
     if not result.ok:
-        raise ActionFailed(result.reason)
-
-
-def recover(hand: Hand) -> None:
-    """After a failure: let go of anything held, open the hand and return to the work pose,
-    as far as the physics allows (a second failure here is not reported; the first one is)."""
-    hand.let_go()
-    try:
-        hand.set_gap(robot.GRIPPER_MAX_GAP / 2)
-        go_home(hand)
-    except ActionFailed:
-        pass
-
+        raise ActionFailed(result.reason, result.contact)

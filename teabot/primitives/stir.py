@@ -44,13 +44,15 @@ TURNS = 2.0  # the readout needs one; the teabag in the way can hold the spoon b
 POINTS_PER_TURN = 8
 STIR_SPEED = 0.12  # m/s
 PUT_BACK_TOLERANCE = 0.015  # m of the spoon tip from where it was taken
+RETRY_GRASP_SHIFT = 0.004  # m along the handle (the grasp site's z), per retry variant (Hand.vary)
 
 
 def stir(hand: Hand) -> None:
     """Take the spoon, stir the cup for ``TURNS`` turns, put the spoon back in its holder."""
     start_at_work(hand)
     env = hand.env
-    original = pick(hand, SPOON.name, SPOON.grasp, GRASP_GAP)
+    original = pick(hand, SPOON.name, SPOON.grasp, GRASP_GAP, shift=(0.0, 0.0, hand.vary(RETRY_GRASP_SHIFT)),
+                    hover=DRAW_OUT)
     tip = original.inverse() @ site_pose(env, SPOON_TIP)  # the tip in the spoon's frame
 
     def spoon_with_tip_at(point: np.ndarray) -> mink.SE3:

@@ -111,3 +111,30 @@ CUP_INNER_RADIUS = 0.036
 CUP_INNER_BOTTOM = 0.006  # z of the inner bottom (cup_center)
 CUP_INNER_HEIGHT = 0.075  # inner bottom to rim
 CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
+
+
+# --- margins the arms keep from props they are not handling ---------------------------------
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A convex stand-in for a prop in the IK's collision rows: a geom of ``shape``
+    (``"capsule"`` or ``"cylinder"``, MuJoCo ``size``) at ``pos`` in the frame of the scene
+    body ``body``, which it follows. It encloses the part of the prop an arm link could
+    brush; the arm links keep :data:`PROP_MARGIN` from it, the grippers do not (they grasp)."""
+
+    body: str
+    shape: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float]
+
+
+IK_OBSTACLES: tuple[Obstacle, ...] = (
+    # The spoon's handle above its holder (the spoon's frame is at its tip, 10 mm up).
+    Obstacle(SPOON.name, "capsule", (0.008, 0.06), (0.0, 0.0, 0.125)),
+    # The holder's tube (inner radius 9.5 mm, walls 3 mm, 0.08 m tall).
+    Obstacle("spoon_holder", "capsule", (0.014, 0.03), (0.0, 0.0, 0.05)),
+    # The sugar bowl (radius 0.049 m, walls 0.037 m tall).
+    Obstacle(SUGAR_BOWL.name, "cylinder", (0.05, 0.019), (0.0, 0.0, 0.019)),
+)
+PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling

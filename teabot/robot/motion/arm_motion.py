@@ -39,6 +39,9 @@ class ArmMotion(ServoLoop):
         table_height: world z of the table top (a plane the IK keeps the links above).
         max_speed: default TCP speed limit (m/s) of Cartesian moves.
         max_angular_speed: default TCP rotation-rate limit (rad/s).
+        obstacles: stand-ins for props the arm links keep ``obstacle_margin`` (m) from
+            (:data:`teabot.robot.motion.ik.ObstacleSpec`), each following its scene body;
+            those named in :attr:`ignored_obstacles` (props being handled) are left out.
     """
 
     def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
@@ -87,6 +90,7 @@ class ArmMotion(ServoLoop):
             raise ValueError("move_tcps needs at least one arm's target")
         _check_positive(max_speed=max_speed, tolerance=tolerance, angle_tolerance=angle_tolerance, timeout=timeout)
         self._sync_reference()
+        self._place_obstacles()
         self.ik.hold_targets()
         goals = {arm: self._goal_pose(arm, position, orientation) for arm, (position, orientation) in targets.items()}
         if not self._solvable(goals, tolerance, angle_tolerance):
@@ -107,6 +111,7 @@ class ArmMotion(ServoLoop):
         (joint limits and collision avoidance included), without stepping the physics."""
         _check_positive(tolerance=tolerance, angle_tolerance=angle_tolerance)
         self._sync_reference()
+        self._place_obstacles()
         self.ik.hold_targets()
         goal = self._goal_pose(arm, position, orientation)
         return self._solvable({arm: goal}, tolerance, angle_tolerance)

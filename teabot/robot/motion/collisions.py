@@ -49,10 +49,19 @@ def forbidden_pairs() -> np.ndarray:
     return forbidden
 
 
+# m: a contact that was there when a motion started aborts it only once its penetration
+# has grown by more than this (the contact solver lets a resting contact breathe by a
+# fraction of a millimetre).
+PENETRATION_GROWTH = 5e-4
+
+Contacts = dict[tuple[int, int], float]  # (geom1, geom2) -> signed distance (m, < 0: penetration)
+
+
 class CollisionMonitor:
     """Checks ``data.contact`` for collisions of the robot (vectorised over the contacts)."""
 
     def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
         self.owners = geom_owners(model)
         self.forbidden = forbidden_pairs()
 
@@ -61,3 +70,57 @@ class CollisionMonitor:
             return False
         owners = self.owners[data.contact.geom[: data.ncon]]
         return bool(self.forbidden[owners[:, 0], owners[:, 1]].any())
+
+    def contacts(self, data: mujoco.MjData) -> Contacts:
+        """The forbidden contacts now, each geom pair with its smallest signed distance."""
+        if data.ncon == 0:
+            return {}
+        geoms = data.contact.geom[: data.ncon]
+        owners = self.owners[geoms]
+        found: Contacts = {}
+        for i in np.flatnonzero(self.forbidden[owners[:, 0], owners[:, 1]]):
+            pair = (int(geoms[i, 0]), int(geoms[i, 1]))
+            dist = float(data.contact.dist[i])
+            found[pair] = min(dist, found.get(pair, dist))
+        return found
+
+    def new_collision(self, data: mujoco.MjData, baseline: Contacts) -> tuple[int, int] | None:
+        """The first forbidden contact that is not one of ``baseline`` (the contacts a motion
+        started in) or whose penetration grew by more than :data:`PENETRATION_GROWTH`;
+        ``None`` if there is none. A baseline contact that has come apart is dropped from
+        ``baseline``: touching again is a new collision."""
+        if not self.in_collision(data):
+            baseline.clear()
+            return None
+        now = self.contacts(data)
+        for pair in [pair for pair in baseline if pair not in now]:
+            del baseline[pair]
+        for pair, dist in now.items():
+            start = baseline.get(pair)
+            if start is None or dist < start - PENETRATION_GROWTH:
+                return pair
+        return None
+
+    def describe(self, pair: tuple[int, int]) -> str:
+        """``"<geom> touches <geom>"``, each geom by its name or else its body's."""
+        return f"{geom_label(self.model, pair[0])} touches {geom_label(self.model, pair[1])}"
+
+    def arm_contacts(self, data: mujoco.MjData, arm: str) -> list[tuple[int, int, int]]:
+        """Forbidden contacts of ``arm``: (contact index, the arm's geom, the other geom)."""
+        own = _ARM_CLASSES[arm]
+        found = []
+        for i in range(data.ncon):
+            g1, g2 = int(data.contact.geom[i, 0]), int(data.contact.geom[i, 1])
+            o1, o2 = self.owners[g1], self.owners[g2]
+            if not self.forbidden[o1, o2]:
+                continue
+            if o1 in own:
+                found.append((i, g1, g2))
+            elif o2 in own:
+                found.append((i, g2, g1))
+        return found
+
+
+def geom_label(model: mujoco.MjModel, geom: int) -> str:
+    name = model.geom(geom).name
+    return name if name else model.body(int(model.geom_bodyid[geom])).name

@@ -52,13 +52,27 @@ def _arm_geoms(arm: str, first_link: int) -> list[str]:
     return [*links, robot.gripper_body_name(arm), f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"]
 
 
-def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0) -> mujoco.MjModel:
-    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane.
+# An obstacle of the IK: (the scene body it follows, geom type "capsule" or "cylinder",
+# MuJoCo size, position in that body's frame). Each becomes a mocap body ik_obstacle_<body>.
+ObstacleSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
+_OBSTACLE_PREFIX = "ik_obstacle_"
+_PARKED = np.array([0.0, 0.0, -10.0])  # where an ignored obstacle waits, far below the table
+
+
+def obstacle_name(body: str) -> str:
+    return _OBSTACLE_PREFIX + body
+
+
+def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0,
+                   obstacles: tuple[ObstacleSpec, ...] = ()) -> mujoco.MjModel:
+    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane
+    and, per obstacle, a mocap body carrying its geom (placed by :meth:`DualArmIK.place_obstacles`).
 
     Args:
         base_pos: (3,) world position of ``yumi_body``.
         base_quat: (4,) world orientation of ``yumi_body`` (w, x, y, z).
         table_height: world z of the table top.
+        obstacles: stand-ins for props the arm links keep a margin from.
     """
     spec = mujoco.MjSpec.from_file(str(robot.YUMI_XML))
     for element in [*spec.actuators, *spec.tendons, *spec.equalities, *spec.keys]:
@@ -72,15 +86,20 @@ def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: fl
     spec.worldbody.add_geom(
         name=_TABLE_PLANE, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], pos=[0, 0, table_height]
     )
+    shapes = {"capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER}
+    for body_name, shape, size, pos in obstacles:
+        holder = spec.worldbody.add_body(name=obstacle_name(body_name), mocap=True, pos=_PARKED)
+        holder.add_geom(name=obstacle_name(body_name), type=shapes[shape], size=[*size, 0][:3], pos=list(pos))
     return spec.compile()
 
 
 @lru_cache(maxsize=8)
-def _shared_ik_model(base_pos: tuple[float, ...], base_quat: tuple[float, ...], table_height: float) -> mujoco.MjModel:
+def _shared_ik_model(base_pos: tuple[float, ...], base_quat: tuple[float, ...], table_height: float,
+                     obstacles: tuple[ObstacleSpec, ...] = ()) -> mujoco.MjModel:
     """:func:`build_ik_model`, compiled once per robot placement: the primitives build a
     motion layer per action, and the IK only reads its model (each ``mink.Configuration``
     has its own ``MjData``)."""
-    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height)
+    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height, obstacles)
 
 
 class DualArmIK:
@@ -92,6 +111,8 @@ class DualArmIK:
             IK period, ``ik_period * control_dt``).
         speed_scale: fraction of the fact-sheet joint speeds the IK may use (smoothness).
         table_height: world z of the table top.
+        obstacles: stand-ins for props (:data:`ObstacleSpec`) that arm links 3..7 keep
+            ``obstacle_margin`` from (the grippers do not: they grasp props).
     """
 
     def __init__(
@@ -102,8 +123,15 @@ class DualArmIK:
         control_dt: float = 0.02,
         speed_scale: float = 0.5,
         table_height: float = 0.0,
+        obstacles: tuple[ObstacleSpec, ...] = (),
+        obstacle_margin: float = 0.015,
     ) -> None:
-        self.model = _shared_ik_model(tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height))
+        obstacles = tuple((b, shape, tuple(map(float, size)), tuple(map(float, pos))) for b, shape, size, pos in obstacles)
+        self.model = _shared_ik_model(
+            tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height), obstacles
+        )
+        self.obstacles = tuple(body for body, *_ in obstacles)
+        self._mocap = {body: int(self.model.body_mocapid[self.model.body(obstacle_name(body)).id]) for body in self.obstacles}
         self.configuration = mink.Configuration(self.model)
         self.control_dt = control_dt
         self.qpos_index = {
@@ -136,6 +164,10 @@ class DualArmIK:
             ([(_arm_geoms("l", 2), _arm_geoms("r", 2))], 0.02, 0.06),
             ([*surroundings, *own_arm], 0.005, 0.04),
         ]
+        if obstacles:
+            links = [f"yumi_link_{i}_{arm}" for arm in robot.ARMS for i in range(3, 8)]
+            props = [obstacle_name(body) for body in self.obstacles]
+            avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
         collision_limits = [
             mink.CollisionAvoidanceLimit(
                 self.model,
@@ -160,6 +192,19 @@ class DualArmIK:
             collision_limits,
             _DAMPING,
         )
+
+    def place_obstacles(self, poses: Mapping[str, tuple[np.ndarray, np.ndarray] | None]) -> None:
+        """Put each obstacle at its scene body's pose ``(position, quaternion w x y z)``;
+        ``None`` or a missing body parks it out of reach (a prop being handled)."""
+        data = self.configuration.data
+        for body, mocap in self._mocap.items():
+            pose = poses.get(body)
+            if pose is None:
+                data.mocap_pos[mocap] = _PARKED
+                data.mocap_quat[mocap] = (1.0, 0.0, 0.0, 0.0)
+            else:
+                data.mocap_pos[mocap], data.mocap_quat[mocap] = pose
+        self.configuration.update()
 
     # --- joint vector <-> per-arm angles -------------------------------------------------
 

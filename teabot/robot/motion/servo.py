@@ -56,11 +56,14 @@ class MoveResult:
         ok: the motion reached its goal.
         reason: ``None`` when ok, else one of :data:`REASONS`.
         sim_time: simulated seconds the command took.
+        contact: for a ``"collision"``, the contact that stopped the arm
+            (``"<geom> touches <geom>"``); else ``None``.
     """
 
     ok: bool
     reason: str | None
     sim_time: float
+    contact: str | None = None
 
 
 Target = tuple[np.ndarray, np.ndarray | None]  # (position (3,), orientation quaternion / matrix or None)
@@ -94,6 +97,8 @@ class ServoLoop:
         table_height: float = 0.0,
         max_speed: float = 0.25,
         max_angular_speed: float = 1.5,
+        obstacles: tuple = (),
+        obstacle_margin: float = 0.015,
     ) -> None:
         model = env.model
         substeps = control_dt / model.opt.timestep
@@ -120,7 +125,12 @@ class ServoLoop:
             control_dt=ik_period * control_dt,
             speed_scale=speed_scale,
             table_height=table_height,
+            obstacles=obstacles,
+            obstacle_margin=obstacle_margin,
         )
+        # The scene bodies the IK's obstacles follow, and those to leave out (being handled).
+        self._obstacle_bodies = {body: model.body(body).id for body in self.ik.obstacles}
+        self.ignored_obstacles: frozenset[str] = frozenset()
         self._ctrl_ids = np.concatenate([self.arms[arm].actuators for arm in robot.ARMS])
         self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
         self._ik_dofs = np.concatenate([self.ik.dof_index[arm] for arm in robot.ARMS])
@@ -165,6 +175,7 @@ class ServoLoop:
         data = self.env.data
         start_time = data.time
         velocity = self._reference_velocity
+        baseline = self.collisions.contacts(data)  # contacts the move starts in may persist
         for tick in range(1, math.ceil(limit / self.control_dt) + 1):
             tau = tick * self.control_dt / duration
             s, rate = min_jerk(tau), min_jerk_rate(tau) / duration
@@ -173,9 +184,9 @@ class ServoLoop:
             for arm in goals:
                 velocity[self._arm_slots[arm]] = rate * (goals[arm] - starts[arm])
             self._command_and_step()
-            if self.collisions.in_collision(data):
-                self._stop_here()
-                return MoveResult(False, "collision", data.time - start_time)
+            collision = self.collisions.new_collision(data, baseline)
+            if collision is not None:
+                return self._collided(collision, start_time)
             if s >= 1.0 and all(
                 np.max(np.abs(data.qpos[self.arms[arm].qpos] - goals[arm])) <= tolerance for arm in goals
             ):
@@ -189,6 +200,7 @@ class ServoLoop:
         path_ticks = math.ceil(next(iter(paths.values())).duration / self.control_dt)
         goal_positions = {arm: goal.translation() for arm, goal in goals.items()}
         goal_rotations = {arm: goal.rotation().as_matrix() for arm, goal in goals.items()}
+        baseline = self.collisions.contacts(data)  # contacts the move starts in may persist
         for tick in range(1, max(math.ceil(timeout / self.control_dt), 1) + 1):
             phase = (tick - 1) % self.ik_period  # 0: this tick starts an IK step
             if phase == 0:
@@ -204,9 +216,9 @@ class ServoLoop:
                     self._hold_ik()
             self._write_interpolated((phase + 1) / self.ik_period)
             self.env.step(self.substeps)
-            if self.collisions.in_collision(data):
-                self._stop_here()
-                return MoveResult(False, "collision", data.time - start_time)
+            collision = self.collisions.new_collision(data, baseline)
+            if collision is not None:
+                return self._collided(collision, start_time)
             if tick >= path_ticks and all(
                 self._measured_within(arm, goal_positions[arm], goal_rotations[arm], tolerance, angle_tolerance)
                 for arm in goals
@@ -215,6 +227,11 @@ class ServoLoop:
         ik_arrived = all(self.ik.within(arm, tolerance, angle_tolerance) for arm in goals)
         path_done = tick >= path_ticks
         return self._end(False, "unreachable" if path_done and not ik_arrived else "timeout", start_time)
+
+    def _collided(self, pair: tuple[int, int], start_time: float) -> MoveResult:
+        """Stop where the arms are: a new contact (or a deeper one) stopped the move."""
+        self._stop_here()
+        return MoveResult(False, "collision", self.env.data.time - start_time, self.collisions.describe(pair))
 
     def _end(self, ok: bool, reason: str | None, start_time: float) -> MoveResult:
         """Finish a command: the reference comes to rest where it is, the servo targets are the
@@ -264,6 +281,17 @@ class ServoLoop:
             raise ValueError(f"TCP position must be 3 finite numbers, got {position}")
         rotation = self.ik.tcp_pose(arm).rotation() if orientation is None else as_rotation(orientation)
         return mink.SE3.from_rotation_and_translation(rotation, position)
+
+    def _place_obstacles(self) -> None:
+        """The IK's obstacles where their props are now (those being handled parked)."""
+        if not self._obstacle_bodies:
+            return
+        data = self.env.data
+        self.ik.place_obstacles({
+            body: (data.xpos[i], data.xquat[i])
+            for body, i in self._obstacle_bodies.items()
+            if body not in self.ignored_obstacles
+        })
 
     def _solvable(self, goals: Mapping[str, mink.SE3], tolerance: float, angle_tolerance: float) -> bool:
         """IK-only check from the current reference; the reference is left unchanged."""
