@@ -32,7 +32,7 @@ ORDERS: dict[str, tuple[str, ...]] = {
     "run": ("switch_kettle", "add_water", "add_milk", "add_sugar", "add_teabag", "stir"),
     "bench": ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir"),
 }
-_CONTACT = re.compile(r"(\S+) touches (\S+)")
+_CONTACT = re.compile(r"([\w.-]+) touches ([\w.-]+)")
 
 
 def order_policy(order: Sequence[str]):

@@ -86,7 +86,7 @@ def set_down(hand: Hand) -> None:
     yaw_original = float(np.arctan2(matrix[1, 0], matrix[0, 0]))
     upright = mink.SO3.from_z_radians(yaw_now - yaw_original) @ original.rotation()
     z = max(now.translation()[2], original.translation()[2] + hand.held_hover)
-    transport(hand, mink.SE3.from_rotation_and_translation(upright, [*now.translation()[:2], z]))
+    transport(hand, mink.SE3.from_rotation_and_translation(upright, np.array([*now.translation()[:2], z])))
     put_back(hand, original, hover=hand.held_hover)
 
 

@@ -53,6 +53,9 @@ def forbidden_pairs() -> np.ndarray:
 # has grown by more than this (the contact solver lets a resting contact breathe by a
 # fraction of a millimetre).
 PENETRATION_GROWTH = 5e-4
+# s: a motion must have left the contacts it started in by then (a prop the arm keeps
+# touching is being shoved along, not left).
+LEAVE_WITHIN = 0.3
 
 Contacts = dict[tuple[int, int], float]  # (geom1, geom2) -> signed distance (m, < 0: penetration)
 
@@ -84,11 +87,16 @@ class CollisionMonitor:
             found[pair] = min(dist, found.get(pair, dist))
         return found
 
-    def new_collision(self, data: mujoco.MjData, baseline: Contacts) -> tuple[int, int] | None:
+    def new_collision(self, data: mujoco.MjData, baseline: Contacts, elapsed: float = 0.0) -> tuple[int, int] | None:
         """The first forbidden contact that is not one of ``baseline`` (the contacts a motion
-        started in) or whose penetration grew by more than :data:`PENETRATION_GROWTH`;
-        ``None`` if there is none. A baseline contact that has come apart is dropped from
-        ``baseline``: touching again is a new collision."""
+        started in), whose penetration grew by more than :data:`PENETRATION_GROWTH`, or that
+        is still there ``elapsed`` > :data:`LEAVE_WITHIN` s into the motion; ``None`` if
+        there is none. A baseline contact that has come apart is dropped from ``baseline``:
+        touching again is a new collision."""
+        if not baseline:
+            if not self.in_collision(data):
+                return None
+            return next(iter(self.contacts(data)))
         if not self.in_collision(data):
             baseline.clear()
             return None
@@ -97,7 +105,7 @@ class CollisionMonitor:
             del baseline[pair]
         for pair, dist in now.items():
             start = baseline.get(pair)
-            if start is None or dist < start - PENETRATION_GROWTH:
+            if start is None or dist < start - PENETRATION_GROWTH or elapsed > LEAVE_WITHIN:
                 return pair
         return None
 

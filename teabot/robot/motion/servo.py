@@ -184,7 +184,7 @@ class ServoLoop:
             for arm in goals:
                 velocity[self._arm_slots[arm]] = rate * (goals[arm] - starts[arm])
             self._command_and_step()
-            collision = self.collisions.new_collision(data, baseline)
+            collision = self.collisions.new_collision(data, baseline, data.time - start_time)
             if collision is not None:
                 return self._collided(collision, start_time)
             if s >= 1.0 and all(
@@ -216,7 +216,7 @@ class ServoLoop:
                     self._hold_ik()
             self._write_interpolated((phase + 1) / self.ik_period)
             self.env.step(self.substeps)
-            collision = self.collisions.new_collision(data, baseline)
+            collision = self.collisions.new_collision(data, baseline, data.time - start_time)
             if collision is not None:
                 return self._collided(collision, start_time)
             if tick >= path_ticks and all(
