@@ -120,8 +120,9 @@ CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
 class Obstacle:
     """A convex stand-in for a prop in the IK's collision rows: a geom of ``shape``
     (``"capsule"`` or ``"cylinder"``, MuJoCo ``size``) at ``pos`` in the frame of the scene
-    body ``body``, which it follows. It encloses the part of the prop an arm link could
-    brush; the arm links keep :data:`PROP_MARGIN` from it, the grippers do not (they grasp)."""
+    body ``body``, which it follows. It encloses the part of the prop an arm could brush;
+    the arm links keep :data:`PROP_MARGIN` from it, the grippers a third of that, unless
+    the hand is handling the prop (reaching for it, holding it)."""
 
     body: str
     shape: str
@@ -137,4 +138,4 @@ IK_OBSTACLES: tuple[Obstacle, ...] = (
     # The sugar bowl (radius 0.049 m, walls 0.037 m tall).
     Obstacle(SUGAR_BOWL.name, "cylinder", (0.05, 0.019), (0.0, 0.0, 0.019)),
 )
-PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling
+PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling (grippers: a third)

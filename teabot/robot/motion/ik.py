@@ -112,7 +112,8 @@ class DualArmIK:
         speed_scale: fraction of the fact-sheet joint speeds the IK may use (smoothness).
         table_height: world z of the table top.
         obstacles: stand-ins for props (:data:`ObstacleSpec`) that arm links 3..7 keep
-            ``obstacle_margin`` from (the grippers do not: they grasp props).
+            ``obstacle_margin`` from, and the grippers a third of it (a prop being handled is left out: its
+            stand-in is parked, see :meth:`place_obstacles`).
     """
 
     def __init__(
@@ -165,9 +166,13 @@ class DualArmIK:
             ([*surroundings, *own_arm], 0.005, 0.04),
         ]
         if obstacles:
+            # The grippers too, at a third of the margin (they work among the props): a prop
+            # being handled has its stand-in parked (place_obstacles).
             links = [f"yumi_link_{i}_{arm}" for arm in robot.ARMS for i in range(3, 8)]
+            grippers = [geom for arm in robot.ARMS for geom in _arm_geoms(arm, 8)]
             props = [obstacle_name(body) for body in self.obstacles]
             avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
+            avoidance.append(([(grippers, props)], obstacle_margin / 3, obstacle_margin / 3 + 0.04))
         collision_limits = [
             mink.CollisionAvoidanceLimit(
                 self.model,
