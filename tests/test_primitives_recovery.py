@@ -12,11 +12,14 @@ robot's.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
 
 import teabot.primitives as primitives
+from teabot.primitives import pour
 from tasks.task import ACTION_BIT
 from teabot import TeaEnv, robot
 from teabot.primitives.outcome import STUCK, Outcome
@@ -76,12 +79,13 @@ def run_checked(env: TeaEnv, order=RUN_ORDER):
 
 
 def test_an_arm_brushing_the_spoon_mid_pour_backs_out_and_the_episode_goes_on(monkeypatch):
-    # The layout of issue #18 (seed 25) with the IK's prop margins taken away: the left
-    # arm's link 5 touches the spoon during add_milk's pour, as it did before the margins.
-    # Recovery leaves that contact (a motion that starts in it is not stopped by it), tilts
-    # the jug back, sets it down and goes home: the next action starts, and none fails on
-    # that contact again.
+    # The layout of issue #18 (seed 25) with the IK's prop margins taken away and the
+    # former pour heading of the left arm (120 deg): the left arm's link 5 touches the spoon
+    # during add_milk's pour, as it did before. Recovery leaves that contact (a motion that
+    # starts in it is not stopped by it), tilts the jug back, sets it down and goes home:
+    # the next action starts, and none fails on that contact again.
     monkeypatch.setattr(primitives, "IK_OBSTACLES", ())
+    monkeypatch.setitem(pour.POUR_HEADING, "l", math.radians(120.0))
     env = TeaEnv(seed=25)
     episode = run_checked(env)
     milk = next(step.outcome for step in episode.steps if step.action == "add_milk")

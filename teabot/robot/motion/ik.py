@@ -44,6 +44,9 @@ _TABLE_PLANE = "ik_table_top"
 _SEARCH_STEP = 0.08  # rad: the largest joint step of one offline IK iteration
 _GAP_CLOSED_PER_STEP = 0.5  # fraction k of the gap beyond the clearance one IK step may close
 _BODY_GEOMS = ("yumi_foot", "yumi_torso", "yumi_head")
+# m the grippers keep from the props' stand-ins (obstacles) they are not handling: they work
+# among the props, and the stand-ins already enclose the props with a few mm to spare.
+GRIPPER_MARGIN = 0.002
 
 
 def _arm_geoms(arm: str, first_link: int) -> list[str]:
@@ -166,13 +169,13 @@ class DualArmIK:
             ([*surroundings, *own_arm], 0.005, 0.04),
         ]
         if obstacles:
-            # The grippers too, at a third of the margin (they work among the props): a prop
+            # The grippers too, at GRIPPER_MARGIN (they work among the props): a prop
             # being handled has its stand-in parked (place_obstacles).
             links = [f"yumi_link_{i}_{arm}" for arm in robot.ARMS for i in range(3, 8)]
             grippers = [geom for arm in robot.ARMS for geom in _arm_geoms(arm, 8)]
             props = [obstacle_name(body) for body in self.obstacles]
             avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
-            avoidance.append(([(grippers, props)], obstacle_margin / 3, obstacle_margin / 3 + 0.04))
+            avoidance.append(([(grippers, props)], GRIPPER_MARGIN, GRIPPER_MARGIN + 0.04))
         collision_limits = [
             mink.CollisionAvoidanceLimit(
                 self.model,
