@@ -54,9 +54,10 @@ HOVER = 0.06  # m above the pour pose where the container turns to its pour head
 # to the arm's own side, the container beyond the cup. There the wrist has the range to
 # tilt past 110 deg (IK sweep over headings); pointing forward or sideways, j5 runs out
 # at 50-80 deg, and the particles only reach the spout's window beyond about 85 deg. The left
-# arm's is 10 deg nearer forward than the mirror image: at 120 deg its gripper passed within
-# a few mm of the spoon standing behind the cup (and, with the layout jitter, into it).
-POUR_HEADING = {"r": math.radians(-120.0), "l": math.radians(110.0)}
+# arm's is 5 deg nearer forward than the mirror image: at 120 deg its gripper passed through
+# the handle of the spoon standing behind the cup (3 mm deep in layout 25); at 110 deg the
+# wrist ran out of range at a noisy full tilt (~100 deg) in 7 % of noisy episodes.
+POUR_HEADING = {"r": math.radians(-120.0), "l": math.radians(115.0)}
 PRE_TILT = math.radians(30.0)
 FLOW_TILT = math.radians(75.0)  # just before the liquid reaches the spout's window
 POUR_TILT = math.radians(100.0)
