@@ -8,7 +8,8 @@ once with the clean script (seeds ``--clean-start`` ..) and once with the defaul
 noise (seeds ``--noisy-start`` ..). Printed per setting and order, and in all:
 
 - tea made (the closed loop's own verdict: all six bits, water poured hot and still hot);
-- episodes with a retry, and those that stopped ``stuck``;
+- episodes with a failed action (a failed pour may still have poured enough), with a
+  retry, and those that stopped ``stuck``;
 - episodes in which two consecutive actions failed on the same contact;
 - MuJoCo warnings (``data.warning``, summed over kinds) over all episodes.
 
@@ -89,6 +90,7 @@ def summary(rows: Sequence[dict[str, Any]]) -> str:
     n = len(rows)
     made = sum(r["success"] for r in rows)
     return (f"{n:4d} episodes: tea made {made}/{n} ({100.0 * made / max(n, 1):.2f} %), "
+            f"with a failed action {sum(bool(r['failures']) for r in rows)}, "
             f"with a retry {sum(r['retries'] > 0 for r in rows)}, stuck {sum(r['stuck'] for r in rows)}, "
             f"same contact twice in a row {sum(r['same_contact_twice'] for r in rows)}, "
             f"MuJoCo warnings {sum(r['warnings'] for r in rows)}")
