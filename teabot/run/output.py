@@ -58,11 +58,7 @@ def check_writable_folder(out: Path, option: str = "--out", files: Sequence[str]
         existing = existing.parent
     if not existing.is_dir():
         raise UnwritableFolder(f"{option} {out}: {existing} is not a folder")
-    try:
-        with tempfile.NamedTemporaryFile(dir=existing, prefix=".teabot-probe-"):
-            pass
-    except OSError as exc:
-        raise UnwritableFolder(f"{option} {out}: cannot write into {existing} ({exc.strerror})") from None
+    _probe(existing, f"{option} {out}")
     return out
 
 
@@ -77,12 +73,17 @@ def check_writable_file(path: Path, option: str = "--out") -> Path:
     folder = path.parent
     if not folder.is_dir():
         raise UnwritableFolder(f"{option} {path}: folder {folder} does not exist")
+    _probe(folder, f"{option} {path}")
+    return path
+
+
+def _probe(folder: Path, what: str) -> None:
+    """Create and remove a file in ``folder``: whether it takes one (permission bits say nothing to root)."""
     try:
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".teabot-probe-"):
             pass
     except OSError as exc:
-        raise UnwritableFolder(f"{option} {path}: cannot write into {folder} ({exc.strerror})") from None
-    return path
+        raise UnwritableFolder(f"{what}: cannot write into {folder} ({exc.strerror})") from None
 
 
 def _new_temporary(folder: Path, name: str, suffix: str) -> Path:
