@@ -27,6 +27,10 @@ from tasks.task import rollout
 # The largest study generated: a limit, so that a typo (--trials 100000: 1.4 GB, 78 s) is an
 # error at once, not a long silence; the learners' benchmarks tile studies beyond it.
 MAX_DEMONSTRATIONS = 10_000
+# The largest motion-noise factor of a study (and of teabot execute --noise): ten times the
+# documented human. Beyond about 20 the primitives' waypoints leave the workspace and their
+# speeds collapse (--noise 1e6 failed deep inside the motion layer, naming max_speed).
+MAX_NOISE_SCALE = 10.0
 
 # Spawn-key prefixes of the random streams.
 _TRIAL_STREAM, _ADVERSARY_STREAM, _SIM_STREAM = 1, 2, 3
@@ -91,8 +95,8 @@ class StudyDesign:
     def __post_init__(self) -> None:
         _require_integer("trials", self.trials, minimum=1)
         _require_integer("seed", self.seed, minimum=0)
-        if not (self.noise >= 0.0 and np.isfinite(self.noise)):
-            raise ValueError(f"the noise scale must be a finite number >= 0, got {self.noise}")
+        if not 0.0 <= self.noise <= MAX_NOISE_SCALE:  # (a NaN fails too)
+            raise ValueError(f"the noise scale must be within 0 ... {MAX_NOISE_SCALE:g}, got {self.noise}")
         if self.hesitation is not None and not 0.0 <= self.hesitation <= 1.0:
             raise ValueError(f"the hesitation rate is a probability per action in [0, 1], got {self.hesitation}")
         people = self.people  # checks the participants

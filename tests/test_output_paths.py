@@ -75,3 +75,15 @@ def test_a_negative_seed_is_refused_by_name(argv, capsys) -> None:
     with pytest.raises(SystemExit) as exit_info:
         main(argv)
     assert exit_info.value.code == 2 and "--seed: must be >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["execute", "--actions", "add_sugar", "--noise", "1e6"], "--noise must be within 0 ... 10"),
+    (["execute", "--actions", "add_sugar", "--noise", "nan"], "--noise must be within 0 ... 10"),
+    (["demos", "--noise", "1e6"], "noise scale must be within 0 ... 10"),
+])
+def test_a_noise_scale_beyond_the_physical_is_refused_by_name_before_any_work(argv, message, tmp_path,
+                                                                              capsys) -> None:
+    out = tmp_path / ("d.jsonl" if argv[0] == "demos" else "run")
+    assert main([*argv, "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err and not out.exists()

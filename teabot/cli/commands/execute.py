@@ -9,7 +9,6 @@ and exits 0 only if every action succeeded.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 from contextlib import nullcontext
 from pathlib import Path
@@ -57,8 +56,10 @@ def parse_actions(text: str) -> list[str]:
 
 
 def validate_noise(scale: float) -> float:
-    if not math.isfinite(scale) or scale < 0:
-        raise UsageError(f"--noise must be a finite number >= 0, got {scale}")
+    from tasks.study import MAX_NOISE_SCALE
+
+    if not 0.0 <= scale <= MAX_NOISE_SCALE:  # (a NaN fails too)
+        raise UsageError(f"--noise must be within 0 ... {MAX_NOISE_SCALE:g}, got {scale}")
     return scale
 
 
