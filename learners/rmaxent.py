@@ -49,10 +49,13 @@ class _LogLinearPolicy(DemoEstimator):
 
     model_termination: bool
 
-    def _prepare(self, demos: Sequence[Demo]) -> tuple[Sequence[Demo], StackedDemos]:
-        """Check the demonstrations (before anything is dropped) and stack what is learned from."""
+    def _prepare(self, demos: Sequence[Demo], stacked: StackedDemos | None = None
+                 ) -> tuple[Sequence[Demo], StackedDemos]:
+        """Check the demonstrations (before anything is dropped) and stack what is learned from;
+        ``stacked``: the demonstrations as given, already checked and stacked."""
         n_actions = self.features.n_actions
-        stacked = stack_demos(demos, n_actions)
+        if stacked is None:
+            stacked = stack_demos(demos, n_actions)
         if hasattr(self._feature_prototype(), "fit_stacked") and (
                 not self.model_termination or np.all(stacked.has_next[np.cumsum(stacked.lengths) - 1])):
             # the same steps as below, selected on the stacked arrays (the map needs no lists)
@@ -254,10 +257,11 @@ class RMaxEnt(_LogLinearPolicy):
             raise ValueError(f"auto_tolerance must be a number >= 0, got {self.auto_tolerance!r}")
         if self.n_restarts < 0 or self.n_swap_tries < 0:
             raise ValueError(f"n_restarts and n_swap_tries must be >= 0, got {self.n_restarts}, {self.n_swap_tries}")
+        as_given = stack_demos(demos, self.features.n_actions)
         if self.detector == "invariants":
             # the rules are read off the demonstrations as given (hesitations and all)
-            table = RuleTable.from_stacked(stack_demos(demos, self.features.n_actions), self.features.n_actions)
-        demos, stacked = self._prepare(demos)
+            table = RuleTable.from_stacked(as_given, self.features.n_actions)
+        demos, stacked = self._prepare(demos, as_given)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
         build = self._builder(demos, stacked)

@@ -192,7 +192,12 @@ def _load_json(text: str) -> Any:
 
 
 def _nesting(text: str) -> int:
-    """How deep arrays and objects nest in a JSON text (brackets inside strings do not count)."""
+    """How deep arrays and objects nest in a JSON text (brackets inside strings do not count), or,
+    for a text with at most :data:`MAX_NESTING` opening brackets, their count: it cannot nest
+    deeper, and such a text (every ordinary line) is not scanned character by character."""
+    opening = text.count("[") + text.count("{")
+    if opening <= MAX_NESTING:
+        return opening
     depth = deepest = 0
     in_string = escaped = False
     for char in text:

@@ -109,11 +109,10 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
 
     from tasks import ACTIONS
     from tasks.oracle import correct_actions
-    from teabot.run.learning import TRUST_THRESHOLD, plan_makes_tea, plan_tea
+    from teabot.experiments.detection import detection_scores
+    from teabot.run.learning import plan_makes_tea, plan_tea
 
-    adversarial = np.array([demo.label == "adversarial" for demo in demos])
-    flagged = np.asarray(learner.weights_) < TRUST_THRESHOLD
-    hits = int(np.sum(flagged & adversarial))
+    flags = detection_scores(learner.weights_, [demo.label for demo in demos])
     visited = [state for demo in demos if demo.label == "correct" for state in demo.states if correct_actions(state)]
     accuracy = expected_accuracy = math.nan
     if visited:
@@ -127,8 +126,8 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
         expected_accuracy = float(np.mean(np.sum(proba * right, axis=1)[rows]))
     return {
         "n_trusted": float(getattr(learner, "n_trusted_", len(demos))),
-        "precision": hits / flagged.sum() if flagged.any() else math.nan,
-        "recall": hits / adversarial.sum() if adversarial.any() else math.nan,
+        "precision": flags["precision"],
+        "recall": flags["recall"],
         "plan_ok": int(plan_makes_tea(plan_tea(learner))),
         "accuracy": accuracy,
         "expected_accuracy": expected_accuracy,
