@@ -13,9 +13,10 @@ coordinate or an action means. Two kinds of rule are read off the demonstrations
   set of coordinates that a majority of the demonstrations end with; a
   demonstration that ends without one of them has not done what the others do.
 * **Order rules** ``a after j``: when ``a``'s lasting step happened, coordinate ``j`` was
-  set. ``j`` ranges over the coordinates that some action sets and none is ever seen to
-  clear: a coordinate that can be undone (stirring, undone by the next ingredient) is no
-  progress that a later step could need. A demonstration breaks the rule when ``a``'s
+  set. ``j`` ranges over the coordinates that some action sets and no action undoes (clears
+  in most of its steps): a coordinate that can be undone (stirring, undone by the next
+  ingredient) is no progress that a later step could need; one that fell once by a drift
+  of the physics still is. A demonstration breaks the rule when ``a``'s
   effect lasted but came about while ``j`` was not yet set.
 
 Habits and mistakes differ in how the demonstrations agree on a rule. A habit — an order
@@ -88,8 +89,7 @@ class RuleTable:
         before = stacked.states > 0.5
         after = stacked.next_states > 0.5
         coords = sorted({e for e in effects if e >= 0})
-        cleared = np.any(before & ~after & stacked.has_next[:, None], axis=0)  # (n,): ever seen to fall 1 -> 0
-        preconditions = [j for j in coords if not cleared[j]]
+        preconditions = [j for j in coords if not _undone_by_an_action(stacked, before, after, j, n_actions)]
         rules: list[tuple[str, int, int]] = []
         applies: list[np.ndarray] = []
         broken: list[np.ndarray] = []
@@ -116,6 +116,20 @@ class RuleTable:
                    applies=np.array(applies, dtype=bool).T.reshape(shape),
                    broken=np.array(broken, dtype=bool).T.reshape(shape),
                    effects=tuple(effects))
+
+
+def _undone_by_an_action(stacked: StackedDemos, before: np.ndarray, after: np.ndarray, j: int,
+                         n_actions: int) -> bool:
+    """Whether some action clears coordinate j (1 → 0) in at least half of its steps taken with j
+    set: part of the task's dynamics (an ingredient undoes the stirring), unlike a rare drift of
+    the physics (a kettle that cooled below the threshold once), which must not cost the
+    coordinate its order rules."""
+    known = stacked.has_next & before[:, j]
+    for a in range(n_actions):
+        steps = known & (stacked.actions == a)
+        if steps.any() and np.mean(~after[steps, j]) >= 0.5:
+            return True
+    return False
 
 
 def missed_goal(table: RuleTable) -> np.ndarray:

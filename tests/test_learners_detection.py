@@ -259,3 +259,24 @@ def test_the_order_rules_look_at_the_step_whose_effect_lasts() -> None:
     assert broken[1] == broken[0]
     assert broken[2] - broken[0] == {("after", ACTION_INDEX["add_water"], BIT_INDEX["water_hot"])}
     assert broken[0] - broken[2] == {("after", ACTION_INDEX["switch_kettle"], BIT_INDEX["cup_water"])}
+
+
+def test_a_bit_that_drifts_back_once_keeps_its_order_rules() -> None:
+    """Robot-performed demonstrations can lose a bit by the physics: here the kettle's water
+    cools below the threshold during a hesitation and the demonstrator boils it again. That one
+    drift must not cost water_hot its order rules (cold water must still be caught), and the
+    demonstration that re-boiled is correct tea."""
+    demos = generate_study(adversarial=3, kind="cold", spread="random", seed=360, hesitation=0.1)
+    arrays = demo_arrays(demos)
+    drifted = next(i for i, d in enumerate(demos) if d.label == "correct")
+    states, actions = arrays[drifted]
+    hot, switch = BIT_INDEX["water_hot"], ACTION_INDEX["switch_kettle"]
+    after = int(np.flatnonzero(actions == switch)[0]) + 1  # the step after the kettle boiled
+    cooled = states[after].copy()
+    cooled[hot] = 0
+    states = np.vstack([states[:after + 1], cooled, states[after:]])  # ... hesitate (it cools), boil again, ...
+    actions = np.concatenate([actions[:after], [ACTION_INDEX["do_nothing"], switch], actions[after:]])
+    arrays[drifted] = (states, actions)
+    learner = learners.RMaxEnt(learners.PrecedenceFeatures(7), n_trusted=33, detector="invariants",
+                               skip_idle_steps=True, model_termination=True).fit(arrays)
+    assert flags(learner.weights_) == wrong_ids(demos)
