@@ -72,7 +72,8 @@ def write_demos(path: str | os.PathLike[str], demos: Iterable[Demonstration]) ->
     """Write ``demos`` to ``path`` atomically: the file appears whole or not at all.
 
     Raises ``ValueError`` for duplicate ids or a ``meta`` that JSON cannot hold
-    exactly (NaN, infinities, non-string keys, objects); ``path`` is then untouched.
+    exactly (NaN, infinities, non-string keys, objects), and an ``OSError`` naming ``path``
+    when the disk refuses it (full, EIO); ``path`` is then untouched.
     """
     demos = list(demos)
     if not demos:
@@ -88,17 +89,22 @@ def write_demos(path: str | os.PathLike[str], demos: Iterable[Demonstration]) ->
         except (TypeError, ValueError) as exc:
             raise ValueError(f"demonstration {demo.id!r}: meta is not plain JSON: {exc}") from exc
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".teabot-", suffix=".tmp")  # short: the name may be long
-    umask = os.umask(0)
-    os.umask(umask)
-    os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes the file private; a study is an ordinary file
     try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as out:
-            out.write("\n".join(lines) + "\n")
-        os.replace(tmp, target)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".teabot-", suffix=".tmp")  # short: the name may be long
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes the file private; a study is an ordinary file
+        try:
+            with os.fdopen(fd, "w", encoding="ascii", newline="\n") as out:
+                out.write("\n".join(lines) + "\n")
+            os.replace(tmp, target)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    except OSError as exc:  # a full disk, EIO: named by the file asked for, not the temporary (or none)
+        if exc.filename == str(target):
+            raise
+        raise OSError(exc.errno, exc.strerror or str(exc), str(target)) from exc
 
 
 def read_demos(path: str | os.PathLike[str]) -> list[Demonstration]:

@@ -83,7 +83,7 @@ def test_seed_0_makes_tea_and_distrusts_exactly_the_adversaries(seed0_run: tuple
 def test_seed_0_recording_is_valid_and_holds_the_episode(seed0_run: tuple[int, str, dict[str, Any], Path]) -> None:
     _, _, report, out = seed0_run
     path = out / "episode.rrd"
-    assert report["recording"] == str(path)
+    assert report["recording"] == {"path": str(path), "complete": True, "error": None}
     result = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = recording_summary(path)

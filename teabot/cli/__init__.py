@@ -4,20 +4,35 @@ Each module in :mod:`teabot.cli.commands` exposes ``register(subparsers)``, whic
 parser and sets ``func(args) -> int``. Modules import their heavy dependencies
 (MuJoCo, scipy, Rerun) inside ``func`` so that ``teabot --help`` stays instant.
 
-Bad input is a :class:`UsageError`: one line on stderr and exit code 2, never a traceback.
-A command turns the libraries' own ``ValueError`` into one only around the validation of
-its arguments (:func:`bad_input`); anywhere else an exception is a bug, reported with its
-traceback and exit code 1.
+Exit codes (:data:`EXIT_CODES`; ``teabot --help`` lists them):
+
+- 0: done; 1: the physics said no (no tea, an action failed) — and nothing else;
+- 2: bad input, a :class:`UsageError`: one line on stderr, never a traceback. A command
+  turns the libraries' own ``ValueError`` into one only around the validation of its
+  arguments (:func:`bad_input`);
+- 3: an I/O failure (``OSError``: a full disk, EIO, a permission refused after the
+  checks, a recording whose file could not be finished): one line naming the file;
+- 4: a bug (any other exception): one line, and the traceback written to a log file whose
+  path the line names (with ``--debug``, printed instead);
+- 130 / 143: interrupted by SIGINT (Ctrl-C) / SIGTERM, which is handled like SIGINT: a run
+  or an execution writes its report, marked interrupted, and keeps the partial recording.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
+import tempfile
+import time
+import traceback
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator, Sequence
+
+from teabot.run.interrupts import interruption, sigterm_as_interrupt
 
 # The modules that register the subcommands, in the order ``teabot --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -29,7 +44,17 @@ COMMAND_MODULES: tuple[str, ...] = (
     "teabot.cli.commands.experiment",
 )
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_IO, EXIT_BUG = 0, 1, 2, 3, 4
+EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM  # the shell's convention
+EXIT_CODES: dict[int, str] = {
+    EXIT_OK: "done",
+    EXIT_FAILED: "the physics said no: no tea, or an action failed",
+    EXIT_USAGE: "bad input (one line on stderr, nothing written)",
+    EXIT_IO: "an I/O failure: full disk, EIO, ... (one line naming the file)",
+    EXIT_BUG: "a bug in teabot (one line; the traceback in the log file it names, or on stderr with --debug)",
+    EXIT_INTERRUPTED: "interrupted by SIGINT (Ctrl-C); a run's report says so",
+    EXIT_TERMINATED: "terminated by SIGTERM, handled like SIGINT",
+}
 
 
 class UsageError(Exception):
@@ -84,30 +109,84 @@ def register_modules(sub: argparse._SubParsersAction, module_names: Sequence[str
         importlib.import_module(module_name).register(sub)
 
 
+DEBUG_HELP = "print the traceback of an internal or I/O error on stderr (default: a log file for a bug)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="teabot",
         description="A simulated ABB YuMi learns to make tea from untrustworthy demonstrations (R-MaxEnt).",
+        epilog="exit codes: " + "; ".join(f"{code} {meaning}" for code, meaning in EXIT_CODES.items()),
     )
+    parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     register_modules(sub, COMMAND_MODULES)
+    for command in sub.choices.values():  # ``teabot run --debug`` as well as ``teabot --debug run``
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=DEBUG_HELP)
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    import os
+def io_failure(exc: OSError) -> str:
+    """An ``OSError`` in one line: what failed on which file (``ENOSPC`` and the like by name)."""
+    import errno
 
+    code = f" [{errno.errorcode[exc.errno]}]" if exc.errno in errno.errorcode else ""
+    what = exc.strerror or str(exc) or type(exc).__name__
+    return f"{exc.filename}: {what}{code}" if exc.filename is not None else f"{what}{code}"
+
+
+def bug_log(command: str) -> Path | None:
+    """Write the current exception's traceback to a fresh log file; its path (``None`` if even that failed)."""
+    name = f"teabot-{command}-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.log"
+    path = Path(os.environ.get("TEABOT_LOG_DIR") or tempfile.gettempdir()) / name
+    try:
+        path.write_text(traceback.format_exc())
+    except OSError:
+        return None
+    return path
+
+
+def recording_failed(command: str, status: object, report: Path | None) -> int:
+    """Say in one line that a recording (a :class:`teabot.recording.closing.RecordingStatus`) could not be
+    written whole, where what there is of it lies and where the report is; :data:`EXIT_IO`."""
+    where = f"; the report says so: {report}" if report is not None else ""
+    sys.stderr.write(
+        f"teabot {command}: I/O error: the recording could not be written whole ({status.error}); "  # type: ignore[attr-defined]
+        f"what there is of it: {status.path}{where}\n"  # type: ignore[attr-defined]
+    )
+    return EXIT_IO
+
+
+def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless by default: the recorder and render draw offscreen
     parser = build_parser()
     args = parser.parse_args(argv)
+    prefix = f"teabot {args.command}"
+    os.environ.setdefault("RUST_LOG", "off")  # Rerun's own log lines: a failed recording is reported in one line
     try:
-        return int(args.func(args))
+        with sigterm_as_interrupt():
+            return int(args.func(args))
     except UsageError as exc:
-        sys.stderr.write(f"teabot {args.command}: error: {exc}\n")
+        sys.stderr.write(f"{prefix}: error: {exc}\n")
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        sys.stderr.write("teabot: interrupted\n")
-        return 130
+    except KeyboardInterrupt as exc:
+        signal_name = interruption(exc)
+        sys.stderr.write(f"{prefix}: interrupted ({signal_name})\n")
+        return EXIT_TERMINATED if signal_name == "SIGTERM" else EXIT_INTERRUPTED
+    except OSError as exc:
+        if args.debug:
+            traceback.print_exc()
+        sys.stderr.write(f"{prefix}: I/O error: {io_failure(exc)}\n")
+        return EXIT_IO
+    except Exception as exc:  # noqa: BLE001 - anything else is a bug: one line, the traceback kept
+        if args.debug:
+            traceback.print_exc()
+            where = "traceback above"
+        else:
+            log = bug_log(args.command)
+            where = f"traceback in {log}" if log is not None else "rerun with --debug for the traceback"
+        sys.stderr.write(f"{prefix}: internal error (a bug): {type(exc).__name__}: {shown(str(exc))[:300]}; {where}\n")
+        return EXIT_BUG
 
 
 if __name__ == "__main__":

@@ -44,6 +44,7 @@ from tasks.task import ACTIONS, BITS
 from teabot.recording.blueprint import default_blueprint
 from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer
 from teabot.recording.camera import DeferredCamera
+from teabot.recording.closing import RecordingStatus, finish_stream
 from teabot.recording.geometry import entity_name, xyzw, geometry_archetypes, visible_geoms
 
 ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
@@ -138,6 +139,9 @@ class Recorder:
         self.camera_rate = RateLimiter(camera_hz)
         self.flush_every = flush_every
         self.closed = False
+        self.complete = False  # after close: the episode ran to its end and every byte reached the file
+        self.error: str | None = None  # after close: why the file is not whole (a full disk), if it is not
+        self.written = self.partial_path  # the file that holds the recording (``path`` once complete)
         started = time.perf_counter()
 
         # The camera first: an unknown camera name fails before any file is opened.
@@ -330,25 +334,38 @@ class Recorder:
     def close(self, complete: bool = True) -> Path:
         """Log the final frame, send everything, and move the finished file to :attr:`path`; the
         path of the file. ``complete=False`` (the episode was interrupted or raised): the file
-        keeps its ``.partial`` name, so that a truncated recording never looks like a whole one."""
+        keeps its ``.partial`` name, so that a truncated recording never looks like a whole one.
+
+        A file that could not be written whole (a full disk, EIO) never raises and never waits
+        (:func:`teabot.recording.closing.finish_stream`): it keeps its ``.partial`` name and
+        :attr:`error` says why; :meth:`status` is what a report says of it."""
         if self.closed:
-            return self.path if self.path.exists() else self.partial_path
+            return self.written
         self.env.remove_observer(self.observe)
-        t = float(self.env.sim_time)
-        self._sample_kinematics(t)
-        self._log_state(t)
-        if self.camera is not None:
-            self.camera.take(t, self.env.data)
-            self.camera.draw(self.stream)
-            self.camera.close()
-        self._flush()
         self.closed = True
-        self.stream.flush()
-        self.stream.disconnect()
-        if not complete:
-            return self.partial_path
-        os.replace(self.partial_path, self.path)
-        return self.path
+        try:
+            t = float(self.env.sim_time)
+            self._sample_kinematics(t)
+            self._log_state(t)
+            if self.camera is not None:
+                self.camera.take(t, self.env.data)
+                self.camera.draw(self.stream)
+                self.camera.close()
+            self._flush()
+        finally:  # the file is closed, bounded, whatever happened above
+            self.error = finish_stream(self.stream, self.path.parent)
+        if complete and self.error is None:
+            try:
+                os.replace(self.partial_path, self.path)
+                self.written = self.path
+            except OSError as exc:
+                self.error = f"cannot rename {self.partial_path.name} to {self.path.name}: {exc.strerror}"
+        self.complete = complete and self.error is None
+        return self.written
+
+    def status(self, interrupted: str | None = None) -> RecordingStatus:
+        """How the recording ended (after :meth:`close`), for a report; ``interrupted`` names the signal."""
+        return RecordingStatus(self.written, self.complete, self.error, interrupted)
 
     def __enter__(self) -> Recorder:
         return self

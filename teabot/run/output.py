@@ -13,9 +13,9 @@ import csv
 import json
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
-
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 
 class UnwritableFolder(ValueError):
@@ -98,18 +98,33 @@ def _new_temporary(folder: Path, name: str, suffix: str) -> Path:
     return Path(temporary)
 
 
+@contextmanager
+def writing(target: Path) -> Iterator[None]:
+    """Inside: an ``OSError`` (a full disk, EIO, ...) names ``target``, the file the user asked for.
+
+    A failed ``write`` names no file at all, and a failed temporary names a hidden name the
+    user never gave; the CLI prints the file this says (exit code 3)."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename == str(target):
+            raise
+        raise OSError(exc.errno, exc.strerror or str(exc), str(target)) from exc
+
+
 def write_atomically(path: Path, write: Callable[[Path], None]) -> None:
     """Call ``write(temporary)`` and rename the result to ``path``.
 
     The temporary file sits next to ``path`` and keeps its suffix (matplotlib and PIL
-    read the format off it); it is removed if ``write`` fails.
+    read the format off it); it is removed if ``write`` fails. An ``OSError`` names ``path``.
     """
-    temporary = _new_temporary(path.parent, path.name, path.suffix)
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
+    with writing(path):
+        temporary = _new_temporary(path.parent, path.name, path.suffix)
+        try:
+            write(temporary)
+            os.replace(temporary, path)
+        finally:
+            temporary.unlink(missing_ok=True)
 
 
 def write_json_atomically(path: Path, payload: Mapping[str, Any]) -> None:
@@ -124,17 +139,28 @@ def write_json_atomically(path: Path, payload: Mapping[str, Any]) -> None:
 def write_results(out: Path, rows: Any, writers: Mapping[str, Callable[[Any, Path], None]]) -> list[Path]:
     """Write each ``name: writer(rows, path)`` into ``out``, all staged before any is renamed.
 
-    Either every file of a study appears, or (on a failure while writing) none of them.
+    Either every file of a study appears, or (on a failure while writing) none of them; an
+    ``OSError`` names the file being written.
     """
-    out.mkdir(parents=True, exist_ok=True)
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
     staged: dict[Path, Path] = {}
     try:
         for name, write in writers.items():
             target = out / name
-            staged[target] = _new_temporary(out, name, target.suffix)
-            write(rows, staged[target])
-        for target, temporary in staged.items():
-            os.replace(temporary, target)
+            with writing(target):
+                staged[target] = _new_temporary(out, name, target.suffix)
+                write(rows, staged[target])
+        placed: list[Path] = []
+        try:
+            for target, temporary in staged.items():
+                with writing(target):
+                    os.replace(temporary, target)
+                placed.append(target)
+        except OSError:  # a rename refused (EIO): take back those already in place, none is left
+            for target in placed:
+                target.unlink(missing_ok=True)
+            raise
     finally:
         for temporary in staged.values():
             temporary.unlink(missing_ok=True)
@@ -153,8 +179,38 @@ def csv_writer(columns: Sequence[str]) -> Callable[[Sequence[Mapping[str, Any]],
     return write
 
 
+# Bytes kept free for a run's report while its recording is written (a report of the default
+# study is ~10 kB; one of 10 000 demonstrations ~0.6 MB, beyond this only on an already full disk).
+RESERVE_BYTES = 256 * 1024
+RESERVE_NAME = ".teabot-reserve"
+
 # What a run or an execution writes into its folder: a folder holds the files of one run.
-RUN_FILES: tuple[str, ...] = ("report.json", "episode.rrd", "episode.rrd.partial")
+RUN_FILES: tuple[str, ...] = ("report.json", "episode.rrd", "episode.rrd.partial", RESERVE_NAME)
+
+
+class SpaceReserve:
+    """A file of :data:`RESERVE_BYTES` zeros that keeps room on the disk for the report.
+
+    A recording that fills the disk (ENOSPC) would leave no room for ``report.json``, the one
+    file that says what happened; so a run claims the room first (before any work: a disk
+    already full fails here, at once, exit 3) and gives it back with :meth:`release` just
+    before it writes the report."""
+
+    def __init__(self, folder: Path, size: int = RESERVE_BYTES) -> None:
+        self.path = folder / RESERVE_NAME
+        with writing(folder / "report.json"):  # what it is for: the message names the report
+            try:
+                with self.path.open("wb") as handle:
+                    handle.write(bytes(size))
+                    handle.flush()
+                    os.fsync(handle.fileno())
+            except BaseException:
+                self.path.unlink(missing_ok=True)
+                raise
+
+    def release(self) -> None:
+        """Give the room back (idempotent)."""
+        self.path.unlink(missing_ok=True)
 
 
 def clear_previous_run(folder: Path) -> None:

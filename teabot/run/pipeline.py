@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from tasks import KINDS, SOURCES, SPREADS
+from teabot.run.interrupts import Progress, interruption, write_interrupted_report
 
 Echo = Callable[[str], None]  # where the progress lines go (``print`` by default, ``None``: nowhere)
 _print = functools.partial(print, flush=True)
@@ -138,6 +139,7 @@ class RunResult:
     report: dict[str, Any]
     recording: Path | None = None
     seconds: dict[str, float] = field(default_factory=dict)
+    recording_status: Any = None  # teabot.recording.closing.RecordingStatus: whole, or .partial and why
 
     @property
     def success(self) -> bool:
@@ -158,19 +160,28 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
         f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
         f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
     )
-    with clock.stage("generate"):
-        demos = generate_demonstrations(config, say)
-    say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
-    learned = learn(config, demos, clock, say)
-    episode, recorder = execute(config, learned, demos, clock, say)
+    progress = Progress()
+    try:
+        with clock.stage("generate"):
+            demos = progress.demos = generate_demonstrations(config, say)
+        say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
+        learned = progress.learned = learn(config, demos, clock, say)
+        episode, recorder = execute(config, learned, demos, clock, say, progress)
+    except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: what was done is reported, marked so
+        write_interrupted_report(config, progress, clock.seconds, interruption(interrupt), say)
+        raise
+    except BaseException:  # a bug: no room kept for a report that will not be written
+        progress.release()
+        raise
     report = build_report(config, demos, learned, episode, recorder, clock)
+    progress.release()
     if config.out is not None:
         from teabot.run.output import write_json_atomically
 
         write_json_atomically(config.out / "report.json", report)
     summarise(episode, clock.seconds, config, recorder, say)
     return RunResult(config, demos, learned, episode, report, recorder.path if recorder is not None else None,
-                     clock.seconds)
+                     clock.seconds, recorder.status() if recorder is not None else None)
 
 
 def generate_demonstrations(config: RunConfig, say: Echo) -> list[Any]:
@@ -244,30 +255,41 @@ def step_line(step: Any) -> str:
     return f"    {name:<24} {verdict:<24} {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated"
 
 
-def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch, say: Echo) -> tuple[Any, Any]:
+def execute(
+    config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch, say: Echo, progress: Progress | None = None
+) -> tuple[Any, Any]:
     """Make the tea closed-loop on a fresh scene, recorded when ``config.record`` and ``config.out``.
 
     Stage ``execute`` is the closed loop less the recorder's own time, which is stage ``record``.
-    Returns the :class:`teabot.run.closed_loop.ClosedLoopEpisode` and the recorder (or ``None``).
+    Returns the :class:`teabot.run.closed_loop.ClosedLoopEpisode` and the recorder (or ``None``);
+    ``progress`` follows the steps and the recorder as they come (for a report if interrupted).
     """
+    progress = progress if progress is not None else Progress()
+
+    def on_step(step: Any) -> None:
+        progress.steps.append(step)
+        say(step_line(step))
+
     from teabot.run.closed_loop import ClosedLoopExecutor
     from teabot.world.env import TeaEnv
 
     if config.out is not None:
-        from teabot.run.output import clear_previous_run
+        from teabot.run.output import SpaceReserve, clear_previous_run
 
         config.out.mkdir(parents=True, exist_ok=True)
         clear_previous_run(config.out)
+        progress.cleared = True
+        progress.reserve = SpaceReserve(config.out)  # room for the report, should the recording fill the disk
     say(f"[4/4] making tea on the simulated YuMi, closed loop (scene seed {config.seed}):")
     with clock.stage("execute"):
         env = TeaEnv(seed=config.seed)
-        recorder = open_recorder(config, env)
+        recorder = progress.recorder = open_recorder(config, env)
         with recorder if recorder is not None else nullcontext():
             if recorder is not None:
                 labels = [d.label for d in demos]
                 recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged, labels)
             executor = ClosedLoopExecutor(learned.policy, max_attempts=config.max_attempts)
-            episode = executor.run(env, listener=recorder, on_step=lambda step: say(step_line(step)))
+            episode = executor.run(env, listener=recorder, on_step=on_step)
             if recorder is not None:
                 recorder.note(
                     f"{'TEA MADE' if episode.success else 'NO TEA'}: {episode.stop_reason}",
@@ -292,9 +314,11 @@ def open_recorder(config: RunConfig, env: Any) -> Any:
 
 
 def build_report(
-    config: RunConfig, demos: list[Any], learned: Learned, episode: Any, recorder: Any, clock: Stopwatch
+    config: RunConfig, demos: list[Any], learned: Learned, episode: Any, recorder: Any, clock: Stopwatch,
+    interrupted: str | None = None,
 ) -> dict[str, Any]:
-    """``report.json``: the outcome, what was executed, what the learner concluded, the timings."""
+    """``report.json``: the outcome, what was executed, what the learner concluded, the timings, and
+    the recording: its file, whether it is whole and if not why (``interrupted``: by which signal)."""
     return {
         "success": episode.success,
         "stop_reason": episode.stop_reason,
@@ -313,7 +337,7 @@ def build_report(
             "participants": config.participants, "trials": config.trials, "adversarial": config.adversarial,
             "kind": config.kind, "spread": config.spread, "source": config.source,
         },
-        "recording": str(recorder.path) if recorder is not None else None,
+        "recording": recorder.status(interrupted).to_dict() if recorder is not None else None,
         "timings": {name: round(seconds, 4) for name, seconds in clock.seconds.items()},
     }
 
@@ -329,5 +353,7 @@ def summarise(episode: Any, seconds: dict[str, float], config: RunConfig, record
     say("    wall time: " + ", ".join(f"{name} {value:.2f} s" for name, value in seconds.items()))
     if config.out is not None:
         say(f"    report: {config.out / 'report.json'}")
-    if recorder is not None:
+    if recorder is not None and recorder.complete:
         say(f"    recording: {recorder.path} — open it with: rerun {recorder.path}")
+    elif recorder is not None:
+        say(f"    recording NOT complete ({recorder.error}): what there is of it is {recorder.written}")

@@ -14,8 +14,9 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from tasks.task import ACTIONS, validate_action
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, seed_value
-from teabot.run.output import check_writable_folder, clear_previous_run, write_json_atomically
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed, seed_value
+from teabot.run.interrupts import interruption
+from teabot.run.output import SpaceReserve, check_writable_folder, clear_previous_run, write_json_atomically
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -81,18 +82,28 @@ def run(args: argparse.Namespace) -> int:
     from teabot.run.execution import execute_action
 
     env = TeaEnv(seed=args.seed)
+    reserve = None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         clear_previous_run(out)
+        reserve = SpaceReserve(out)  # room for the report, should the recording fill the disk
     executed = []
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
-    with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
-        for action in actions:
-            outcome = execute_action(env, action, noise, recorder)
-            executed.append({"action": action, **outcome.to_dict()})
-            verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
-            print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
-    all_ok = all(step["ok"] for step in executed)
+    recorder, interrupted = None, None
+    try:
+        with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
+            for action in actions:
+                outcome = execute_action(env, action, noise, recorder)
+                executed.append({"action": action, **outcome.to_dict()})
+                verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
+                print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: what was done is still reported, marked so
+        interrupted = exc
+    except BaseException:  # a bug: no room kept for a report that will not be written
+        if reserve is not None:
+            reserve.release()
+        raise
+    all_ok = interrupted is None and all(step["ok"] for step in executed)
     if out is not None:
         report = {
             "seed": args.seed,
@@ -101,7 +112,16 @@ def run(args: argparse.Namespace) -> int:
             "final_state": list(env.state()),
             "water_temperature": env.water_temperature(),
             "executed": executed,
+            "recording": recorder.status(interruption(interrupted) if interrupted else None).to_dict()
+            if recorder is not None else None,
         }
+        if interrupted is not None:
+            report["interrupted"] = interruption(interrupted)
+        reserve.release()  # type: ignore[union-attr]  # made with the folder
         write_json_atomically(out / "report.json", report)
         print(f"wrote {out / 'report.json'}")
+    if interrupted is not None:
+        raise interrupted
+    if recorder is not None and not recorder.complete:
+        return recording_failed("execute", recorder.status(), out / "report.json" if out is not None else None)
     return EXIT_OK if all_ok else EXIT_FAILED

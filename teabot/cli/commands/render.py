@@ -31,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.out.suffix.lower() != ".png":
         raise UsageError(f"--out must be a .png file, got {str(args.out)!r}")
-    from teabot.run.output import UnwritableFolder, check_writable_file
+    from teabot.run.output import UnwritableFolder, check_writable_file, write_atomically
 
     with bad_input(UnwritableFolder):
         check_writable_file(args.out)
@@ -54,12 +54,7 @@ def run(args: argparse.Namespace) -> int:
     with mujoco.Renderer(env.model, height=args.height, width=args.width) as renderer:
         renderer.update_scene(env.data, camera=args.camera)
         pixels = renderer.render()
-    # Write next to the target and rename, so that a failure never leaves half a file.
-    temporary = args.out.with_name(f".{args.out.name}.{os.getpid()}.tmp")
-    try:
-        Image.fromarray(pixels).save(temporary, format="PNG")
-        os.replace(temporary, args.out)
-    finally:
-        temporary.unlink(missing_ok=True)
+    # Written next to the target and renamed, so that a failure never leaves half a file.
+    write_atomically(args.out, lambda temporary: Image.fromarray(pixels).save(temporary, format="PNG"))
     print(f"wrote {args.out} ({args.width} x {args.height}, camera {args.camera}, seed {args.seed})")
     return EXIT_OK

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from tasks import KINDS, SOURCES, SPREADS
-from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path
+from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed
 from teabot.cli.choices import LEARNERS
 
 if TYPE_CHECKING:
@@ -95,4 +95,8 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the recorder's camera
     from teabot.run.pipeline import run_tea
 
-    return EXIT_OK if run_tea(config).success else EXIT_FAILED
+    result = run_tea(config)
+    status = result.recording_status
+    if status is not None and not status.complete:
+        return recording_failed("run", status, config.out / "report.json")
+    return EXIT_OK if result.success else EXIT_FAILED
