@@ -26,9 +26,12 @@ from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.drop import add_sugar, add_teabag
 from teabot.primitives.idle import do_nothing
-from teabot.primitives.outcome import NOT_IN_CUP, NOT_POURED, NOT_STIRRED, STUCK, TIMEOUT, Outcome
+from teabot.primitives.outcome import (
+    KNOCKED_OVER, NOT_IN_CUP, NOT_POURED, NOT_STIRRED, STUCK, TIMEOUT, UNSTABLE, Outcome,
+)
 from teabot.primitives.pour import add_milk, add_water
 from teabot.primitives.recovery import recover
+from teabot.primitives.sanity import NEEDS, STANDING, describe_lying, lying, new_warnings, warning_counts
 from teabot.primitives.segments import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
@@ -110,7 +113,10 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     ``noise``: ``None`` or 0 runs the clean script; a scale (>= 0) perturbs waypoints, speeds
     and pour angles (:class:`teabot.primitives.noise.MotionNoise`, drawing from ``env.rng``).
     Raises ``ValueError`` for an unknown action or a negative noise scale, never for a
-    physical failure.
+    physical failure. Whatever the primitive reports, the outcome fails when MuJoCo warned
+    during the action (``unstable``) or the action knocked a cup, kettle or jug over
+    (``knocked_over``); an action whose props already lie on their side does not start
+    (:mod:`teabot.primitives.sanity`).
     """
     validate_action(action)
     motion_noise = as_noise(noise, env.rng)
@@ -123,6 +129,14 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     start = env.sim_time
     reason: str | None = None
     detail: str | None = None
+    already_lying = lying(env, NEEDS.get(action, ()))
+    if already_lying:  # seen before moving: pushing into a cup on its side only shoves it about
+        failures[key] = failures.get(key, 0) + 1
+        _FAILURES[env] = (env.sim_time, failures)
+        return Outcome(False, KNOCKED_OVER, state_before, env.state(), 0.0,
+                       describe_lying(already_lying, f"before {action} began"))
+    standing = [name for name in STANDING if name not in lying(env, STANDING)]
+    warnings_before = warning_counts(env)
     try:
         primitive(hand)
     except ActionFailed as failure:
@@ -134,6 +148,13 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     state_after = env.state()
     if reason is None and action in ACTION_BIT and not state_after[ACTION_BIT[action]]:
         reason = BIT_NOT_SET[action]
+    knocked = lying(env, tuple(standing))
+    unstable = new_warnings(warnings_before, env)
+    if unstable is not None:  # first: a state from an unstable simulation explains nothing else
+        reason, detail = UNSTABLE, unstable + ("" if reason is None else f"; the action reported {reason}")
+    elif knocked:
+        first = "" if reason is None else f"; the action reported {reason}" + (f" ({detail})" if detail else "")
+        reason, detail = KNOCKED_OVER, describe_lying(knocked, f"after {action}") + first
     if reason is not None:
         failures[key] = failures.get(key, 0) + 1
     _FAILURES[env] = (env.sim_time, failures)

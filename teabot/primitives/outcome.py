@@ -17,6 +17,10 @@ NOT_PUT_BACK = "not_put_back"  # the container was not standing upright where it
 TIMEOUT = "timeout"  # a bounded wait (the kettle's boil) ran out
 COLLISION = "collision"  # the motion layer stopped an arm: it touched the other arm, or an arm link (not the gripper) touched something
 STUCK = "stuck"  # after a failure the robot could not get back to a state to start the next action from (detail: why, the contact)
+NOTHING_POURED = "nothing_poured"  # the container held too little to pour (it was empty): nothing could reach the cup
+KNOCKED_OVER = "knocked_over"  # a prop the action needs lies on its side: before it began, or knocked over by it (detail: which)
+KETTLE_EMPTY = "kettle_empty"  # the kettle holds no water: its dry-boil guard keeps the switch from latching
+UNSTABLE = "unstable"  # MuJoCo warned while the action ran (a NaN servo target, a blown-up step): nothing it shows can be trusted
 
 REASONS: tuple[str, ...] = (
     UNREACHABLE,
@@ -30,6 +34,10 @@ REASONS: tuple[str, ...] = (
     TIMEOUT,
     COLLISION,
     STUCK,
+    NOTHING_POURED,
+    KNOCKED_OVER,
+    KETTLE_EMPTY,
+    UNSTABLE,
 )
 
 
@@ -61,6 +69,11 @@ class Outcome:
     def stuck(self) -> bool:
         """The robot could not recover: no later action can start from here."""
         return self.reason == STUCK
+
+    @property
+    def unstable(self) -> bool:
+        """The simulation warned during the action: the state it left is not to be acted on."""
+        return self.reason == UNSTABLE
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (states as lists of ints; ``detail`` only when there is one)."""

@@ -12,7 +12,9 @@ axis (the bar), so that the spout tip stays over the cup while the container tur
 holds at ``POUR_TILT`` (perturbed by the noise) while the particles run out, turns back
 the same way and sets the container down where it was taken, upright. The physics decides
 the rest: how many particles reach the cup (``cup_water`` / ``cup_milk``), whether the
-container stands upright at home again.
+container stands upright at home again. A pour is ``ok`` only when it brought at least as many
+particles into the cup as make the bit, even if the bit was already 1; from a container
+that held fewer it is ``nothing_poured``.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import mink
 import numpy as np
 
 from tasks.task import BIT_INDEX
-from teabot.primitives.outcome import NOT_POURED, NOT_PUT_BACK, SPILLED
+from teabot.primitives.outcome import NOTHING_POURED, NOT_POURED, NOT_PUT_BACK, SPILLED
 from teabot.primitives.segments import (
     ActionFailed,
     Hand,
@@ -117,10 +119,17 @@ def pour(hand: Hand, container: str) -> None:
     moved = np.linalg.norm(now.translation()[:2] - original.translation()[:2])
     if moved > PUT_BACK_TOLERANCE or upright_tilt(now) > UPRIGHT_TOLERANCE:
         raise ActionFailed(NOT_PUT_BACK)
-    if not env.state()[LIQUID_BIT[container]]:
-        in_cup, in_container = where_the_liquid_is(env, container)
+    # Whether this pour moved liquid into the cup, whatever the bit said before it: a second
+    # pour from an emptied kettle is not "ok" because the first one filled the cup.
+    in_cup, in_container = where_the_liquid_is(env, container)
+    poured = int((held_liquid & in_cup).sum())
+    need = pour_needs(env, container)
+    if poured < need or not env.state()[LIQUID_BIT[container]]:
+        if int(held_liquid.sum()) < need:
+            raise ActionFailed(NOTHING_POURED, f"the {container.replace('_', ' ')} held {int(held_liquid.sum())} "
+                                               f"{prop.liquid.rstrip('_')} particles, a pour moves at least {need}")
         spilled = int((held_liquid & ~in_cup & ~in_container).sum())
-        raise ActionFailed(SPILLED if spilled > int((held_liquid & in_cup).sum()) else NOT_POURED)
+        raise ActionFailed(SPILLED if spilled > poured else NOT_POURED, f"{poured} of {int(held_liquid.sum())} reached the cup")
 
 
 def add_water(hand: Hand) -> None:
@@ -149,6 +158,11 @@ def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray
     upright = mink.SE3.from_rotation(mink.SO3.from_z_radians(heading))
     spout_at_pivot = with_translation(upright, pivot - upright.rotation().apply(spout.translation()))
     return pivot, upright.rotation().apply(np.array([0.0, 1.0, 0.0])), spout_at_pivot
+
+
+def pour_needs(env: Any, container: str) -> int:
+    """How many particles a pour must bring into the cup: as many as make the liquid's bit (25 %)."""
+    return int(env.readout.min_water if container == KETTLE.name else env.readout.min_milk)
 
 
 def where_the_liquid_is(env: Any, container: str) -> tuple[np.ndarray, np.ndarray]:

@@ -8,7 +8,8 @@ then lifts off. Like a person who sees the kettle's light stay off, it presses a
 the switch did not latch (``PRESSES`` tries), and returns to the work pose. The aim is ``AIM_OUTWARD`` off the
 button's centre, away from the kettle, so that the 22 mm pad keeps clear of the lid's rim.
 The kettle's heater, not the primitive, decides whether the press switched it on: the
-primitive waits, bounded, until the physics reports ``water_hot``.
+primitive waits, bounded, until the physics reports ``water_hot``. An empty kettle's
+dry-boil guard keeps the switch from latching: ``kettle_empty``, without the wait.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from tasks.task import BIT_INDEX
-from teabot.primitives.outcome import TIMEOUT
+from teabot.primitives.outcome import KETTLE_EMPTY, TIMEOUT
 from teabot.world.props import KETTLE, KETTLE_SWITCH
 from teabot.primitives.segments import (
     CLOSED,
@@ -58,6 +59,8 @@ def switch_kettle(hand: Hand) -> None:
         if hand.env.kettle.on_ or hand.env.kettle.hot:
             break
     go_home(hand)
+    if not (hand.env.kettle.on_ or hand.env.kettle.hot) and not hand.env.kettle_holds_water:
+        raise ActionFailed(KETTLE_EMPTY, "the switch did not latch: the kettle holds no water to heat")
     deadline = hand.env.sim_time + BOIL_MARGIN * hand.env.kettle.boil_time
     while not hand.env.state()[BIT_INDEX["water_hot"]]:
         if hand.env.sim_time >= deadline:

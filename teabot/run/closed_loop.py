@@ -12,8 +12,8 @@ simply leaves the physics in some state, and the policy is asked again from ther
 
 Both are bounded: a (state, action) pair may be tried at most ``max_attempts`` times,
 and an episode has at most ``max_steps`` actions. An action whose outcome is ``stuck``
-(the robot could not recover from its failure: no later action can start) ends the
-episode at once. The episode succeeds when the physics
+(the robot could not recover from its failure: no later action can start) or ``unstable``
+(MuJoCo warned: nothing the physics shows can be trusted) ends the episode at once. The episode succeeds when the physics
 says the tea is made (``[1,1,1,1,1,1]``), the water was hot when it was poured, and it is
 still hot in the cup (at least :data:`HOT_WATER_C`).
 """
@@ -114,6 +114,9 @@ class ClosedLoopExecutor:
             state = tuple(env.state())  # type: ignore[assignment]  # the physics, not the outcome, decides
             if getattr(outcome, "stuck", False):
                 episode.stop_reason = f"stuck: {action} failed and the robot could not recover ({outcome.detail})"
+                break
+            if getattr(outcome, "unstable", False):
+                episode.stop_reason = f"unstable: the simulation warned during {action} ({outcome.detail})"
                 break
         episode.final_state = state
         episode.water_temperature = env.water_temperature()

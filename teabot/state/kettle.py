@@ -11,6 +11,11 @@ the water loses heat to the room by Newton's law,
 
 integrated exactly over each step it is given for the cooling part (cooling_time is real: a
 kettle of boiled water stays above 90 °C for about ten simulated minutes).
+
+Like a real kettle's dry-boil guard, the switch does not latch while the kettle holds (almost)
+no water, and the heater cuts out when it runs dry: ``water_hot`` means that there is, or was
+just poured, water at 90 °C — an empty kettle switched on heats nothing. T is then the
+temperature of the water the kettle last held.
 """
 
 from __future__ import annotations
@@ -57,11 +62,14 @@ class KettleHeater:
         """Seconds of heating from room temperature to the boil (ignoring the slow cooling)."""
         return (self.boil_at - self.ambient) / self.heating_rate
 
-    def update(self, button_depth: float, dt: float) -> None:
-        """Advance by ``dt`` seconds with the button pressed ``button_depth`` metres deep."""
+    def update(self, button_depth: float, dt: float, holds_water: bool = True) -> None:
+        """Advance by ``dt`` seconds with the button pressed ``button_depth`` metres deep;
+        ``holds_water``: the kettle holds enough water to heat (the physics says, see the env)."""
         pressed = button_depth >= self.latch_depth
-        if pressed and not self._was_pressed and self.temperature_ < self.boil_at:
+        if pressed and not self._was_pressed and self.temperature_ < self.boil_at and holds_water:
             self.on_ = True
+        if not holds_water:
+            self.on_ = False  # run dry: the guard cuts the heater out
         self._was_pressed = pressed
         decay = math.exp(-dt / self.cooling_time)
         self.temperature_ = self.ambient + (self.temperature_ - self.ambient) * decay

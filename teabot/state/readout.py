@@ -7,7 +7,8 @@ inner bottom and the rim, whether the cup stands upright or not. Points are cent
 mass: particle centres, a sugar cube's centre, the teabag's centre of mass.
 
 Bits (``tasks.task.BITS`` order):
-- ``water_hot``: the kettle's water is at least 90 °C (see :mod:`teabot.state.kettle`);
+- ``water_hot``: the kettle has brought water to at least 90 °C (see :mod:`teabot.state.kettle`;
+  its dry-boil guard: an empty kettle heats nothing);
 - ``cup_water`` / ``cup_milk``: at least ``min_fraction`` (25 %) of that liquid's particles
   are in the cup — a real pour, not a stray drop;
 - ``cup_sugar``: a sugar cube is in the cup; ``cup_teabag``: the teabag is;

@@ -111,6 +111,9 @@ class TeaEnv:
         self.kettle.reset()
         self.water_temperatures.reset()
         self.stir.reset(self.readout.contents(self.data))
+        # Whether the kettle holds water enough to heat (its dry-boil guard): as much as makes
+        # a cup's cup_water (25 %), refreshed with every survey.
+        self.kettle_holds_water = int(self.readout.survey(self.data)[0].sum()) >= self.readout.min_water
 
     @property
     def sim_time(self) -> float:
@@ -133,11 +136,13 @@ class TeaEnv:
     def _tick(self) -> None:
         # mj_step leaves frames at the configuration before its integration: refresh them.
         mujoco.mj_kinematics(self.model, self.data)
-        self.kettle.update(button_depth=-float(self.data.qpos[self._button_qpos]), dt=self.control_dt)
+        self.kettle.update(button_depth=-float(self.data.qpos[self._button_qpos]), dt=self.control_dt,
+                           holds_water=self.kettle_holds_water)
         self._ticks_since_survey += 1
         if self._ticks_since_survey == SURVEY_PERIOD_TICKS:
             self._ticks_since_survey = 0
             in_kettle, contents, spoon_tip = self.readout.survey(self.data)
+            self.kettle_holds_water = int(in_kettle.sum()) >= self.readout.min_water
             self.water_temperatures.update(in_kettle, self.kettle.temperature_, SURVEY_PERIOD_TICKS * self.control_dt)
             self.stir.note_contents(contents)
             self.stir.update(spoon_tip)

@@ -1,0 +1,69 @@
+"""What must hold for an action's outcome to be believed: the props stand, the physics is sound.
+
+Two checks that :func:`teabot.primitives.execute` makes around every primitive, whatever it
+reports of itself:
+
+- **Knocked over.** A prop whose z axis is more than :data:`FALLEN_TILT` from the vertical
+  lies on its side. An action that needs it (:data:`NEEDS`: a pour needs its container and
+  the cup, the kettle's switch the kettle, ...) does not start when it already lies so — a
+  person would see that, and the arm would only push into it (the audit found ``timeout``
+  and ``unreachable`` there) — and an action that knocks a prop over has failed, even if
+  its bit went to 1.
+- **Unstable.** MuJoCo counts its warnings in ``data.warning`` (``mjWARN_BADCTRL`` for a NaN
+  or huge servo target, ``mjWARN_BADQACC`` for a blown-up step, which also resets the
+  state, ``mjWARN_CONTACTFULL``, ...). Any warning raised during the action fails it: what
+  the physics shows after it cannot be trusted.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from teabot.world.props import CUP, KETTLE, MILK_JUG
+
+FALLEN_TILT = math.radians(45.0)  # a cup, kettle or jug tilted this far no longer stands on its base
+STANDING: tuple[str, ...] = (CUP.name, KETTLE.name, MILK_JUG.name)  # the props an action may knock over
+NEEDS: dict[str, tuple[str, ...]] = {
+    "switch_kettle": (KETTLE.name,),
+    "add_water": (KETTLE.name, CUP.name),
+    "add_milk": (MILK_JUG.name, CUP.name),
+    "add_sugar": (CUP.name,),
+    "add_teabag": (CUP.name,),
+    "stir": (CUP.name,),
+}
+WARNING_NAMES: tuple[str, ...] = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
+
+
+def tilt(env: Any, body: str) -> float:
+    """Angle (rad) between ``body``'s z axis and the world's vertical, read off the physics."""
+    return float(math.acos(float(np.clip(env.data.body(body).xmat[8], -1.0, 1.0))))
+
+
+def lying(env: Any, props: tuple[str, ...]) -> dict[str, float]:
+    """Those of ``props`` that lie on their side, with their tilt (degrees)."""
+    tilts = {name: tilt(env, name) for name in props}
+    return {name: math.degrees(angle) for name, angle in tilts.items() if angle > FALLEN_TILT}
+
+
+def describe_lying(fallen: dict[str, float], when: str) -> str:
+    """``the cup lies on its side (tilted 88 deg) before add_water began``."""
+    props = ", ".join(f"the {name.replace('_', ' ')} (tilted {angle:.0f} deg)" for name, angle in fallen.items())
+    return f"{props} {'lies' if len(fallen) == 1 else 'lie'} on {'its' if len(fallen) == 1 else 'their'} side {when}"
+
+
+def warning_counts(env: Any) -> np.ndarray:
+    """MuJoCo's warning counters now (one per ``mjtWarning``), a copy."""
+    return np.array([env.data.warning[i].number for i in range(len(WARNING_NAMES))])
+
+
+def new_warnings(before: np.ndarray, env: Any) -> str | None:
+    """``None`` when MuJoCo raised no warning since ``before`` (:func:`warning_counts`), else which
+    and how often, e.g. ``mjWARN_BADCTRL x255``."""
+    raised = warning_counts(env) - before
+    if not raised.any():
+        return None
+    return "MuJoCo warned: " + ", ".join(f"{WARNING_NAMES[i]} x{int(n)}" for i, n in enumerate(raised) if n > 0)
