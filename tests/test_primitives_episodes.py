@@ -99,7 +99,7 @@ def test_an_empty_jug_pours_no_milk() -> None:
         env.data.qpos[adr : adr + 3] = (0.75, -0.6 + 0.012 * i, 0.006)
     env.step(50)
     outcome = env.execute("add_milk")
-    assert not outcome.ok and outcome.reason == "not_poured"
+    assert not outcome.ok and outcome.reason == "nothing_poured"  # the jug held nothing: its own reason
     assert outcome.state_after[2] == 0
 
 

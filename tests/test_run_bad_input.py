@@ -62,17 +62,25 @@ def test_an_out_folder_that_cannot_be_written_is_rejected(capsys: pytest.Capture
 def test_a_library_error_past_validation_is_a_bug_not_bad_input(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """Only argument validation maps a ValueError to exit 2: one raised by the pipeline itself
-    propagates with its traceback (the ``teabot`` script then exits 1)."""
+    """Only argument validation maps a ValueError to exit 2: one raised by the pipeline itself is
+    a bug, exit 4 (never 1, which means "no tea"), one line naming the log file that holds its
+    traceback; with --debug the traceback is printed instead."""
     import teabot.run.pipeline
+    from teabot.cli import EXIT_BUG
 
     def broken(config: object, echo: object = None) -> None:
         raise ValueError("a bug in the library")
 
     monkeypatch.setattr(teabot.run.pipeline, "run_tea", broken)
-    with pytest.raises(ValueError, match="a bug in the library"):
-        main(["run", "--out", str(tmp_path / "run"), "--no-record"])
-    assert "error" not in capsys.readouterr().err
+    monkeypatch.setenv("TEABOT_LOG_DIR", str(tmp_path))
+    assert main(["run", "--out", str(tmp_path / "run"), "--no-record"]) == EXIT_BUG
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error (a bug): ValueError: a bug in the library" in err
+    log = Path(err.split("traceback in ")[1].strip())
+    assert log.parent == tmp_path and "Traceback" in log.read_text() and "def broken" not in err
+    assert main(["--debug", "run", "--out", str(tmp_path / "run"), "--no-record"]) == EXIT_BUG
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and 'raise ValueError("a bug in the library")' in err
 
 
 def test_the_pipeline_is_a_function_with_its_own_errors() -> None:
