@@ -279,7 +279,8 @@ def execute(
         config.out.mkdir(parents=True, exist_ok=True)
         clear_previous_run(config.out)
         progress.cleared = True
-        progress.reserve = SpaceReserve(config.out)  # room for the report, should the recording fill the disk
+        if config.record:
+            progress.reserve = SpaceReserve(config.out)  # room for the report, should the recording fill the disk
     say(f"[4/4] making tea on the simulated YuMi, closed loop (scene seed {config.seed}):")
     with clock.stage("execute"):
         env = TeaEnv(seed=config.seed)
