@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import os
 from contextlib import nullcontext
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed, seed_value
@@ -78,50 +80,82 @@ def run(args: argparse.Namespace) -> int:
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless: the recorder's camera renders offscreen
     from teabot.world.env import TeaEnv
-    from teabot.recording import Recorder
-    from teabot.run.execution import execute_action
 
     env = TeaEnv(seed=args.seed)
-    reserve = None
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        clear_previous_run(out)
-        reserve = SpaceReserve(out)  # room for the report, should the recording fill the disk
-    executed = []
-    print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
-    recorder, interrupted = None, None
+    episode = Episode(seed=args.seed, noise=noise)
+    if out is None:
+        return episode.run(env, actions, None)
+    out.mkdir(parents=True, exist_ok=True)
+    clear_previous_run(out)
+    reserve = SpaceReserve(out)  # room for the report, should the recording fill the disk
     try:
-        with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
-            for action in actions:
-                outcome = execute_action(env, action, noise, recorder)
-                executed.append({"action": action, **outcome.to_dict()})
-                verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
-                print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated")
-    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: what was done is still reported, marked so
-        interrupted = exc
-    except BaseException:  # a bug: no room kept for a report that will not be written
-        if reserve is not None:
-            reserve.release()
-        raise
-    all_ok = interrupted is None and all(step["ok"] for step in executed)
-    if out is not None:
+        try:
+            code = episode.run(env, actions, out)
+        finally:  # the report, also when interrupted (Ctrl-C, SIGTERM), which then goes on up
+            if episode.finished or episode.interrupted is not None:
+                reserve.release()
+                write_json_atomically(out / "report.json", episode.report(env, out))
+                print(f"wrote {out / 'report.json'}")
+    finally:  # whatever happened, the room goes back
+        reserve.release()
+    if episode.recorder is not None and not episode.recorder.complete:
+        return recording_failed("execute", episode.recorder.status(), out / "report.json")
+    return code
+
+
+@dataclass
+class Episode:
+    """The actions as they are executed: what the report says, also of an interrupted episode."""
+
+    seed: int
+    noise: float
+    executed: list[dict[str, Any]] = field(default_factory=list)
+    recorder: Any = None  # teabot.recording.Recorder, once open
+    interrupted: str | None = None  # the signal that stopped it
+    finished: bool = False
+
+    def run(self, env: Any, actions: list[str], out: Path | None) -> int:
+        """Execute ``actions`` in ``env`` (recorded into ``out``); 0 when every action was ok, else 1."""
+        from teabot.recording import Recorder
+        from teabot.run.execution import execute_action
+
+        try:
+            print(f"seed {self.seed}, noise {self.noise:g}, initial state {list(env.state())}")
+            with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as self.recorder:
+                for action in actions:
+                    outcome = execute_action(env, action, self.noise, self.recorder)
+                    self.executed.append({"action": action, **outcome.to_dict()})
+                    verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
+                    print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  "
+                          f"{outcome.sim_time:6.2f} s simulated")
+        except KeyboardInterrupt as exc:
+            self.interrupted = interruption(exc)
+            raise
+        self.finished = True
+        return EXIT_OK if self.ok else EXIT_FAILED
+
+    @property
+    def ok(self) -> bool:
+        return self.finished and all(step["ok"] for step in self.executed)
+
+    def report(self, env: Any, out: Path) -> dict[str, Any]:
+        """``report.json``: every outcome, the final state, the recording (whole or ``.partial``)."""
+        if self.recorder is not None:
+            recording: dict[str, Any] | None = self.recorder.status(self.interrupted).to_dict()
+        elif (out / "episode.rrd.partial").exists():  # stopped while the recorder was opening its file
+            recording = {"path": str(out / "episode.rrd.partial"), "complete": False, "error": None,
+                         "interrupted": self.interrupted}
+        else:
+            recording = None
         report = {
-            "seed": args.seed,
-            "noise": noise,
-            "ok": all_ok,
+            "seed": self.seed,
+            "noise": self.noise,
+            "ok": self.ok,
             "final_state": list(env.state()),
             "water_temperature": env.water_temperature(),
-            "executed": executed,
-            "recording": recorder.status(interruption(interrupted) if interrupted else None).to_dict()
-            if recorder is not None else None,
+            "executed": self.executed,
+            "recording": recording,
         }
-        if interrupted is not None:
-            report["interrupted"] = interruption(interrupted)
-        reserve.release()  # type: ignore[union-attr]  # made with the folder
-        write_json_atomically(out / "report.json", report)
-        print(f"wrote {out / 'report.json'}")
-    if interrupted is not None:
-        raise interrupted
-    if recorder is not None and not recorder.complete:
-        return recording_failed("execute", recorder.status(), out / "report.json" if out is not None else None)
-    return EXIT_OK if all_ok else EXIT_FAILED
+        if self.interrupted is not None:
+            report["interrupted"] = self.interrupted
+        return report
