@@ -31,7 +31,7 @@ from teabot.primitives.outcome import (
 )
 from teabot.primitives.pour import add_milk, add_water
 from teabot.primitives.recovery import recover
-from teabot.primitives.sanity import NEEDS, STANDING, describe_lying, lying, new_warnings, warning_counts
+from teabot.primitives.sanity import NEEDS, STANDING, describe_lying, lying, new_warnings, unsound, warning_counts
 from teabot.primitives.segments import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
@@ -129,10 +129,12 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     start = env.sim_time
     reason: str | None = None
     detail: str | None = None
-    already_lying = lying(env, NEEDS.get(action, ()))
-    if already_lying:  # seen before moving: pushing into a cup on its side only shoves it about
+    already_lying, broken = lying(env, NEEDS.get(action, ())), unsound(env)
+    if already_lying or broken:  # seen before moving: pushing into a cup on its side only shoves it about
         failures[key] = failures.get(key, 0) + 1
         _FAILURES[env] = (env.sim_time, failures)
+        if broken:
+            return Outcome(False, UNSTABLE, state_before, env.state(), 0.0, broken)
         return Outcome(False, KNOCKED_OVER, state_before, env.state(), 0.0,
                        describe_lying(already_lying, f"before {action} began"))
     standing = [name for name in STANDING if name not in lying(env, STANDING)]

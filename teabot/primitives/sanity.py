@@ -12,7 +12,8 @@ reports of itself:
 - **Unstable.** MuJoCo counts its warnings in ``data.warning`` (``mjWARN_BADCTRL`` for a NaN
   or huge servo target, ``mjWARN_BADQACC`` for a blown-up step, which also resets the
   state, ``mjWARN_CONTACTFULL``, ...). Any warning raised during the action fails it: what
-  the physics shows after it cannot be trusted.
+  the physics shows after it cannot be trusted. A servo target, position or velocity that is
+  not a finite number already (:func:`unsound`) fails it before it moves.
 """
 
 from __future__ import annotations
@@ -67,3 +68,16 @@ def new_warnings(before: np.ndarray, env: Any) -> str | None:
     if not raised.any():
         return None
     return "MuJoCo warned: " + ", ".join(f"{WARNING_NAMES[i]} x{int(n)}" for i, n in enumerate(raised) if n > 0)
+
+
+def unsound(env: Any) -> str | None:
+    """``None`` when every servo target, position and velocity is a finite number, else which is not.
+
+    Checked before an action moves: a NaN servo target would make MuJoCo warn
+    (``mjWARN_BADCTRL``) at every step, and the motion layer, which resumes from the servo
+    targets, cannot plan from one."""
+    for name in ("ctrl", "qpos", "qvel"):
+        bad = np.flatnonzero(~np.isfinite(getattr(env.data, name)))
+        if bad.size:
+            return f"{name}[{int(bad[0])}] is {getattr(env.data, name)[bad[0]]} ({bad.size} not finite) before the action"
+    return None

@@ -1,0 +1,142 @@
+"""Physical faults, each outcome checked against what the physics shows (part of #17).
+
+Empty containers, a cup or kettle knocked over, a NaN servo target and random actions: an
+outcome is ``ok`` only when the physics shows the action done, and a failure names what the
+physics shows (``nothing_poured``, ``kettle_empty``, ``knocked_over``, ``unstable``) — never
+``ok`` by bookkeeping, never ``timeout`` for a cup on its side.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from tasks.task import ACTION_BIT, ACTIONS, BIT_INDEX
+from teabot.primitives.outcome import REASONS
+from teabot.primitives.pour import where_the_liquid_is
+from teabot.primitives.sanity import FALLEN_TILT, STANDING, tilt, warning_counts
+from teabot.run.closed_loop import ClosedLoopExecutor
+from teabot.state.readout import particle_bodies
+from teabot.world.env import TeaEnv
+
+
+def knock_over(env: TeaEnv, body: str, axis: tuple[float, float, float] = (1.0, 0.0, 0.0)) -> None:
+    """Lay ``body`` on its side (a quarter turn about ``axis``) and let it settle."""
+    adr = int(env.model.jnt_qposadr[env.model.body(body).jntadr[0]])
+    turn, turned = np.zeros(4), np.zeros(4)
+    mujoco.mju_axisAngle2Quat(turn, np.asarray(axis), math.pi / 2)
+    mujoco.mju_mulQuat(turned, turn, env.data.qpos[adr + 3 : adr + 7].copy())
+    env.data.qpos[adr + 3 : adr + 7] = turned
+    env.data.qpos[adr + 2] += 0.06
+    mujoco.mj_forward(env.model, env.data)
+    env.step(500)
+    assert tilt(env, body) > FALLEN_TILT
+
+
+def empty_kettle(env: TeaEnv) -> None:
+    """Every water particle out of the kettle, in a row at the far edge of the table."""
+    for i, particle in enumerate(particle_bodies(env.model, "water_")):
+        adr = env.model.jnt_qposadr[env.model.body_jntadr[particle]]
+        env.data.qpos[adr : adr + 3] = (0.75, -0.6 + 0.012 * i, 0.006)
+    env.step(50)
+
+
+def test_a_second_pour_from_an_emptied_kettle_is_nothing_poured_though_the_bit_is_set() -> None:
+    env = TeaEnv(seed=0)
+    assert env.execute("switch_kettle").ok and env.execute("add_water").ok
+    in_cup_before = int(where_the_liquid_is(env, "kettle")[0].sum())
+    outcome = env.execute("add_water")
+    assert outcome.state_before[BIT_INDEX["cup_water"]] == 1  # the bit was already 1: checked all the same
+    assert not outcome.ok and outcome.reason == "nothing_poured" and "held 1 water" in outcome.detail
+    assert int(where_the_liquid_is(env, "kettle")[0].sum()) - in_cup_before < env.readout.min_water
+
+
+def test_an_empty_kettle_switched_on_heats_nothing() -> None:
+    env = TeaEnv(seed=1)
+    empty_kettle(env)
+    outcome = env.execute("switch_kettle")
+    assert not outcome.ok and outcome.reason == "kettle_empty"
+    assert env.state()[BIT_INDEX["water_hot"]] == 0 and not env.kettle.on_
+    assert env.kettle.temperature_ < 25.0  # the guard kept the heater off: the physics shows no hot water
+    assert outcome.sim_time < 15.0  # no wait for a boil that cannot come
+
+
+def test_a_kettle_that_runs_dry_while_heating_switches_off() -> None:
+    env = TeaEnv(seed=2)
+    env.kettle.on_ = True  # as if switched on
+    empty_kettle(env)
+    env.step(100)
+    assert not env.kettle.on_ and not env.kettle.hot
+
+
+@pytest.mark.parametrize("body, action", [("cup", "add_water"), ("cup", "add_sugar"), ("cup", "stir"),
+                                          ("kettle", "switch_kettle"), ("kettle", "add_water"),
+                                          ("milk_jug", "add_milk")])
+def test_an_action_whose_prop_lies_on_its_side_says_so_and_does_not_push_into_it(body: str, action: str) -> None:
+    env = TeaEnv(seed=3)
+    knock_over(env, body, (1.0, 0.0, 0.0) if body == "cup" else (0.0, 1.0, 0.0))
+    where = env.data.body(body).xpos.copy()
+    outcome = env.execute(action)
+    assert not outcome.ok and outcome.reason == "knocked_over", outcome
+    assert f"the {body.replace('_', ' ')} (tilted" in outcome.detail and f"before {action} began" in outcome.detail
+    assert outcome.sim_time == 0.0 and np.allclose(env.data.body(body).xpos, where)  # nothing moved
+    assert env.execute("do_nothing").ok  # an action that needs no prop still runs
+
+
+def test_a_nan_servo_target_fails_the_action_as_unstable_before_it_moves_and_ends_the_loop() -> None:
+    env = TeaEnv(seed=4)
+    env.data.ctrl[0] = float("nan")
+    outcome = env.execute("switch_kettle")
+    assert not outcome.ok and outcome.reason == "unstable" and outcome.detail.startswith("ctrl[0] is nan")
+    assert outcome.sim_time == 0.0
+    episode = ClosedLoopExecutor(lambda state: "switch_kettle").run(env)
+    assert episode.stop_reason.startswith("unstable: the simulation warned during switch_kettle")
+    assert len(episode.steps) == 1 and not episode.success
+
+
+def test_mujoco_warnings_during_an_action_fail_it_as_unstable() -> None:
+    """A velocity blown up mid-action (MuJoCo warns mjWARN_BADQACC or _BADQVEL and resets the state):
+    whatever the primitive then reports, the outcome is ``unstable``, naming the warning."""
+    env = TeaEnv(seed=4)
+    cube = env.joint_dof_address(env.model.joint(env.model.body("sugar_cube_0").jntadr[0]).name)
+
+    def blow_up(env: TeaEnv) -> None:
+        if 0.3 < env.sim_time < 0.33:
+            env.data.qvel[cube] = 1e12
+
+    env.add_observer(blow_up)
+    outcome = env.execute("do_nothing")
+    assert not outcome.ok and outcome.reason == "unstable" and "mjWARN_BADQ" in outcome.detail  # ACC or VEL
+    assert warning_counts(env).sum() > 0  # what MuJoCo itself counted
+
+
+def _random_actions(n: int, seed: int) -> None:
+    """``n`` random actions with noise on one scene: every outcome agrees with the physics."""
+    rng = np.random.default_rng(seed)
+    env = TeaEnv(seed=seed)
+    for action in rng.choice(ACTIONS, size=n):
+        warnings = warning_counts(env)
+        outcome = env.execute(str(action), noise=1.0)
+        assert outcome.state_after == env.state()  # the outcome's state is the physics' own
+        assert outcome.reason is None or outcome.reason in REASONS
+        if outcome.ok and action in ACTION_BIT:
+            assert outcome.state_after[ACTION_BIT[action]] == 1, outcome
+        raised = bool((warning_counts(env) - warnings).any())
+        assert raised == (outcome.reason == "unstable"), outcome  # MuJoCo stays quiet unless the outcome says so
+        if outcome.reason == "knocked_over":
+            assert any(tilt(env, name) > FALLEN_TILT for name in STANDING)
+        if outcome.reason == "kettle_empty":
+            assert not env.kettle.on_ and not env.kettle_holds_water
+
+
+def test_random_actions_agree_with_the_physics() -> None:
+    _random_actions(8, seed=11)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [12, 13, 14])
+def test_thirty_random_actions_agree_with_the_physics(seed: int) -> None:
+    _random_actions(30, seed)
