@@ -202,3 +202,14 @@ def test_a_disk_already_full_is_reported_before_the_episode(tmp_path: Path, monk
     err = capsys.readouterr().err
     assert code == EXIT_IO and f"{out / 'report.json'}: No space left on device" in err, err
     assert list(out.iterdir()) == [] and time.perf_counter() - started < 20  # add_water never ran
+
+
+def test_sim_demonstrations_whose_recordings_fail_keep_the_study_and_say_so(tmp_path: Path, monkeypatch,
+                                                                             capsys) -> None:
+    _dead_writer(monkeypatch)
+    study, record = tmp_path / "study.jsonl", tmp_path / "rec"
+    code = main(["demos", "--source", "sim", "--participants", "1", "--trials", "1", "--noise", "0",
+                 "--out", str(study), "--record", str(record)])
+    err = capsys.readouterr().err
+    assert code == EXIT_IO and err.count("\n") == 1 and "1 recordings could not be written whole" in err, err
+    assert study.is_file() and [p.name for p in record.iterdir()] == ["p1-t01.rrd.partial"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import sys
 import time
 from collections import Counter
 from pathlib import Path
@@ -24,7 +25,7 @@ from typing import Sequence
 from tasks.adversaries import KINDS, SPREADS
 from tasks.demonstration import Demonstration
 from tasks.task import ACTION_BIT, BIT_INDEX, INGREDIENT_ACTIONS, water_was_hot
-from teabot.cli import EXIT_OK, UsageError, bad_input, output_path, shown
+from teabot.cli import EXIT_IO, EXIT_OK, UsageError, bad_input, output_path, shown
 
 # One letter per action for printing orders: K(ettle) W(ater) M(ilk) S(ugar) T(eabag) s(tir).
 ACTION_LETTER: dict[str, str] = {
@@ -122,6 +123,13 @@ def generate(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - started
     print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
     print("\n".join(summary(demos)))
+    if args.record is not None:
+        # a recording the disk did not take whole keeps its .partial name (teabot.recording.closing)
+        partial = [args.record / f"{d.id}.rrd.partial" for d in demos if (args.record / f"{d.id}.rrd.partial").exists()]
+        if partial:
+            sys.stderr.write(f"teabot demos: I/O error: {len(partial)} recordings could not be written whole, "
+                             f"kept as {', '.join(str(p) for p in partial)}\n")
+            return EXIT_IO
     return EXIT_OK
 
 
