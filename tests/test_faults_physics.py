@@ -86,6 +86,27 @@ def test_an_action_whose_prop_lies_on_its_side_says_so_and_does_not_push_into_it
     assert env.execute("do_nothing").ok  # an action that needs no prop still runs
 
 
+def test_an_action_that_knocks_the_cup_over_has_failed_whatever_it_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A primitive that shoves the cup over (a torque on it, through the physics): the outcome is
+    ``knocked_over``, naming the cup and what the primitive itself reported."""
+    import teabot.primitives as primitives
+
+    def shove_the_cup(hand: object) -> None:
+        env = hand.env  # type: ignore[attr-defined]
+        cup = env.model.body("cup").id
+        env.data.xfrc_applied[cup, 3:] = (0.0, 2.0, 0.0)
+        env.step(100)
+        env.data.xfrc_applied[cup] = 0.0
+        env.step(250)
+
+    monkeypatch.setitem(primitives.PRIMITIVES, "add_sugar", ("l", shove_the_cup))
+    env = TeaEnv(seed=5)
+    outcome = env.execute("add_sugar")
+    assert tilt(env, "cup") > FALLEN_TILT  # the physics shows it on its side
+    assert not outcome.ok and outcome.reason == "knocked_over", outcome
+    assert outcome.detail.startswith("the cup (tilted") and "after add_sugar; the action reported not_in_cup" in outcome.detail
+
+
 def test_a_nan_servo_target_fails_the_action_as_unstable_before_it_moves_and_ends_the_loop() -> None:
     env = TeaEnv(seed=4)
     env.data.ctrl[0] = float("nan")
