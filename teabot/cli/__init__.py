@@ -30,7 +30,7 @@ import time
 import traceback
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 from teabot.run.interrupts import interruption, sigterm_as_interrupt
 
@@ -146,13 +146,13 @@ def bug_log(command: str) -> Path | None:
     return path
 
 
-def recording_failed(command: str, status: object, report: Path | None) -> int:
+def recording_failed(command: str, status: Any, report: Path | None) -> int:
     """Say in one line that a recording (a :class:`teabot.recording.closing.RecordingStatus`) could not be
     written whole, where what there is of it lies and where the report is; :data:`EXIT_IO`."""
     where = f"; the report says so: {report}" if report is not None else ""
     sys.stderr.write(
-        f"teabot {command}: I/O error: the recording could not be written whole ({status.error}); "  # type: ignore[attr-defined]
-        f"what there is of it: {status.path}{where}\n"  # type: ignore[attr-defined]
+        f"teabot {command}: I/O error: the recording could not be written whole ({status.error}); "
+        f"what there is of it: {status.path}{where}\n"
     )
     return EXIT_IO
 
