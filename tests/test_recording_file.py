@@ -80,7 +80,7 @@ def test_joints_bits_action_weights_and_camera_are_there(recorded: tuple[Path, R
     assert summary["/action/log"]["TextLog:text"] == 2
     assert "BarChart:values" in summary["/learner/weights"]
     assert "TextDocument:text" in summary["/learner/summary"]
-    assert summary["/camera"]["EncodedImage:blob"] >= int(5 * env.sim_time * 0.9)
+    assert summary["/world/camera"]["EncodedImage:blob"] >= int(5 * env.sim_time * 0.9)
     # The kettle heats from the start; the cup holds no water, so it has no temperature.
     assert summary["/state/temperature/kettle"]["Scalars:scalars"] >= int(5 * env.sim_time * 0.9)
     assert "/state/temperature/cup" not in summary

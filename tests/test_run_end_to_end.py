@@ -99,7 +99,7 @@ def test_seed_0_recording_is_valid_and_holds_the_episode(seed0_run: tuple[int, s
     assert summary["/action/current"]["StateChange:state"] == 2 * len(report["executed"])
     assert summary["/action/log"]["TextLog:text"] == 2 * len(report["executed"]) + 1  # + the verdict
     assert "BarChart:values" in summary["/learner/weights"]
-    assert summary["/camera"]["EncodedImage:blob"] >= 10
+    assert summary["/world/camera"]["EncodedImage:blob"] >= 10
     assert "Scalars:scalars" in summary["/state/temperature/kettle"]
     assert "Scalars:scalars" in summary["/state/temperature/cup"]  # water was poured
 

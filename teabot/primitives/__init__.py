@@ -97,6 +97,11 @@ def motion_for(env: Any) -> ArmMotion:
     return motion
 
 
+def motion_of(env: Any) -> ArmMotion | None:
+    """The motion layer driving ``env``, if an action has run on it yet (for observers: builds nothing)."""
+    return _MOTIONS.get(env)
+
+
 def as_noise(noise: float | MotionNoise | None, rng: np.random.Generator) -> MotionNoise:
     """``None`` is the clean script; a number is the scale of a :class:`MotionNoise` on ``rng``."""
     if isinstance(noise, MotionNoise):

@@ -9,12 +9,15 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import mujoco
 import numpy as np
 import rerun as rr
 
 TIMELINE = "sim_time"
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
+ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
+SIDES: dict[str, str] = {"l": "left", "r": "right"}
 
 
 class RateLimiter:
@@ -136,3 +139,28 @@ class JointBuffer:
                 send_scalars(stream, entity, self.times, block.sum(axis=2))
                 start += series * k
         self.times, self.rows = [], []
+
+
+def joint_groups(model: mujoco.MjModel, stream: rr.RecordingStream) -> dict[str, np.ndarray]:
+    """Plotted entity -> ``qpos`` addresses (series, k) of ``model``; a series is the sum over k.
+
+    The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
+    Groups whose joints the model lacks are left out, so any model can be recorded.
+    """
+
+    def address(name: str) -> int | None:
+        joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        return int(model.jnt_qposadr[joint]) if joint >= 0 else None
+
+    groups: dict[str, np.ndarray] = {}
+    for suffix, side in SIDES.items():
+        arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
+        if None not in arm:
+            groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
+            names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
+            stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
+    fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
+    if all(None not in pair for pair in fingers):
+        groups["robot/gripper_opening"] = np.array(fingers)
+        stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
+    return groups

@@ -13,6 +13,8 @@ from PIL import Image
 
 from teabot.recording.buffers import TIMELINE
 
+CAMERA_ENTITY = "world/camera"  # the image under the camera's pinhole, so the 3-D view shows where it looks
+PINHOLE_IMAGE_PLANE = 0.25  # m: how far in front of the camera the 3-D view draws its image
 PREFERRED_CAMERA = "overview"  # the scene's camera that shows the whole robot and table
 # The camera's copy of the model is drawn coarser than MuJoCo's defaults (see make_renderer):
 RENDER_SLICES, RENDER_STACKS = 8, 6  # tessellation of spheres, capsules and cylinders (default 28, 16)
@@ -92,7 +94,26 @@ class DeferredCamera:
         self.model = model
         self.renderer, self.camera = make_renderer(model, name, size)
         self.jpeg_quality = jpeg_quality
+        self.size = size
         self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def log_pinhole(self, stream: rr.RecordingStream) -> None:
+        """The camera in 3-D (static): its pose and its pinhole (vertical field of view
+        ``cam_fovy``, the image's size), under ``world``. MuJoCo's camera looks down its
+        -z axis with +y up (OpenGL's convention: right, up, back). A free camera, or one that
+        moves with a body, has no fixed pose to log and is left out of the 3-D view."""
+        if not isinstance(self.camera, int) or self.model.cam_bodyid[self.camera] != 0:
+            return
+        scratch = mujoco.MjData(self.model)
+        mujoco.mj_kinematics(self.model, scratch)
+        mujoco.mj_camlight(self.model, scratch)
+        height, width = self.size
+        rotation = scratch.cam_xmat[self.camera].reshape(3, 3)
+        stream.log(CAMERA_ENTITY, rr.Transform3D(translation=scratch.cam_xpos[self.camera], mat3x3=rotation), static=True)
+        stream.log(CAMERA_ENTITY, rr.Pinhole(fov_y=float(np.radians(self.model.cam_fovy[self.camera])),
+                                             aspect_ratio=width / height, resolution=[width, height],
+                                             camera_xyz=rr.ViewCoordinates.RUB,
+                                             image_plane_distance=PINHOLE_IMAGE_PLANE), static=True)
 
     def take(self, t: float, data: mujoco.MjData) -> None:
         """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
@@ -116,10 +137,10 @@ class DeferredCamera:
             yield t, self.render(scratch)
 
     def draw(self, stream: rr.RecordingStream) -> None:
-        """Render every frame taken and log it, JPEG-compressed, at its time to ``camera``."""
+        """Render every frame taken and log it, JPEG-compressed, at its time to ``world/camera``."""
         for t, picture in self.pictures():
             stream.set_time(TIMELINE, duration=t)
-            stream.log("camera", jpeg_image(picture, self.jpeg_quality))
+            stream.log(CAMERA_ENTITY, jpeg_image(picture, self.jpeg_quality))
 
     def close(self) -> None:
         """Free the renderer's GL context (frames not yet drawn are lost)."""

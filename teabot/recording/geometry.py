@@ -94,3 +94,31 @@ def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
     vertices = model.mesh_vert[first : first + count] @ _rotation_matrix(model.geom_quat[geom]).T + model.geom_pos[geom]
     faces = model.mesh_face[face_first : face_first + face_count]
     return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
+
+
+def log_geometry(model: mujoco.MjModel, stream: rr.RecordingStream) -> tuple[list[int], dict[int, str]]:
+    """Log every visible geom of ``model`` once, in its body's frame; return the bodies that
+    move and their entity paths.
+
+    A body welded to the world (``body_weldid == 0``) never moves: it gets one static
+    pose, from the model's rest configuration. A moving body's pose is logged per sample.
+    """
+    geoms_of_body: dict[int, list[int]] = {}
+    for g in visible_geoms(model):
+        geoms_of_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
+    rest = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, rest)
+    moving, paths = [], {}
+    for body, geoms in sorted(geoms_of_body.items()):
+        name = "fixed" if body == 0 else entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
+        path = f"world/{name}"  # the world body's own geoms (floor, table) are world/fixed
+        for key, archetype in geometry_archetypes(model, geoms).items():
+            stream.log(f"{path}/{key}", archetype, static=True)
+        if model.body_weldid[body] == 0:
+            pose = rr.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
+            stream.log(path, pose, static=True)
+        else:
+            moving.append(body)
+            paths[body] = path
+    stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    return moving, paths

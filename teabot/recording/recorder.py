@@ -9,15 +9,17 @@ A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_obser
   particles) is not logged again;
 - ``robot/joints/{left,right}`` (rad) and ``robot/gripper_opening`` (m, the sum of the
   two finger joints) as time series;
-- ``state/bits/<bit>`` (a lane per bit of the task state, read off the physics) and
-  ``state/temperature/{kettle,cup}`` (°C of the kettle's water and of the water in the cup);
-- ``action/current`` (the action being executed) and ``action/log`` (a text log of
-  every start and outcome), fed by the executor through :meth:`Recorder.action_started`
+- ``state/bits/<bit>`` (a lane per bit, read off the physics), ``state/temperature/{kettle,cup}``
+  (°C) and the task state's detail (:mod:`.task_lanes`: liquid in the cup, kettle, stirring);
+- ``action/current`` and ``action/log``, fed by the executor through :meth:`Recorder.action_started`
   and :meth:`Recorder.action_finished`;
-- ``learner/weights`` (a bar chart of the weight of each demonstration, static) and
-  ``learner/summary`` (which demonstrations were flagged);
-- ``camera``: an offscreen render (``mujoco.Renderer``, EGL) at a modest rate, JPEG; a
-  frame is kept as the joint positions of its tick and drawn when the recorder closes;
+- contacts, forces and grasp welds (:mod:`.contacts`); TCP trails, IK targets, waypoints and
+  servo tracking (:mod:`.motion_lanes`); the plan, π(a | s) and retries (:mod:`.decisions`);
+  the learner's weights and the demonstrations (:mod:`.learner_view`); the recording's name
+  and properties (:mod:`.identity`);
+- ``world/camera``: an offscreen render (``mujoco.Renderer``, EGL) under the camera's pinhole,
+  JPEG, paced by :mod:`.pacing` (fast while something falls); a frame is kept as the joint
+  positions of its tick and drawn when the recorder closes;
 - a default blueprint laying these out.
 
 Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
@@ -34,7 +36,7 @@ import os
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Concatenate, ParamSpec, Protocol, Sequence, TypeVar
+from typing import Any, Callable, Concatenate, Mapping, ParamSpec, Protocol, Sequence, TypeVar
 
 import mujoco
 import numpy as np
@@ -42,12 +44,17 @@ import rerun as rr
 
 from tasks.task import ACTIONS, BITS
 from teabot.recording.blueprint import default_blueprint
-from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer
+from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, joint_groups
 from teabot.recording.camera import DeferredCamera
-from teabot.recording.geometry import entity_name, xyzw, geometry_archetypes, visible_geoms
+from teabot.recording.contacts import ContactLanes
+from teabot.recording.decisions import DecisionLog
+from teabot.recording.identity import send_identity
+from teabot.recording.learner_view import log_learner
+from teabot.recording.motion_lanes import MotionLanes
+from teabot.recording.pacing import CameraPacer
+from teabot.recording.task_lanes import TaskLanes
+from teabot.recording.geometry import log_geometry, xyzw
 
-ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
-SIDES: dict[str, str] = {"l": "left", "r": "right"}
 IDLE = "idle"  # the action lane between two actions
 BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
 ACTION_RGBA = (0xE53935FF, 0x1E88E5FF, 0xFDD835FF, 0xFFFFFFFF, 0x8D6E63FF, 0x8E24AAFF, 0x616161FF)  # by ACTIONS
@@ -59,6 +66,8 @@ class RecordableEnv(Protocol):
     model: mujoco.MjModel
     data: mujoco.MjData
     kettle: Any  # the heating model; ``kettle.temperature_`` is its water's temperature (°C)
+    readout: Any  # the cup's readout and the stirring tracker (teabot.state), for :mod:`.task_lanes`
+    stir: Any
 
     @property
     def sim_time(self) -> float: ...
@@ -103,7 +112,9 @@ class Recorder:
     pose_hz: simulated rate of body poses and joint positions (the physics ticks at ~50 Hz).
     state_hz: rate at which the six bits and the temperatures are read.
     camera_hz: rate of the offscreen camera (0: no camera). Rendering dominates the cost
-        of recording on a CPU renderer, hence the low default (a frame every 4 simulated s).
+        of recording on a CPU renderer, hence the low default (a frame every 4 simulated s)...
+    fast_camera_hz: ...and its rate while liquid or an ingredient is in flight (:mod:`.pacing`).
+    contact_hz: rate of the contact, force and grasp-weld samples.
     camera_size: (height, width) of the camera image in pixels.
     camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
         (the whole robot and table), else the model's first camera, else a free camera.
@@ -111,6 +122,9 @@ class Recorder:
     flush_every: number of buffered pose samples after which they are sent (the default is
         a simulated minute at 25 Hz). Sending costs ≈0.3 ms per moving body and batch
         whatever its length, so few long batches are cheap; what waits is ≈5 kB a sample.
+    name, properties: the recording's name and run metadata (:func:`.identity.send_identity`).
+    learner: whether a learner acts in this recording (``False``, a demonstration: its
+        blueprint has no learner or policy tabs).
     """
 
     def __init__(
@@ -126,6 +140,11 @@ class Recorder:
         jpeg_quality: int = 80,
         flush_every: int = 1500,
         application_id: str = "teabot",
+        fast_camera_hz: float = 5.0,
+        contact_hz: float = 10.0,
+        name: str | None = None,
+        properties: Mapping[str, Any] | None = None,
+        learner: bool = True,
     ) -> None:
         self.path = Path(path)
         if not self.path.parent.is_dir():
@@ -135,7 +154,8 @@ class Recorder:
         self.model = env.model
         self.pose_rate = RateLimiter(pose_hz)
         self.state_rate = RateLimiter(state_hz)
-        self.camera_rate = RateLimiter(camera_hz)
+        self.camera_rate = CameraPacer(self.model, camera_hz, fast_camera_hz)
+        self.contact_rate = RateLimiter(contact_hz)
         self.flush_every = flush_every
         self.closed = False
         started = time.perf_counter()
@@ -146,11 +166,18 @@ class Recorder:
         # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
         self.stream.set_log_time_enabled(False)
         self.stream.set_log_tick_enabled(False)
-        self.stream.save(self.partial_path, default_blueprint=default_blueprint())
-        self.moving_bodies, self.body_paths = self._log_geometry()
+        self.stream.save(self.partial_path, default_blueprint=default_blueprint(learner))
+        send_identity(self.stream, name, properties)
+        self.moving_bodies, self.body_paths = log_geometry(self.model, self.stream)
         self._log_lane_styles()
+        if self.camera is not None:
+            self.camera.log_pinhole(self.stream)
+        self.contacts = ContactLanes(self.model, self.stream)
+        self.motion = MotionLanes(self.model, env, self.stream)
+        self.task = TaskLanes(env, self.stream)
+        self.decisions = DecisionLog(self.stream, ACTION_RGBA)
         self.poses = PoseBuffer(self.moving_bodies)
-        self.joints = JointBuffer(self._joint_groups())
+        self.joints = JointBuffer(joint_groups(self.model, self.stream))
         self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
         self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
         self.last_bits: tuple[int, ...] | None = None
@@ -159,33 +186,6 @@ class Recorder:
         self.observe(env)  # the initial frame
 
     # -- static content -------------------------------------------------------------
-    def _log_geometry(self) -> tuple[list[int], dict[int, str]]:
-        """Log every visible geom once, in its body's frame; return the bodies that move.
-
-        A body welded to the world (``body_weldid == 0``) never moves: it gets one static
-        pose, from the model's rest configuration. A moving body's pose is logged per sample.
-        """
-        model = self.model
-        geoms_of_body: dict[int, list[int]] = {}
-        for g in visible_geoms(model):
-            geoms_of_body.setdefault(int(model.geom_bodyid[g]), []).append(g)
-        rest = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, rest)
-        moving, paths = [], {}
-        for body, geoms in sorted(geoms_of_body.items()):
-            name = "fixed" if body == 0 else entity_name(model, mujoco.mjtObj.mjOBJ_BODY, body, "body")
-            path = f"world/{name}"  # the world body's own geoms (floor, table) are world/fixed
-            for key, archetype in geometry_archetypes(model, geoms).items():
-                self.stream.log(f"{path}/{key}", archetype, static=True)
-            if model.body_weldid[body] == 0:
-                pose = rr.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
-                self.stream.log(path, pose, static=True)
-            else:
-                moving.append(body)
-                paths[body] = path
-        self.stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        return moving, paths
-
     def _log_lane_styles(self) -> None:
         """How the state-timeline lanes draw their values: a bit as off/on, an action by name."""
         bit_style = rr.StateConfiguration(values=["0", "1"], labels=["0", "1"], colors=[BIT_OFF_RGBA, BIT_ON_RGBA])
@@ -197,31 +197,6 @@ class Recorder:
             static=True,
         )
 
-    def _joint_groups(self) -> dict[str, np.ndarray]:
-        """Plotted entity -> qpos addresses (series, k) for :class:`JointBuffer`; a series is the sum over k.
-
-        The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.
-        Groups whose joints the model lacks are left out, so any model can be recorded.
-        """
-        model = self.model
-
-        def address(name: str) -> int | None:
-            joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-            return int(model.jnt_qposadr[joint]) if joint >= 0 else None
-
-        groups: dict[str, np.ndarray] = {}
-        for suffix, side in SIDES.items():
-            arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
-            if None not in arm:
-                groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
-                names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
-                self.stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
-        fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
-        if all(None not in pair for pair in fingers):
-            groups["robot/gripper_opening"] = np.array(fingers)
-            self.stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
-        return groups
-
     # -- per tick ---------------------------------------------------------------------
     @_timed
     def observe(self, env: RecordableEnv) -> None:
@@ -231,13 +206,16 @@ class Recorder:
             self._sample_kinematics(t)
         if self.state_rate.due(t):
             self._log_state(t)
-        if self.camera is not None and self.camera_rate.due(t):
+        if self.contact_rate.due(t):
+            self.contacts.sample(t, env.data, self.stream)
+        if self.camera is not None and self.camera_rate.due(t, env.data):
             self.camera.take(t, env.data)
 
-    def _sample_kinematics(self, t: float) -> None:
+    def _sample_kinematics(self, t: float, final: bool = False) -> None:
         data = self.env.data
         self.poses.sample(t, data.xpos, data.xquat)
         self.joints.sample(t, data.qpos)
+        self.motion.sample(t, force_trail=final)
         if len(self.poses) >= self.flush_every:
             self._flush()
 
@@ -253,6 +231,7 @@ class Recorder:
         temperature = self.env.water_temperature()
         if temperature is not None:
             self.cup_temperatures.append(t, temperature)
+        self.task.sample(t, self.stream)
 
     def _flush(self) -> None:
         """Send the buffered poses, joint positions and temperatures as column batches."""
@@ -261,6 +240,9 @@ class Recorder:
         self.joints.send(self.stream)
         self.kettle_temperatures.send(self.stream)
         self.cup_temperatures.send(self.stream)
+        for lanes in (self.contacts, self.motion, self.task):
+            lanes.send(self.stream)
+        self.decisions.send()
 
     def _send_poses(self) -> None:
         """One ``Transform3D`` column batch per body, holding only the samples at which it moved."""
@@ -281,6 +263,8 @@ class Recorder:
     def action_started(self, action: str, attempt: int = 1) -> None:
         """Mark the start of ``action`` (its ``attempt``-th try) at the current simulated time."""
         self._at_now()
+        self.motion.start_action(float(self.env.sim_time))
+        self.decisions.started(float(self.env.sim_time), action, attempt)
         self.stream.log("action/current", rr.StateChange(state=action))
         retry = f" (attempt {attempt})" if attempt > 1 else ""
         self.stream.log("action/log", rr.TextLog(f"{action}{retry} started", level=rr.TextLogLevel.INFO))
@@ -289,6 +273,7 @@ class Recorder:
     def action_finished(self, action: str, outcome: Any) -> None:
         """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
         self._at_now()
+        self.decisions.finished(action, outcome)
         self.stream.log("action/current", rr.StateChange(state=IDLE))
         if outcome.ok:
             text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
@@ -309,18 +294,30 @@ class Recorder:
         weights: Sequence[float],
         flagged: Sequence[str] = (),
         labels: Sequence[str | None] | None = None,
+        **columns: Any,
     ) -> None:
-        """The learner's weight of each demonstration (static bar chart) and a table of them."""
-        if len(ids) != len(weights):
-            raise ValueError(f"{len(ids)} demonstration ids but {len(weights)} weights")
-        self.stream.log("learner/weights", rr.BarChart(np.asarray(weights, dtype=float)), static=True)
-        labels = labels if labels is not None else [None] * len(ids)
-        rows = [
-            f"| {i} | {demo} | {w:.3f} | {'yes' if demo in flagged else ''} | {label or ''} |"
-            for i, (demo, w, label) in enumerate(zip(ids, weights, labels))
-        ]
-        table = "\n".join(["| bar | demonstration | weight | flagged | label |", "|---|---|---|---|---|", *rows])
-        self.stream.log("learner/summary", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN), static=True)
+        """The learner's weight of each demonstration and a table of them
+        (:func:`.learner_view.log_learner`; ``columns``: its participants, actions, threshold)."""
+        log_learner(self.stream, ids, weights, flagged, labels, **columns)
+
+    @_timed
+    def log_plan(self, plan: Sequence[str], makes_tea: bool, start: Sequence[int]) -> None:
+        """The learner's plan from ``start`` (the empty cup) and whether it makes tea symbolically."""
+        self.decisions.plan(plan, makes_tea, start)
+
+    def deciding(self, policy: Callable[[Any], str], probabilities: Callable[[Any], np.ndarray]) -> Callable[[Any], str]:
+        """``policy`` that also logs π(a | s) (``probabilities(s)``) and its choice at each decision."""
+
+        def decide(state: Any) -> str:
+            chosen = policy(state)
+            self._log_decision(state, probabilities, chosen)
+            return chosen
+
+        return decide
+
+    @_timed
+    def _log_decision(self, state: Any, probabilities: Callable[[Any], np.ndarray], chosen: str) -> None:
+        self.decisions.decision(float(self.env.sim_time), state, probabilities(state), chosen)
 
     def _at_now(self) -> None:
         self.stream.set_time(TIMELINE, duration=float(self.env.sim_time))
@@ -335,7 +332,7 @@ class Recorder:
             return self.path if self.path.exists() else self.partial_path
         self.env.remove_observer(self.observe)
         t = float(self.env.sim_time)
-        self._sample_kinematics(t)
+        self._sample_kinematics(t, final=True)
         self._log_state(t)
         if self.camera is not None:
             self.camera.take(t, self.env.data)

@@ -126,6 +126,12 @@ class Learned:
 
         return ACTIONS[int(greedy(self.learner).predict(np.asarray([state], dtype=float))[0])]
 
+    def probabilities(self, state: tuple[int, ...]) -> Any:
+        """π(a | ``state``) over the seven actions (``tasks.ACTIONS`` order): the learner's ``predict_proba``."""
+        import numpy as np
+
+        return np.asarray(self.learner.predict_proba(np.asarray([state], dtype=float))[0], dtype=float)
+
 
 @dataclass
 class RunResult:
@@ -263,10 +269,8 @@ def execute(config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwa
         env = TeaEnv(seed=config.seed)
         recorder = open_recorder(config, env)
         with recorder if recorder is not None else nullcontext():
-            if recorder is not None:
-                labels = [d.label for d in demos]
-                recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged, labels)
-            executor = ClosedLoopExecutor(learned.policy, max_attempts=config.max_attempts)
+            policy = learned.policy if recorder is None else log_learned(recorder, learned, demos)
+            executor = ClosedLoopExecutor(policy, max_attempts=config.max_attempts)
             episode = executor.run(env, listener=recorder, on_step=lambda step: say(step_line(step)))
             if recorder is not None:
                 recorder.note(
@@ -286,9 +290,29 @@ def open_recorder(config: RunConfig, env: Any) -> Any:
     from teabot.recording import Recorder  # imports rerun-sdk: ≈0.25 s in a fresh process
 
     imported = time.perf_counter() - started
-    recorder = Recorder(config.out / "episode.rrd", env)
+    recorder = Recorder(config.out / "episode.rrd", env, name=f"run seed {config.seed} {config.learner}",
+                        properties=recording_properties(config))
     recorder.wall_seconds += imported  # stage "record" holds the import too, not "execute"
     return recorder
+
+
+def recording_properties(config: RunConfig) -> dict[str, Any]:
+    """The run's metadata the recording carries (its ``run`` properties)."""
+    return {"command": "teabot run", "seed": config.seed, "learner": config.learner, "M": str(config.trusted),
+            "participants": config.participants, "trials": config.trials, "adversarial": config.adversarial,
+            "kind": config.kind, "spread": config.spread, "source": config.source}
+
+
+def log_learned(recorder: Any, learned: Learned, demos: list[Any]) -> Callable[[tuple[int, ...]], str]:
+    """Tell the recorder the weights, the demonstrations and the plan; the policy that logs its decisions."""
+    from tasks import EMPTY_CUP
+    from teabot.run.learning import TRUST_THRESHOLD
+
+    recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged,
+                         [d.label for d in demos], participants=[d.participant for d in demos],
+                         actions=[list(d.actions) for d in demos], threshold=TRUST_THRESHOLD)
+    recorder.log_plan(learned.plan, learned.plan_makes_tea, EMPTY_CUP)
+    return recorder.deciding(learned.policy, learned.probabilities)
 
 
 def build_report(

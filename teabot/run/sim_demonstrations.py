@@ -88,7 +88,8 @@ def _recorder(record_dir: Path | None, demo_id: str, env: ExecutingEnv) -> Any:
         return nullcontext(None)
     from teabot.recording import Recorder
 
-    return Recorder(record_dir / f"{demo_id}.rrd", env)
+    return Recorder(record_dir / f"{demo_id}.rrd", env, name=f"demonstration {demo_id}", learner=False,
+                    properties={"command": "sim demonstration", "demonstration": demo_id})
 
 
 def failed_actions(demos: Iterable[Demonstration]) -> list[tuple[str, str, str]]:

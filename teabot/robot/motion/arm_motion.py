@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
+import mink
 import mujoco
 import numpy as np
 
@@ -43,6 +44,13 @@ class ArmMotion(ServoLoop):
             (:data:`teabot.robot.motion.ik.ObstacleSpec`), each following its scene body;
             those named in :attr:`ignored_obstacles` (props being handled) are left out.
     """
+
+    @property
+    def goals(self) -> dict[str, mink.SE3]:
+        """The goal of each arm's latest Cartesian move (a new object per move; the recorder's waypoints)."""
+        if not hasattr(self, "_goals"):
+            self._goals: dict[str, mink.SE3] = {}
+        return self._goals
 
     def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
         """Measured TCP pose: (position (3,), quaternion (w, x, y, z)) in the world frame."""
@@ -103,6 +111,7 @@ class ArmMotion(ServoLoop):
         duration = max(path.duration for path in paths.values())
         for path in paths.values():
             path.stretch_to(duration)  # arrive together
+        self.goals.update(goals)
         return self._follow(paths, goals, tolerance, angle_tolerance, duration + 2.0 if timeout is None else timeout)
 
     def reachable(self, arm: str, position: np.ndarray, orientation: np.ndarray | None = None,
