@@ -12,11 +12,11 @@ from teabot.recording.blueprint import default_blueprint
 from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, send_scalars
 from teabot.recording.camera import DeferredCamera, jpeg_image, make_renderer
 from teabot.recording.geometry import geometry_archetypes, visible_geoms
-from teabot.recording.reader import recording_summary
+from teabot.recording.reader import entity_values, recording_properties, recording_summary
 from teabot.recording.recorder import Recorder
 
 __all__ = [
     "TIMELINE", "DeferredCamera", "JointBuffer", "PoseBuffer", "RateLimiter", "Recorder", "ScalarBuffer",
-    "default_blueprint", "geometry_archetypes", "jpeg_image", "make_renderer", "recording_summary",
+    "default_blueprint", "entity_values", "geometry_archetypes", "jpeg_image", "make_renderer", "recording_properties", "recording_summary",
     "send_scalars", "visible_geoms",
 ]

@@ -38,25 +38,38 @@ COLLISION_RGBA = 0xE53935FF
 ENGAGED, RELEASED = "engaged", "released"
 
 
+def bodies_below(model: mujoco.MjModel, ancestors: set[int]) -> np.ndarray:
+    """(nbody,) mask: the body is one of ``ancestors`` or below one. One numpy step per level
+    of the kinematic tree, not a walk per body (a scene has hundreds of particle bodies)."""
+    below = np.zeros(model.nbody, dtype=bool)
+    body = np.arange(model.nbody)
+    marks = np.zeros(model.nbody, dtype=bool)
+    marks[list(ancestors)] = True
+    for _ in range(model.nbody):
+        below |= marks[body]
+        if not body.any():
+            break
+        body = model.body_parentid[body]
+    return below
+
+
 def geom_roles(model: mujoco.MjModel) -> np.ndarray:
     """(ngeom,) role of each geom: :data:`FINGER_L`, :data:`FINGER_R`, :data:`LINK`, :data:`PROP` or :data:`NONE`."""
-    from teabot.robot.grasp import finger_geoms
-    from teabot.robot.motion.collisions import LINK_L, LINK_R, geom_owners
+    from teabot import robot
     from teabot.world.props import GRASPABLE, PROPS
 
+    def ids(names: object) -> set[int]:
+        return {model.body(name).id for name in names}  # type: ignore[attr-defined]
+
     roles = np.full(model.ngeom, NONE, dtype=np.int8)
-    prop_bodies = {model.body(name).id for name in {prop.name for prop in PROPS} | set(GRASPABLE)}
-    for geom in range(model.ngeom):
-        body = int(model.geom_bodyid[geom])
-        while body != 0 and body not in prop_bodies:
-            body = int(model.body_parentid[body])
-        if body != 0:
-            roles[geom] = PROP
-    owners = geom_owners(model)
-    roles[(owners == LINK_L) | (owners == LINK_R)] = LINK
+    body_of = model.geom_bodyid
+    roles[bodies_below(model, ids([prop.name for prop in PROPS] + list(GRASPABLE)))[body_of]] = PROP
+    links = bodies_below(model, ids(f"yumi_link_1_{arm}" for arm in robot.ARMS))
+    links &= ~bodies_below(model, ids(robot.gripper_body_name(arm) for arm in robot.ARMS))
+    roles[links[body_of]] = LINK
     for arm, role in (("l", FINGER_L), ("r", FINGER_R)):
-        for finger in finger_geoms(model, arm):
-            roles[finger] = role
+        fingers = {int(model.jnt_bodyid[model.joint(name).id]) for name in robot.finger_joint_names(arm)}
+        roles[bodies_below(model, fingers)[body_of]] = role
     return roles
 
 
