@@ -77,6 +77,26 @@ def make_renderer(
     return renderer, camera
 
 
+def log_pinhole(stream: rr.RecordingStream, model: mujoco.MjModel, camera: int | mujoco.MjvCamera,
+            size: tuple[int, int]) -> None:
+    """The camera in 3-D (static): its pose and its pinhole (vertical field of view
+    ``cam_fovy``, the image's size), under ``world``. MuJoCo's camera looks down its
+    -z axis with +y up (OpenGL's convention: right, up, back). A free camera, or one that
+    moves with a body, has no fixed pose to log and is left out of the 3-D view."""
+    if not isinstance(camera, int) or model.cam_bodyid[camera] != 0:
+        return
+    scratch = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, scratch)
+    mujoco.mj_camlight(model, scratch)
+    height, width = size
+    rotation = scratch.cam_xmat[camera].reshape(3, 3)
+    stream.log(CAMERA_ENTITY, rr.Transform3D(translation=scratch.cam_xpos[camera], mat3x3=rotation), static=True)
+    stream.log(CAMERA_ENTITY, rr.Pinhole(fov_y=float(np.radians(model.cam_fovy[camera])),
+                                         aspect_ratio=width / height, resolution=[width, height],
+                                         camera_xyz=rr.ViewCoordinates.RUB,
+                                         image_plane_distance=PINHOLE_IMAGE_PLANE), static=True)
+
+
 class DeferredCamera:
     """Camera frames taken during the episode and drawn when the recording closes.
 
@@ -96,24 +116,11 @@ class DeferredCamera:
         self.jpeg_quality = jpeg_quality
         self.size = size
         self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._scratch: mujoco.MjData | None = None
 
     def log_pinhole(self, stream: rr.RecordingStream) -> None:
-        """The camera in 3-D (static): its pose and its pinhole (vertical field of view
-        ``cam_fovy``, the image's size), under ``world``. MuJoCo's camera looks down its
-        -z axis with +y up (OpenGL's convention: right, up, back). A free camera, or one that
-        moves with a body, has no fixed pose to log and is left out of the 3-D view."""
-        if not isinstance(self.camera, int) or self.model.cam_bodyid[self.camera] != 0:
-            return
-        scratch = mujoco.MjData(self.model)
-        mujoco.mj_kinematics(self.model, scratch)
-        mujoco.mj_camlight(self.model, scratch)
-        height, width = self.size
-        rotation = scratch.cam_xmat[self.camera].reshape(3, 3)
-        stream.log(CAMERA_ENTITY, rr.Transform3D(translation=scratch.cam_xpos[self.camera], mat3x3=rotation), static=True)
-        stream.log(CAMERA_ENTITY, rr.Pinhole(fov_y=float(np.radians(self.model.cam_fovy[self.camera])),
-                                             aspect_ratio=width / height, resolution=[width, height],
-                                             camera_xyz=rr.ViewCoordinates.RUB,
-                                             image_plane_distance=PINHOLE_IMAGE_PLANE), static=True)
+        """The camera in 3-D (see :func:`log_pinhole`)."""
+        log_pinhole(stream, self.model, self.camera, self.size)
 
     def take(self, t: float, data: mujoco.MjData) -> None:
         """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
@@ -127,7 +134,9 @@ class DeferredCamera:
     def pictures(self) -> Iterator[tuple[float, np.ndarray]]:
         """``(t, picture)`` for every frame taken, in order; forgets them."""
         frames, self.frames = self.frames, []
-        scratch = mujoco.MjData(self.model)
+        if self._scratch is None:
+            self._scratch = mujoco.MjData(self.model)
+        scratch = self._scratch
         for t, qpos, mocap_pos, mocap_quat in frames:
             scratch.qpos[:], scratch.mocap_pos[:], scratch.mocap_quat[:] = qpos, mocap_pos, mocap_quat
             mujoco.mj_kinematics(self.model, scratch)

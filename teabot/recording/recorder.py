@@ -45,7 +45,7 @@ import rerun as rr
 from tasks.task import ACTIONS, BITS
 from teabot.recording.blueprint import default_blueprint
 from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, joint_groups
-from teabot.recording.camera import DeferredCamera
+from teabot.recording.camera_thread import BackgroundCamera
 from teabot.recording.contacts import ContactLanes
 from teabot.recording.decisions import DecisionLog
 from teabot.recording.identity import send_identity
@@ -161,7 +161,7 @@ class Recorder:
         started = time.perf_counter()
 
         # The camera first: an unknown camera name fails before any file is opened.
-        self.camera = DeferredCamera(self.model, camera, camera_size, jpeg_quality) if camera_hz > 0 else None
+        self.camera = BackgroundCamera(self.model, camera, camera_size, jpeg_quality) if camera_hz > 0 else None
         self.stream = rr.RecordingStream(application_id)
         # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
         self.stream.set_log_time_enabled(False)
