@@ -82,6 +82,11 @@ class MotionLanes:
             self.waypoint_rows[arm].append((t, np.zeros((0, 3))))
         self.next_trail = t + TRAIL_PERIOD
 
+    def finish_action(self, t: float) -> None:
+        """The action ended: its whole trail, to the hand, logged now (a next action's restarts it)."""
+        for arm, here in zip(self.arms, self.env.data.site_xpos.take(self.site_ids, axis=0)):
+            self.trail_rows[arm].append((t, np.vstack([*self.trail[arm], here])))
+
     def sample(self, t: float, force_trail: bool = False) -> None:
         """One pose sample at simulated time ``t`` (``force_trail``: re-log the trails now, e.g. at close)."""
         data = self.env.data

@@ -271,9 +271,10 @@ class Recorder:
 
     @_timed
     def action_finished(self, action: str, outcome: Any) -> None:
-        """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`)."""
+        """Log the outcome of ``action`` (a :class:`teabot.primitives.outcome.Outcome`) and its whole TCP trail."""
         self._at_now()
         self.decisions.finished(action, outcome)
+        self.motion.finish_action(float(self.env.sim_time))
         self.stream.log("action/current", rr.StateChange(state=IDLE))
         if outcome.ok:
             text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
