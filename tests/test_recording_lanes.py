@@ -210,4 +210,4 @@ def test_a_sim_demonstration_is_named_by_its_id_and_has_no_learner(tmp_path: Pat
     path = tmp_path / "p9-t01.rrd"
     properties = recording_properties(path)
     assert properties["name"] == "demonstration p9-t01" and properties["demonstration"] == "p9-t01"
-    assert not [entity for entity in recording_summary(path) if entity.startswith(("/learner", "/decisions/policy"))]
+    assert not [entity for entity in recording_summary(path) if entity.startswith(("/learner", "/decisions"))]

@@ -32,10 +32,8 @@ class DecisionLog:
 
     def __init__(self, stream: rr.RecordingStream, action_colors: Sequence[int]) -> None:
         self.stream = stream
-        stream.log("decisions/chosen", rr.StateConfiguration(values=list(ACTIONS), colors=list(action_colors)),
-                   static=True)
-        for action in ACTIONS:
-            stream.log(f"decisions/pi/{action}", rr.SeriesLines(names=[action]), static=True)
+        self.action_colors = list(action_colors)
+        self.styled = False  # the lanes' styles go out with the first decision: a demonstration has none
         self.failures: dict[str, Any] = {}  # action -> the outcome of its last failed try
         self.times: list[float] = []
         self.probabilities: list[np.ndarray] = []
@@ -52,6 +50,12 @@ class DecisionLog:
         if probabilities.shape != (len(ACTIONS),):
             raise ValueError(f"π(a | s) needs {len(ACTIONS)} probabilities, got {probabilities.shape}")
         pick = ACTIONS.index(chosen)
+        if not self.styled:
+            self.styled = True
+            self.stream.log("decisions/chosen", rr.StateConfiguration(values=list(ACTIONS), colors=self.action_colors),
+                            static=True)
+            for action in ACTIONS:
+                self.stream.log(f"decisions/pi/{action}", rr.SeriesLines(names=[action]), static=True)
         self.stream.set_time(TIMELINE, duration=t)
         self.stream.log("decisions/policy", rr.BarChart(probabilities, color=BAR_RGBA))
         self.stream.log("decisions/chosen", rr.StateChange(state=chosen))
