@@ -189,6 +189,9 @@ def test_the_recording_is_named_and_carries_the_run_metadata(run: tuple[Path, di
     assert properties["seed"] == 0 and properties["learner"] == "rmaxent" and properties["M"] == "24"
     assert properties["participants"] == 3 and properties["trials"] == 12 and properties["adversarial"] == 12
     assert properties["teabot_version"] and properties["command"] == "teabot run"
+    head = subprocess.run(["git", "-C", str(Path(__file__).parent), "rev-parse", "HEAD"], capture_output=True, text=True)
+    if head.returncode == 0:  # a checkout: the revision is read from its files, and must be git's
+        assert properties["git_revision"] == head.stdout.strip()[:12]
 
 
 def test_the_camera_has_a_pinhole_and_films_faster_while_something_falls(run: tuple[Path, dict[str, Any]]) -> None:

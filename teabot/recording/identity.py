@@ -8,7 +8,7 @@ from a checkout) and show in the viewer's recording panel.
 
 from __future__ import annotations
 
-import subprocess
+import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -20,24 +20,38 @@ PROPERTIES = "run"  # the name of the property group
 
 @lru_cache(maxsize=1)
 def git_revision() -> str | None:
-    """The commit the teabot package is checked out at (``-dirty`` when it has changes), or ``None``
-    when it is not in a git checkout or git is missing (an installed wheel)."""
+    """The commit (12 hex digits) the teabot package's checkout is at, or ``None`` when it is not
+    in a git checkout (an installed wheel). Read from the repository's files (``.git`` a folder,
+    or a worktree's ``gitdir:`` file; ``HEAD``, a branch's ref or ``packed-refs``) rather than
+    by running git: a subprocess costs a fresh ``teabot run`` more than the whole lookup."""
     root = Path(__file__).resolve().parents[2]
     try:
-        described = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=12"],
-                                   capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
+        git = root / ".git"
+        gitdir = git if git.is_dir() else Path(git.read_text().removeprefix("gitdir:").strip())
+        common = gitdir / (gitdir / "commondir").read_text().strip() if (gitdir / "commondir").is_file() else gitdir
+        head = (gitdir / "HEAD").read_text().strip()
+        if not head.startswith("ref:"):
+            return head[:12] or None
+        ref = head.removeprefix("ref:").strip()
+        for folder in (gitdir, common):
+            if (folder / ref).is_file():
+                return (folder / ref).read_text().strip()[:12] or None
+        for line in (common / "packed-refs").read_text().splitlines():
+            if line.endswith(" " + ref):
+                return line.split()[0][:12]
+    except OSError:
         return None
-    return described.stdout.strip() or None if described.returncode == 0 else None
+    return None
 
 
+@lru_cache(maxsize=1)
 def teabot_version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("teabot")
-    except PackageNotFoundError:
-        return "unknown"
+    """teabot's installed version, from its ``teabot-<version>.dist-info`` folder on ``sys.path``
+    (what ``importlib.metadata`` finds, without its ≈40 ms import), else ``unknown``."""
+    for entry in sys.path:
+        for info in Path(entry or ".").glob("teabot-*.dist-info"):
+            return info.name.removeprefix("teabot-").removesuffix(".dist-info")
+    return "unknown"
 
 
 def send_identity(stream: rr.RecordingStream, name: str | None, properties: Mapping[str, Any] | None) -> None:
