@@ -1,5 +1,9 @@
 """Benchmark of ``teabot run``: wall time by stage, with and without the Rerun recording.
 
+The recording is the full one (issue #15: contacts and forces, grasp welds, TCP trails and
+IK targets, servo tracking, π(a | s) at every decision, the learner's bars and table, the
+task state's detail, the camera's pinhole and its faster frames while something falls).
+
 Runs the whole main job in-process (generate, fit, plan, execute closed-loop, report)
 ``--repeats`` times with recording and as many without, interleaved so that a busy
 machine slows both alike, after one untimed run of each (so that neither side's median

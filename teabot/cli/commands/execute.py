@@ -86,7 +86,10 @@ def run(args: argparse.Namespace) -> int:
         clear_previous_run(out)
     executed = []
     print(f"seed {args.seed}, noise {noise:g}, initial state {list(env.state())}")
-    with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as recorder:
+    recording = dict(name=f"execute seed {args.seed}", learner=False,  # no learner: no weights or policy tabs
+                     properties={"command": "teabot execute", "seed": args.seed, "noise": noise,
+                                 "actions": " ".join(actions)})
+    with Recorder(out / "episode.rrd", env, **recording) if out is not None else nullcontext() as recorder:
         for action in actions:
             outcome = execute_action(env, action, noise, recorder)
             executed.append({"action": action, **outcome.to_dict()})
