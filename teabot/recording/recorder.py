@@ -19,14 +19,14 @@ A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_obser
   and properties (:mod:`.identity`);
 - ``world/camera``: an offscreen render (``mujoco.Renderer``, EGL) under the camera's pinhole,
   JPEG, paced by :mod:`.pacing` (fast while something falls); a frame is kept as the joint
-  positions of its tick and drawn when the recorder closes;
+  positions of its tick and drawn by the camera's worker thread (:mod:`.camera_thread`);
 - a default blueprint laying these out.
 
 Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
 joints) is buffered and sent in column batches (``send_columns``), a simulated minute at
-a time, and camera frames are drawn back to back at the end: that is what keeps the cost
-of recording small next to the physics (on the 2-core machine ≈0.17 s per episode, most
-of it the software renderer's start, plus ≈0.13 s per simulated minute).
+a time, and camera frames are drawn beside the physics on a worker thread: that is what
+keeps the cost of recording small next to the physics (with every lane, on the shared
+2-core machine, ≈0.2 of the rest of a ``teabot run`` in one process; see the README).
 """
 
 from __future__ import annotations
@@ -48,12 +48,12 @@ from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimi
 from teabot.recording.camera_thread import BackgroundCamera
 from teabot.recording.contacts import ContactLanes
 from teabot.recording.decisions import DecisionLog
+from teabot.recording.geometry import log_geometry, xyzw
 from teabot.recording.identity import send_identity
 from teabot.recording.learner_view import log_learner
 from teabot.recording.motion_lanes import MotionLanes
 from teabot.recording.pacing import CameraPacer
 from teabot.recording.task_lanes import TaskLanes
-from teabot.recording.geometry import log_geometry, xyzw
 
 IDLE = "idle"  # the action lane between two actions
 BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
