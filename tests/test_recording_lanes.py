@@ -214,3 +214,42 @@ def test_a_sim_demonstration_is_named_by_its_id_and_has_no_learner(tmp_path: Pat
     properties = recording_properties(path)
     assert properties["name"] == "demonstration p9-t01" and properties["demonstration"] == "p9-t01"
     assert not [entity for entity in recording_summary(path) if entity.startswith(("/learner", "/decisions"))]
+
+
+def test_a_retry_is_logged_with_the_reason_the_last_try_failed(tmp_path: Path) -> None:
+    from types import SimpleNamespace
+
+    from teabot.recording import Recorder
+    from teabot.world.env import TeaEnv
+
+    env = TeaEnv(seed=0)
+    failed = SimpleNamespace(ok=False, reason="not_poured", detail="3 of 40 particles reached the cup",
+                             state_after=(0,) * 6, sim_time=1.0)
+    with Recorder(tmp_path / "retry.rrd", env, camera_hz=0) as recorder:
+        recorder.action_started("add_water")
+        env.step(25)
+        recorder.action_finished("add_water", failed)
+        recorder.action_started("add_water", attempt=2)
+    lines = [v[0] for _, v in entity_values(tmp_path / "retry.rrd", "/decisions/log", "TextLog:text")]
+    assert lines == ["retry add_water (attempt 2): the last try failed, not_poured: 3 of 40 particles reached the cup"]
+    levels = [v[0] for _, v in entity_values(tmp_path / "retry.rrd", "/decisions/log", "TextLog:level")]
+    assert levels == ["WARN"]
+
+
+def test_the_contact_roles_are_the_collision_monitors_and_the_grasps() -> None:
+    # Fingers are the grasp layer's (teabot.robot.grasp), links those the motion layer stops on
+    # (teabot.robot.motion.collisions), props every geom of a prop's body tree.
+    from teabot.recording.contacts import FINGER_L, FINGER_R, LINK, NONE, PROP, geom_roles
+    from teabot.robot.grasp import finger_geoms
+    from teabot.robot.motion.collisions import LINK_L, LINK_R, geom_owners
+    from teabot.world.env import TeaEnv
+
+    model = TeaEnv(seed=0).model
+    roles = geom_roles(model)
+    owners = geom_owners(model)
+    assert set(np.flatnonzero(roles == LINK)) == set(np.flatnonzero((owners == LINK_L) | (owners == LINK_R)))
+    for arm, role in (("l", FINGER_L), ("r", FINGER_R)):
+        assert set(np.flatnonzero(roles == role)) == set(np.concatenate(finger_geoms(model, arm)).tolist())
+    kettle = {g for g in range(model.ngeom) if model.body(int(model.geom_bodyid[g])).name.startswith("kettle")}
+    assert kettle and all(roles[g] == PROP for g in kettle)
+    assert roles[model.geom("floor").id] == NONE and (roles == PROP).sum() > 20
