@@ -8,7 +8,8 @@ Sampled with the body poses (:class:`MotionLanes.sample`) and sent with them in 
   hand is (at most a period ago). Drawing the path of the action, not of the whole episode,
   keeps the data linear in an action's length per re-log and the picture readable;
 - ``world/tcp/{left,right}/ik_target``: the IK's current TCP target (the point of the
-  Cartesian path the reference is being pulled to), logged when it moved;
+  Cartesian path the reference is being pulled to), logged when it moved; a joint-space move
+  (to and from the ``work`` pose) has no TCP target, and the point stays at the last one;
 - ``world/tcp/{left,right}/waypoints``: the goal of every Cartesian move of the action so far;
 - ``robot/commanded/{left,right}``: the servo targets handed to the seven joint servos
   (``data.ctrl``: the reference plus the velocity lead, see :mod:`teabot.robot.motion.servo`),
