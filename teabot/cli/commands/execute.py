@@ -121,7 +121,10 @@ class Episode:
 
         try:
             print(f"seed {self.seed}, noise {self.noise:g}, initial state {list(env.state())}")
-            with Recorder(out / "episode.rrd", env) if out is not None else nullcontext() as self.recorder:
+            recording = dict(name=f"execute seed {self.seed}", learner=False,  # no learner: no weights or policy tabs
+                             properties={"command": "teabot execute", "seed": self.seed, "noise": self.noise,
+                                         "actions": " ".join(actions)})
+            with Recorder(out / "episode.rrd", env, **recording) if out is not None else nullcontext() as self.recorder:
                 for action in actions:
                     outcome = execute_action(env, action, self.noise, self.recorder)
                     self.executed.append({"action": action, **outcome.to_dict()})

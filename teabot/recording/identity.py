@@ -1,0 +1,68 @@
+"""Which run a recording is: its name and its properties (Rerun's recording properties).
+
+The viewer lists a recording by its application id (``teabot``) and its recording name
+(e.g. ``run seed 0 rmaxent``, ``demonstration p1-t03``); the properties hold the run's
+metadata (seed, study, learner, M, teabot's version, the git revision when the code runs
+from a checkout) and show in the viewer's recording panel.
+"""
+
+from __future__ import annotations
+
+import sys
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Mapping
+
+import rerun as rr
+
+PROPERTIES = "run"  # the name of the property group
+
+
+@lru_cache(maxsize=1)
+def git_revision() -> str | None:
+    """The commit (12 hex digits) the teabot package's checkout is at, or ``None`` when it is not
+    in a git checkout (an installed wheel). Read from the repository's files (``.git`` a folder,
+    or a worktree's ``gitdir:`` file; ``HEAD``, a branch's ref or ``packed-refs``) rather than
+    by running git: a subprocess costs a fresh ``teabot run`` more than the whole lookup."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        git = root / ".git"
+        gitdir = git if git.is_dir() else Path(git.read_text().removeprefix("gitdir:").strip())
+        common = gitdir / (gitdir / "commondir").read_text().strip() if (gitdir / "commondir").is_file() else gitdir
+        head = (gitdir / "HEAD").read_text().strip()
+        if not head.startswith("ref:"):
+            return head[:12] or None
+        ref = head.removeprefix("ref:").strip()
+        for folder in (gitdir, common):
+            if (folder / ref).is_file():
+                return (folder / ref).read_text().strip()[:12] or None
+        for line in (common / "packed-refs").read_text().splitlines():
+            if line.endswith(" " + ref):
+                return line.split()[0][:12]
+    except OSError:
+        return None
+    return None
+
+
+@lru_cache(maxsize=1)
+def teabot_version() -> str:
+    """teabot's installed version, from its ``teabot-<version>.dist-info`` folder on ``sys.path``
+    (what ``importlib.metadata`` finds, without its ≈40 ms import), else ``unknown``."""
+    for entry in sys.path:
+        for info in Path(entry or ".").glob("teabot-*.dist-info"):
+            return info.name.removeprefix("teabot-").removesuffix(".dist-info")
+    return "unknown"
+
+
+def send_identity(stream: rr.RecordingStream, name: str | None, properties: Mapping[str, Any] | None) -> None:
+    """Name the recording and send ``properties`` (plus teabot's version and git revision) as its
+    ``run`` property group. Values that are not numbers or strings are sent as their ``str``."""
+    if name is not None:
+        stream.send_recording_name(name)
+    values: dict[str, Any] = {"teabot_version": teabot_version()}
+    revision = git_revision()
+    if revision is not None:
+        values["git_revision"] = revision
+    for key, value in (properties or {}).items():
+        values[key] = value if isinstance(value, (int, float, str, bool)) else str(value)
+    stream.send_property(PROPERTIES, rr.AnyValues(**values))
