@@ -4,8 +4,9 @@ One folder per concept: ``world`` (the scene, its props and ``TeaEnv``), ``state
 six task bits read off the physics: readout, kettle, stirring), ``robot`` (the YuMi's
 model, the grasp assist and the motion layer), ``primitives`` (one motion primitive per
 action), ``run`` (closed-loop execution, demonstrations performed by the robot, the
-learning glue and the ``teabot run`` pipeline), ``recording`` (Rerun), ``cli`` (the
-``teabot`` command) and ``experiments`` (the paper's studies).
+learning glue and the ``teabot run`` pipeline), ``envs`` (the task as dm_env and Gymnasium
+environments, Minari datasets), ``recording`` (Rerun), ``cli`` (the ``teabot`` command) and
+``experiments`` (the paper's studies).
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ _LAZY: dict[str, str] = {
 }
 
 __all__ = ["ASSETS", *_LAZY]
+
+
+# Gymnasium ids teabot/Tea-v0 and teabot/TeaControl-v0 (entry-point strings; no MuJoCo import).
+importlib.import_module("teabot.envs").register_envs()
 
 
 def __getattr__(name: str) -> Any:

@@ -1,0 +1,85 @@
+"""The primitives as a source of control-level actions: every tick's servo command, recorded.
+
+A primitive commands the arms by writing ``data.ctrl`` (the servo targets with their velocity
+lead, and the finger gaps) and stepping ``TeaEnv`` one control tick at a time. A
+:class:`TickRecorder` is a ``TeaEnv`` observer: at the end of every tick it keeps the command
+that tick ran under (the control level's action) and, on request, the control level's
+observation after it. :func:`script_episode` performs a sequence of actions with the robot
+and returns that record; replayed through ``teabot/TeaControl-v0`` from the same seed, the
+commands drive the robot along the same motion (the grasp welds follow the same rule, see
+:mod:`teabot.envs.hand`), which is how the tests show that the control level can make tea.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from teabot.envs.observe import ObservationOptions, Observer
+from teabot.run.execution import ActionListener, execute_action
+
+CONTROL_OBSERVATION = ObservationOptions(proprioception=True, poses=True)
+
+
+class TickRecorder:
+    """Keeps, at every control tick of a ``TeaEnv``, ``data.ctrl`` (clipped to the control
+    ranges, as MuJoCo applies it) and optionally the observation after the tick."""
+
+    def __init__(self, env: Any, observer: Observer | None = None) -> None:
+        self.env = env
+        self.observer = observer
+        self._low, self._high = env.model.actuator_ctrlrange[:, 0], env.model.actuator_ctrlrange[:, 1]
+        self.commands: list[np.ndarray] = []
+        self.observations: list[dict[str, np.ndarray]] = []
+        if observer is not None:
+            self.observations.append(observer.observe(env))  # before the first tick
+        env.add_observer(self)
+
+    def __call__(self, env: Any) -> None:
+        self.commands.append(np.clip(env.data.ctrl, self._low, self._high))
+        if self.observer is not None:
+            self.observations.append(self.observer.observe(env))
+
+    def close(self) -> None:
+        """Stop recording."""
+        self.env.remove_observer(self)
+
+    @property
+    def ticks(self) -> int:
+        return len(self.commands)
+
+
+@dataclass
+class ScriptedEpisode:
+    """What the robot did: the commands of every tick, the observations (if kept), per-primitive
+    outcomes and the tick at which each primitive ended."""
+
+    seed: int
+    actions: tuple[str, ...]
+    commands: np.ndarray  # (ticks, 16)
+    observations: list[dict[str, np.ndarray]] = field(default_factory=list)  # ticks + 1, or empty
+    outcomes: list[Any] = field(default_factory=list)
+    action_end_ticks: list[int] = field(default_factory=list)
+    final_state: tuple[int, ...] = ()
+
+
+def script_episode(actions: Sequence[str], seed: int, noise: float | None = None, *, observe: bool = False,
+                   env: Any = None, listener: ActionListener | None = None) -> ScriptedEpisode:
+    """Perform ``actions`` with the robot in ``env`` (default a fresh ``TeaEnv(seed=seed)``) and
+    record every tick's command (and, with ``observe``, the control level's observation)."""
+    if env is None:
+        from teabot.world.env import TeaEnv
+
+        env = TeaEnv(seed=seed)
+    recorder = TickRecorder(env, Observer(env.model, CONTROL_OBSERVATION) if observe else None)
+    outcomes, ends = [], []
+    try:
+        for action in actions:
+            outcomes.append(execute_action(env, action, noise, listener))
+            ends.append(recorder.ticks)
+    finally:
+        recorder.close()
+    commands = np.array(recorder.commands).reshape(-1, env.model.nu)
+    return ScriptedEpisode(seed, tuple(actions), commands, recorder.observations, outcomes, ends, env.state())
