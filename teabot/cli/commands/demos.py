@@ -61,6 +61,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="multiplies every participant's motion noise in simulation (0: clean motions; default 1)")
     parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                         help="with --source sim: write one Rerun recording <id>.rrd per demonstration into DIR")
+    parser.add_argument("--minari", default=None, metavar="NAME",
+                        help="also export a Minari dataset NAME ([namespace/]name-vN): symbolic at the task level, "
+                             "sim at the control level (teabot.envs.minari_export)")
+    parser.add_argument("--force", action="store_true", help="with --minari: replace an existing dataset of that name")
     parser.set_defaults(func=run)
 
 
@@ -100,6 +104,7 @@ def generate(args: argparse.Namespace) -> int:
     from tasks.study import plan_study, symbolic_demonstration
 
     out = validate_out(args.out)
+    _check_minari(args)  # before any work: an existing dataset is refused, not found out after minutes
     if args.record is not None:
         if args.source != "sim":
             raise UsageError("--record needs --source sim (symbolic demonstrations have no motion to record)")
@@ -117,15 +122,37 @@ def generate(args: argparse.Namespace) -> int:
     if args.source == "symbolic":
         demos = [symbolic_demonstration(trial) for trial in plan]
     else:
-        demos = _simulate(plan, args.record)
+        demos, episodes = _simulate(plan, args.record, control_level=args.minari is not None)
     write_demos(out, demos)
+    if args.minari is not None:
+        _write_minari(args, demos, episodes if args.source == "sim" else None)
     seconds = time.perf_counter() - started
     print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
     print("\n".join(summary(demos)))
     return EXIT_OK
 
 
-def _simulate(plan: Sequence, record_dir: Path | None) -> list[Demonstration]:
+def _check_minari(args: argparse.Namespace) -> None:
+    if args.force and args.minari is None:
+        raise UsageError("--force needs --minari NAME (it replaces an existing Minari dataset)")
+    if args.minari is not None:
+        from teabot.envs.minari_export import DatasetError, check_dataset_name
+
+        with bad_input(DatasetError):
+            check_dataset_name(args.minari, args.force)
+
+
+def _write_minari(args: argparse.Namespace, demos: Sequence[Demonstration], episodes: list | None) -> None:
+    from teabot.envs.minari_export import export_control, export_symbolic
+
+    if episodes is None:
+        dataset = export_symbolic(args.minari, demos, force=args.force)
+    else:
+        dataset = export_control(args.minari, episodes, force=args.force)
+    print(f"wrote Minari dataset {args.minari}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
+
+
+def _simulate(plan: Sequence, record_dir: Path | None, control_level: bool = False) -> tuple[list[Demonstration], list | None]:
     from teabot.run.sim_demonstrations import failed_actions, simulate_study
 
     if record_dir is not None:
@@ -134,10 +161,16 @@ def _simulate(plan: Sequence, record_dir: Path | None) -> list[Demonstration]:
     def progress(demo: Demonstration) -> None:
         print(f"  {demo.id}: {_order(demo)} -> {list(demo.final_state)} ({demo.label})", flush=True)
 
-    demos = simulate_study(plan, record_dir=record_dir, on_done=progress)
+    episodes = None
+    if control_level:  # every control tick recorded for the Minari dataset
+        from teabot.envs.minari_export import simulate_recorded
+
+        demos, episodes = simulate_recorded(plan, record_dir=record_dir, on_done=progress)
+    else:
+        demos = simulate_study(plan, record_dir=record_dir, on_done=progress)
     for demo_id, action, reason in failed_actions(demos):
         print(f"  {demo_id}: {action} failed ({reason}); recorded as the physics left it")
-    return demos
+    return demos, episodes
 
 
 def check(path: Path) -> int:
