@@ -200,7 +200,7 @@ def servo_command(action: Any, spec: specs.BoundedArray) -> np.ndarray:
     outside = np.flatnonzero(~np.isfinite(value) | (value < spec.minimum) | (value > spec.maximum))
     if outside.size:
         i = int(outside[0])
-        raise ValueError(f"action[{i}] = {value[i]!r} is outside [{spec.minimum[i]}, {spec.maximum[i]}] "
+        raise ValueError(f"action[{i}] = {float(value[i])} is outside [{spec.minimum[i]}, {spec.maximum[i]}] "
                          f"(the control range of actuator {i})")
     return value
 

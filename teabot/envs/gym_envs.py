@@ -34,7 +34,7 @@ def space_of(spec: Any) -> gym.Space:
         return gym.spaces.Discrete(spec.num_values)
     if isinstance(spec, specs.BoundedArray):
         if spec.dtype == np.int8 and np.all(spec.minimum == 0) and np.all(spec.maximum == 1):
-            return gym.spaces.MultiBinary(spec.shape)
+            return gym.spaces.MultiBinary(spec.shape[0] if len(spec.shape) == 1 else spec.shape)
         low = np.broadcast_to(spec.minimum, spec.shape).astype(spec.dtype)
         high = np.broadcast_to(spec.maximum, spec.shape).astype(spec.dtype)
         return gym.spaces.Box(low, high, spec.shape, spec.dtype)
