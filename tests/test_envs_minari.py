@@ -1,0 +1,174 @@
+"""Minari export of demonstrations (symbolic: task level; robot-performed: control level),
+and the long checks of the environments (slow): the oracle and random policies at the task
+level, a scripted tea through the control level."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.filterwarnings("ignore:`eval_env` is set to None:UserWarning")
+
+import teabot  # noqa: F401 - registers the Gymnasium ids
+from tasks.demonstration import Demonstration, Step
+from tasks.study import generate_study
+from tasks.task import ACTION_INDEX, ACTIONS, TEA_MADE
+
+ORACLE = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir")
+
+
+@pytest.fixture(autouse=True)
+def minari_home(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    home = tmp_path / "minari"
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(home))
+    return home
+
+
+def test_a_symbolic_study_round_trips_through_minari() -> None:
+    import minari
+
+    from teabot.envs.minari_export import export_symbolic
+
+    demos = generate_study(participants=2, trials=3, adversarial=2, kind="cold", seed=5)
+    export_symbolic("teabot/study-v0", demos)
+    dataset = minari.load_dataset("teabot/study-v0")
+    assert dataset.total_episodes == len(demos)
+    metadata = list(dataset.storage.get_episode_metadata(range(len(demos))))
+    for demo, episode, meta in zip(demos, dataset.iterate_episodes(), metadata):
+        states, actions = demo.arrays()
+        np.testing.assert_array_equal(episode.observations["state"], np.vstack([states, demo.final_state]))
+        np.testing.assert_array_equal(episode.actions, actions)
+        assert [ACTIONS[a] for a in episode.actions] == list(demo.actions)
+        assert (meta["demo_id"], meta["participant"], meta["label"]) == (demo.id, demo.participant, demo.label)
+        assert meta["adversary"] == demo.meta["adversary"]
+        assert episode.rewards.sum() == (1.0 if demo.label == "correct" else 0.0)
+        assert episode.terminations[-1] or episode.truncations[-1]
+    assert dataset.recover_environment().unwrapped.spec.id == "teabot/Tea-v0"
+
+
+def test_the_ticks_of_a_robot_demonstration_round_trip_through_minari() -> None:
+    import minari
+
+    from teabot.envs.minari_export import control_episode, export_control
+    from teabot.envs.scripted import script_episode
+
+    scripted = script_episode(["do_nothing", "do_nothing"], seed=2, observe=True)
+    assert len(scripted.observations) == len(scripted.commands) + 1 == 101  # 2 s at 50 Hz, and the start
+    outcomes = [{"action": "do_nothing", "ok": o.ok, "reason": o.reason} for o in scripted.outcomes]
+    demo = Demonstration(id="p1-t01", participant="p1", label="adversarial", source="sim",
+                         steps=(Step((0,) * 6, "do_nothing"), Step((0,) * 6, "do_nothing")),
+                         final_state=scripted.final_state,
+                         meta={"adversary": {"kind": "missing"}, "planned_label": "adversarial", "outcomes": outcomes})
+    export_control("teabot/robot-v0", [control_episode(0, demo, scripted, scripted.action_end_ticks)])
+    dataset = minari.load_dataset("teabot/robot-v0")
+    episode = dataset[0]
+    np.testing.assert_array_equal(episode.actions, scripted.commands)
+    for key in scripted.observations[0]:
+        np.testing.assert_array_equal(episode.observations[key], np.stack([o[key] for o in scripted.observations]))
+    meta = next(iter(dataset.storage.get_episode_metadata([0])))
+    assert meta["outcomes"] == outcomes and meta["action_end_steps"] == [50, 100]
+    assert meta["adversary"] == {"kind": "missing"} and meta["label"] == "adversarial"
+    assert episode.truncations[-1] and not episode.terminations.any()
+    assert dataset.spec.action_space.shape == (16,)
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "teabot", *args], capture_output=True, text=True)
+
+
+def test_an_existing_dataset_is_refused_without_force_and_nothing_is_lost(tmp_path: Path) -> None:
+    import minari
+
+    first = _cli("demos", "--out", str(tmp_path / "a.jsonl"), "--trials", "2", "--minari", "teabot/study-v0")
+    assert first.returncode == 0, first.stderr
+    again = _cli("demos", "--out", str(tmp_path / "b.jsonl"), "--trials", "3", "--minari", "teabot/study-v0")
+    assert again.returncode == 2
+    assert again.stderr.strip().splitlines()[-1].endswith("exists already "
+                                                         f"({Path(minari.storage.get_dataset_path('teabot/study-v0'))}); pass --force to replace it")
+    assert not (tmp_path / "b.jsonl").exists()
+    assert minari.load_dataset("teabot/study-v0").total_episodes == 6
+    forced = _cli("demos", "--out", str(tmp_path / "b.jsonl"), "--trials", "3", "--minari", "teabot/study-v0", "--force")
+    assert forced.returncode == 0, forced.stderr
+    assert minari.load_dataset("teabot/study-v0").total_episodes == 9
+    for bad, message in [(["--minari", "no version"], "malformed"), (["--force"], "--force needs --minari")]:
+        done = _cli("demos", "--out", str(tmp_path / "c.jsonl"), *bad)
+        assert done.returncode == 2 and message in done.stderr and not (tmp_path / "c.jsonl").exists()
+
+
+# --- the long checks ---------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_the_oracle_policy_makes_tea_at_the_task_level() -> None:
+    env = gym.make("teabot/Tea-v0")
+    obs, _ = env.reset(seed=0)
+    total = 0.0
+    for action in ORACLE:
+        obs, reward, terminated, truncated, info = env.step(ACTION_INDEX[action])
+        total += reward
+        assert info["outcome"].ok, info["outcome"]
+    assert terminated and not truncated and total == 1.0
+    assert tuple(obs["state"]) == TEA_MADE and info["terminal_reason"] == "tea made"
+
+
+@pytest.mark.slow
+def test_a_random_task_level_policy_never_crashes() -> None:
+    env = gym.make("teabot/Tea-v0", max_steps=30)
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=1)
+    steps, episodes = 0, 1
+    while steps < 30:
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        steps += 1
+        assert env.observation_space.contains(obs) and reward in (0.0, 1.0)
+        assert info["outcome"].reason is None or isinstance(info["outcome"].reason, str)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            episodes += 1
+    assert episodes >= 1
+
+
+@pytest.mark.slow
+def test_the_primitives_servo_commands_make_tea_through_the_control_level() -> None:
+    """The commands a clean tea's primitives emitted, replayed through TeaControl-v0 from the
+    same seed: the grasp welds follow the rule, the physics the same path, and tea is made."""
+    from teabot.envs.scripted import script_episode
+
+    scripted = script_episode(ORACLE, seed=0, observe=True)
+    assert all(o.ok for o in scripted.outcomes) and scripted.final_state == TEA_MADE
+    env = gym.make("teabot/TeaControl-v0").unwrapped
+    obs, _ = env.reset(seed=0)
+    total = 0.0
+    for tick, command in enumerate(scripted.commands):
+        obs, reward, terminated, truncated, info = env.step(command)
+        total += reward
+        if tick in (100, 1000):  # the same motion as the primitives' own run (same weld ticks)
+            np.testing.assert_allclose(obs["prop_pose"], scripted.observations[tick + 1]["prop_pose"], atol=1e-6)
+        if terminated or truncated:
+            break
+    assert terminated and total == 1.0 and info["terminal_reason"] == "tea made"
+    assert tick < len(scripted.commands) - 1  # made mid-stir, before the spoon went back
+
+
+@pytest.mark.slow
+def test_teabot_demos_sim_exports_every_control_tick(tmp_path: Path) -> None:
+    import minari
+
+    done = _cli("demos", "--out", str(tmp_path / "sim.jsonl"), "--participants", "1", "--trials", "1",
+                "--source", "sim", "--minari", "teabot/sim-v0")
+    assert done.returncode == 0, done.stderr
+    from tasks.demo_file import read_demos
+
+    (demo,) = read_demos(tmp_path / "sim.jsonl")
+    dataset = minari.load_dataset("teabot/sim-v0")
+    episode = dataset[0]
+    meta = next(iter(dataset.storage.get_episode_metadata([0])))
+    assert meta["outcomes"] == demo.meta["outcomes"] and meta["label"] == demo.label
+    assert len(meta["action_end_steps"]) == len(demo.actions) and meta["action_end_steps"][-1] == len(episode.actions)
+    assert tuple(episode.observations["state"][-1]) == demo.final_state
+    assert len(episode.actions) * 0.02 == pytest.approx(sum(o["sim_time"] for o in demo.meta["outcomes"]), abs=0.05)
