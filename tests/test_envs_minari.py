@@ -136,7 +136,8 @@ def test_a_random_task_level_policy_never_crashes() -> None:
 @pytest.mark.slow
 def test_the_primitives_servo_commands_make_tea_through_the_control_level() -> None:
     """The commands a clean tea's primitives emitted, replayed through TeaControl-v0 from the
-    same seed: the grasp welds follow the rule, the physics the same path, and tea is made."""
+    same seed: the grasp welds follow the primitives' rule at the same ticks, so every
+    observation is the one the primitives' own run saw (bit for bit), and tea is made."""
     from teabot.envs.scripted import script_episode
 
     scripted = script_episode(ORACLE, seed=0, observe=True)
@@ -147,8 +148,8 @@ def test_the_primitives_servo_commands_make_tea_through_the_control_level() -> N
     for tick, command in enumerate(scripted.commands):
         obs, reward, terminated, truncated, info = env.step(command)
         total += reward
-        if tick in (100, 1000):  # the same motion as the primitives' own run (same weld ticks)
-            np.testing.assert_allclose(obs["prop_pose"], scripted.observations[tick + 1]["prop_pose"], atol=1e-6)
+        for key, value in scripted.observations[tick + 1].items():
+            np.testing.assert_array_equal(obs[key], value, err_msg=f"{key} at tick {tick}")
         if terminated or truncated:
             break
     assert terminated and total == 1.0 and info["terminal_reason"] == "tea made"
