@@ -102,6 +102,7 @@ class _TeaTask(base.Task):
         self.seed: int | None = None
         self.steps = 0
         self.info: dict[str, Any] = {}
+        self._observation: Any = None  # taken in after_step (the judge reads its bits), handed out once
 
     def initialize_episode(self, physics: TeaPhysics) -> None:
         seed = self.next_seed if self.next_seed is not None else int(self.random.randint(2**31 - 1))
@@ -113,6 +114,10 @@ class _TeaTask(base.Task):
         self.info = {"seed": seed}
 
     def get_observation(self, physics: TeaPhysics) -> Any:
+        observation, self._observation = self._observation, None
+        return observation if observation is not None else self.observe(physics)
+
+    def observe(self, physics: TeaPhysics) -> Any:
         return self.observer.observe(physics.tea, physics.render_camera)
 
     def observation_spec(self, physics: TeaPhysics) -> Any:
@@ -179,7 +184,8 @@ class ServoTask(_TeaTask):
 
     def after_step(self, physics: TeaPhysics) -> None:
         self.hand.after_tick(physics.tea.data)
-        self.judge.update(physics.tea.state())
+        self._observation = self.observe(physics)  # its bits are env.state(), read once per tick
+        self.judge.update(tuple(self._observation["state"]))
         self.info = {"seed": self.seed, "sim_time": physics.tea.sim_time, "held": dict(self.hand.held)}
         self._finish_step()
 
@@ -194,22 +200,18 @@ def primitive_index(action: Any) -> int:
 
 def servo_command(action: Any, spec: specs.BoundedArray) -> np.ndarray:
     """An action as ``data.ctrl``: 16 finite numbers within the actuators' control ranges."""
-    value = np.asarray(action, dtype=np.float64) if _numeric(action) else None
-    if value is None or value.shape != spec.shape:
+    try:
+        value = np.asarray(action)
+    except (TypeError, ValueError):
+        value = None
+    if value is None or value.shape != spec.shape or value.dtype.kind not in "biuf":
         raise ValueError(f"action must be {spec.shape[0]} numbers (servo targets and finger gaps), got {action!r}")
-    outside = np.flatnonzero(~np.isfinite(value) | (value < spec.minimum) | (value > spec.maximum))
-    if outside.size:
-        i = int(outside[0])
+    value = value.astype(np.float64, copy=False)
+    if not ((value >= spec.minimum) & (value <= spec.maximum)).all():  # NaN fails both comparisons
+        i = int(np.flatnonzero(~((value >= spec.minimum) & (value <= spec.maximum)))[0])
         raise ValueError(f"action[{i}] = {float(value[i])} is outside [{spec.minimum[i]}, {spec.maximum[i]}] "
                          f"(the control range of actuator {i})")
     return value
-
-
-def _numeric(action: Any) -> bool:
-    try:
-        return np.asarray(action).dtype.kind in "biuf"
-    except (TypeError, ValueError):
-        return False
 
 
 def task_environment(seed: int | None = None, **options: Any) -> control.Environment:
