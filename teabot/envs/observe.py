@@ -59,16 +59,18 @@ class Observer:
     def __init__(self, model: mujoco.MjModel, options: ObservationOptions) -> None:
         self.options = options
         self._arms = [ArmIndex.from_model(model, arm) for arm in ARMS]
-        qpos, dof, fingers, finger_dofs = [], [], [], []
+        # In the data.ctrl layout [arm l (7), gap l, arm r (7), gap r]: the qpos / qvel address
+        # of each slot (a gap's main finger), and of the mirrored finger added to the gap slots.
+        qpos, dof, mirror_qpos, mirror_dof = [], [], [], []
         for index in self._arms:
-            qpos.extend(index.qpos)
-            dof.extend(index.dof)
-            fingers.append(index.fingers_qpos)
-            finger_dofs.append([int(model.jnt_dofadr[model.joint(n).id]) for n in finger_joint_names(index.arm)])
+            main, mirror = (model.joint(n) for n in finger_joint_names(index.arm))
+            qpos.extend([*index.qpos, int(main.qposadr[0])])
+            dof.extend([*index.dof, int(main.dofadr[0])])
+            mirror_qpos.append(int(mirror.qposadr[0]))
+            mirror_dof.append(int(mirror.dofadr[0]))
         self._qpos, self._dof = np.array(qpos), np.array(dof)
-        self._fingers, self._finger_dofs = np.array(fingers), np.array(finger_dofs)
-        # Output slots in the data.ctrl layout: [arm l (7), gap l, arm r (7), gap r].
-        self._arm_slots = np.r_[0:7, 8:15]
+        self._mirror_qpos, self._mirror_dof = np.array(mirror_qpos), np.array(mirror_dof)
+        self._gap_slots = np.array([7, 15])
         self._tcp_sites = [index.tcp_site for index in self._arms]
         self._prop_ids = np.array([model.body(name).id for name in PROP_BODIES])
 
@@ -98,11 +100,9 @@ class Observer:
         else:
             mujoco.mj_kinematics(env.model, data)
         if o.proprioception:
-            pos, vel = np.empty(N_JOINTS), np.empty(N_JOINTS)
-            pos[self._arm_slots] = data.qpos[self._qpos]
-            vel[self._arm_slots] = data.qvel[self._dof]
-            pos[[7, 15]] = data.qpos[self._fingers].sum(axis=1)
-            vel[[7, 15]] = data.qvel[self._finger_dofs].sum(axis=1)
+            pos, vel = data.qpos[self._qpos], data.qvel[self._dof]  # copies
+            pos[self._gap_slots] += data.qpos[self._mirror_qpos]  # the gap: both fingers' openings
+            vel[self._gap_slots] += data.qvel[self._mirror_dof]
             out["joint_pos"], out["joint_vel"] = pos, vel
         if o.poses:
             tcp = np.empty((len(ARMS), 7))
@@ -110,7 +110,7 @@ class Observer:
                 row[:3] = data.site_xpos[site]
                 mujoco.mju_mat2Quat(row[3:], data.site_xmat[site])
             out["tcp_pose"] = tcp
-            out["prop_pose"] = np.concatenate([data.xpos[self._prop_ids], data.xquat[self._prop_ids]], axis=1)
+            out["prop_pose"] = np.hstack((data.xpos[self._prop_ids], data.xquat[self._prop_ids]))
         if o.camera is not None:
             if render is None:
                 raise RuntimeError("a camera observation needs a renderer (build the env through teabot.envs)")
