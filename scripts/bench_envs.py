@@ -10,9 +10,11 @@
 - **task level**: the oracle's six primitives, ``env.execute(action)`` on ``TeaEnv`` against
   ``gym.make("teabot/Tea-v0").step(index)``. Rate: primitives per second.
 
-The ways alternate within each of ``--repeats`` runs (load changes hit all of them); the
-script prints medians per wall-clock second and per CPU second of this process, and the ratio
-wrapper / direct (1.0: no cost; the target is >= 0.9).
+Within each of ``--repeats`` runs the ways are interleaved step by step (each advances its own
+environment through the same steps, the order rotating, every step timed on its own), so
+that the load of other work on a shared machine hits them alike. The script prints medians
+per wall-clock second and per CPU second of this process, and the ratio wrapper / direct
+(1.0: no cost; the target is >= 0.9).
 
     nice -n 10 .venv/bin/python scripts/bench_envs.py [--ticks 1500] [--repeats 5] [--task-repeats 3]
 """
@@ -38,75 +40,73 @@ ORACLE = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "
 SEED = 0
 
 
-def timed(run: Callable[[], int]) -> tuple[float, float]:
-    """(steps per wall second, steps per CPU second) of ``run`` (which returns its step count)."""
-    wall, cpu = time.perf_counter(), time.process_time()
-    steps = run()
-    return steps / (time.perf_counter() - wall), steps / (time.process_time() - cpu)
+Step = Callable[[int], None]  # performs step i of a run
+Way = tuple[Callable[[], None], Step]  # (reset, step)
 
 
-def control_runs(commands: np.ndarray) -> dict[str, Callable[[], int]]:
+def control_ways(commands: np.ndarray) -> dict[str, Way]:
     tea = TeaEnv(seed=SEED)
     rule = GraspRule(tea.model)
     dm_env = dm.control_environment(seed=SEED)
     gym_env = gym.make("teabot/TeaControl-v0")
 
-    def direct() -> int:
+    def direct_reset() -> None:
         tea.reset(SEED)
         rule.reset()
-        for command in commands:
-            rule.before_tick(tea.data, command)
-            tea.data.ctrl[:] = command
-            tea.step(tea.steps_per_tick)
-            rule.after_tick(tea.data)
-            tea.state()
-        return len(commands)
 
-    def dm_loop() -> int:
+    def direct_step(i: int) -> None:
+        rule.before_tick(tea.data, commands[i])
+        tea.data.ctrl[:] = commands[i]
+        tea.step(tea.steps_per_tick)
+        rule.after_tick(tea.data)
+        tea.state()
+
+    def dm_reset() -> None:
         dm_env.task.next_seed = SEED
         dm_env.reset()
-        for command in commands:
-            dm_env.step(command)
-        return len(commands)
 
-    def gym_loop() -> int:
-        gym_env.reset(seed=SEED)
-        for command in commands:
-            gym_env.step(command)
-        return len(commands)
-
-    return {"TeaEnv direct": direct, "dm_env": dm_loop, "gymnasium": gym_loop}
+    return {
+        "TeaEnv direct": (direct_reset, direct_step),
+        "dm_env": (dm_reset, lambda i: dm_env.step(commands[i])),
+        "gymnasium": (lambda: gym_env.reset(seed=SEED), lambda i: gym_env.step(commands[i])),
+    }
 
 
-def task_runs() -> dict[str, Callable[[], int]]:
+def task_ways() -> dict[str, Way]:
     tea = TeaEnv(seed=SEED)
     gym_env = gym.make("teabot/Tea-v0")
-
-    def direct() -> int:
-        tea.reset(SEED)
-        for action in ORACLE:
-            tea.execute(action)
-        return len(ORACLE)
-
-    def gym_loop() -> int:
-        gym_env.reset(seed=SEED)
-        for action in ORACLE:
-            gym_env.step(ACTION_INDEX[action])
-        return len(ORACLE)
-
-    return {"TeaEnv direct": direct, "gymnasium": gym_loop}
+    return {
+        "TeaEnv direct": (lambda: tea.reset(SEED), lambda i: tea.execute(ORACLE[i])),
+        "gymnasium": (lambda: gym_env.reset(seed=SEED), lambda i: gym_env.step(ACTION_INDEX[ORACLE[i]])),
+    }
 
 
-def bench(title: str, runs: dict[str, Callable[[], int]], repeats: int, unit: str) -> None:
-    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in runs}
-    for repeat in range(repeats):
-        order = list(runs) if repeat % 2 == 0 else list(reversed(runs))
-        for name in order:
-            samples[name].append(timed(runs[name]))
-    print(f"{title} ({repeats} runs, medians; {unit})")
-    base = [statistics.median(s[i] for s in samples["TeaEnv direct"]) for i in (0, 1)]
-    for name, values in samples.items():
-        wall, cpu = (statistics.median(s[i] for s in values) for i in (0, 1))
+def one_run(ways: dict[str, Way], steps: int, run: int) -> dict[str, tuple[float, float]]:
+    """Every way through the same ``steps`` steps, interleaved step by step (the order rotates),
+    each step timed on its own: a change of load hits all ways alike. Returns
+    ``{way: (steps per wall s, steps per CPU s)}``."""
+    names = list(ways)
+    wall = dict.fromkeys(names, 0.0)
+    cpu = dict.fromkeys(names, 0.0)
+    for reset, _ in ways.values():
+        reset()
+    for i in range(steps):
+        shift = (i + run) % len(names)
+        for name in names[shift:] + names[:shift]:
+            step = ways[name][1]
+            w, c = time.perf_counter(), time.process_time()
+            step(i)
+            cpu[name] += time.process_time() - c
+            wall[name] += time.perf_counter() - w
+    return {name: (steps / wall[name], steps / cpu[name]) for name in names}
+
+
+def bench(title: str, ways: dict[str, Way], steps: int, repeats: int, unit: str) -> None:
+    samples = [one_run(ways, steps, run) for run in range(repeats)]
+    print(f"{title} ({repeats} runs, medians; {unit} per second)")
+    base = [statistics.median(s["TeaEnv direct"][k] for s in samples) for k in (0, 1)]
+    for name in ways:
+        wall, cpu = (statistics.median(s[name][k] for s in samples) for k in (0, 1))
         print(f"  {name:14s} {wall:9.1f} per wall s {cpu:9.1f} per CPU s   ratio to direct {wall / base[0]:.3f} wall, {cpu / base[1]:.3f} CPU")
 
 
@@ -117,8 +117,9 @@ def main() -> None:
     parser.add_argument("--task-repeats", type=int, default=3, help="runs of the task level (default 3)")
     args = parser.parse_args()
     commands = script_episode(ORACLE, seed=SEED).commands[: args.ticks]
-    bench(f"control level: {len(commands)} ticks of a clean tea", control_runs(commands), args.repeats, "control ticks")
-    bench("task level: the oracle's 6 primitives", task_runs(), args.task_repeats, "primitives")
+    bench(f"control level: {len(commands)} ticks of a clean tea", control_ways(commands), len(commands), args.repeats,
+          "control ticks")
+    bench("task level: the oracle's 6 primitives", task_ways(), len(ORACLE), args.task_repeats, "primitives")
 
 
 if __name__ == "__main__":

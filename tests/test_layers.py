@@ -59,7 +59,7 @@ def test_the_readme_and_the_architecture_name_every_folder_of_teabot() -> None:
     layout = readme[readme.index("## Layout") : readme.index("## The scene")]
     architecture = (ROOT / "docs" / "ARCHITECTURE.md").read_text()
     folders = [p.name for p in (ROOT / "teabot").iterdir() if p.is_dir() and (p / "__init__.py").exists()]
-    assert len(folders) == 8
+    assert len(folders) == 9
     for folder in folders:
         assert f"`{folder}/`" in layout, f"README's layout lacks teabot/{folder}/"
         assert f"`teabot/{folder}/`" in architecture, f"docs/ARCHITECTURE.md lacks teabot/{folder}/"
