@@ -1,6 +1,7 @@
 """Minari export of demonstrations (symbolic: task level; robot-performed: control level),
-and the long checks of the environments (slow): the oracle and random policies at the task
-level, a scripted tea through the control level."""
+and the checks that take a whole tea: the oracle makes tea at the task level (about 5 s);
+slow: 30 random primitives, the primitives' servo commands through the control level, a
+``--source sim --minari`` export."""
 
 from __future__ import annotations
 
@@ -12,7 +13,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.filterwarnings("ignore:`eval_env` is set to None:UserWarning")
 
 import teabot  # noqa: F401 - registers the Gymnasium ids
 from tasks.demonstration import Demonstration, Step
@@ -103,7 +103,6 @@ def test_an_existing_dataset_is_refused_without_force_and_nothing_is_lost(tmp_pa
 # --- the long checks ---------------------------------------------------------------------
 
 
-@pytest.mark.slow
 def test_the_oracle_policy_makes_tea_at_the_task_level() -> None:
     env = gym.make("teabot/Tea-v0")
     obs, _ = env.reset(seed=0)

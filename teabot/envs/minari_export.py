@@ -20,6 +20,7 @@ demonstrations, ``planned_label``, ``outcomes`` (each primitive's result) and
 from __future__ import annotations
 
 import shutil
+import warnings
 from typing import Any, Sequence
 
 import numpy as np
@@ -131,11 +132,13 @@ def write_dataset(name: str, episodes: Sequence[tuple[Any, dict[str, Any]]], env
             shutil.rmtree(aside)
         path.rename(aside)
     try:
-        dataset = minari.create_dataset_from_buffers(
-            dataset_id=name, buffer=[buffer for buffer, _ in episodes], env=env_id, algorithm_name="teabot demos",
-            author="teabot", code_permalink="https://github.com/teabot/teabot", description=description,
-            requirements=["teabot"], data_format=DATA_FORMAT,
-        )
+        with warnings.catch_warnings():  # minari's advice on metadata we do not have (an e-mail, a code URL, a second env)
+            warnings.filterwarnings("ignore", message="`(author_email|eval_env|code_permalink)` is set to None", category=UserWarning)
+            dataset = minari.create_dataset_from_buffers(
+                dataset_id=name, buffer=[buffer for buffer, _ in episodes], env=env_id, algorithm_name="teabot demos",
+                author="teabot", description=description,
+                requirements=["teabot"], data_format=DATA_FORMAT,
+            )
         dataset.storage.update_episode_metadata([meta for _, meta in episodes], [b.id for b, _ in episodes])
     except BaseException:
         if path.exists():
