@@ -175,6 +175,13 @@ def test_the_camera_is_observed_on_request() -> None:
     assert env.render().shape == (240, 320, 3)
 
 
+def test_the_control_level_observes_the_camera_on_request() -> None:
+    env = gym.make("teabot/TeaControl-v0", camera="top", image_size=(32, 40)).unwrapped
+    obs, _ = env.reset(seed=0)
+    obs, *_ = env.step(env.tea.data.ctrl.copy())
+    assert obs["camera"].shape == (32, 40, 3) and env.observation_space.contains(obs)
+
+
 def test_the_judge_applies_the_tasks_rules() -> None:
     judge = TeaJudge()
     judge.reset((0, 0, 0, 0, 0, 0))

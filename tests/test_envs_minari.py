@@ -115,6 +115,16 @@ def test_the_oracle_policy_makes_tea_at_the_task_level() -> None:
     assert tuple(obs["state"]) == TEA_MADE and info["terminal_reason"] == "tea made"
 
 
+def test_water_poured_before_the_kettle_boiled_spoils_the_cup_for_good() -> None:
+    """The robot really pours (cold) water; the physics' bits say so; the episode ends."""
+    env = gym.make("teabot/Tea-v0")
+    env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(ACTION_INDEX["add_water"])
+    assert info["outcome"].ok and tuple(obs["state"]) == (0, 1, 0, 0, 0, 0)
+    assert terminated and not truncated and reward == 0.0
+    assert info["terminal_reason"] == "cold water poured into the cup"
+
+
 @pytest.mark.slow
 def test_a_random_task_level_policy_never_crashes() -> None:
     env = gym.make("teabot/Tea-v0", max_steps=30)
