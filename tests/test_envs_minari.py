@@ -143,16 +143,17 @@ def test_a_random_task_level_policy_never_crashes() -> None:
 
 
 @pytest.mark.slow
-def test_the_primitives_servo_commands_make_tea_through_the_control_level() -> None:
+@pytest.mark.parametrize("seed, noise", [(0, 0.0), (1, 1.0)])
+def test_the_primitives_servo_commands_make_tea_through_the_control_level(seed: int, noise: float) -> None:
     """The commands a clean tea's primitives emitted, replayed through TeaControl-v0 from the
     same seed: the grasp welds follow the primitives' rule at the same ticks, so every
     observation is the one the primitives' own run saw (bit for bit), and tea is made."""
     from teabot.envs.scripted import script_episode
 
-    scripted = script_episode(ORACLE, seed=0, observe=True)
+    scripted = script_episode(ORACLE, seed=seed, noise=noise, observe=True)
     assert all(o.ok for o in scripted.outcomes) and scripted.final_state == TEA_MADE
     env = gym.make("teabot/TeaControl-v0").unwrapped
-    obs, _ = env.reset(seed=0)
+    obs, _ = env.reset(seed=seed)
     total = 0.0
     for tick, command in enumerate(scripted.commands):
         obs, reward, terminated, truncated, info = env.step(command)
