@@ -98,6 +98,8 @@ def test_an_existing_dataset_is_refused_without_force_and_nothing_is_lost(tmp_pa
     for bad, message in [(["--minari", "no version"], "malformed"), (["--force"], "--force needs --minari")]:
         done = _cli("demos", "--out", str(tmp_path / "c.jsonl"), *bad)
         assert done.returncode == 2 and message in done.stderr and not (tmp_path / "c.jsonl").exists()
+    checked = _cli("demos", "--check", str(tmp_path / "a.jsonl"), "--minari", "teabot/other-v0")
+    assert checked.returncode == 2 and "not --check" in checked.stderr
 
 
 # --- the long checks ---------------------------------------------------------------------

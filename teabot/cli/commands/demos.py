@@ -95,6 +95,8 @@ def validate_out(out: Path) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     if args.check is not None:
+        if args.minari is not None or args.force:
+            raise UsageError("--minari and --force go with --out (a generated study), not --check")
         return check(args.check)
     return generate(args)
 
