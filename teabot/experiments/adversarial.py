@@ -22,11 +22,18 @@ every demonstration is adversarial), ``rmaxent-auto`` (the same, M estimated),
 ``maxent`` and ``maxent-paper`` (the same two feature sets, w ≡ 1), ``bc`` (the MLP); also
 the peers and plug-ins of :mod:`teabot.experiments.contestants`. Writes ``results.csv`` and ``adversarial.png`` into ``--out`` (only once the whole sweep
 has finished) and prints, per condition, up to which k each learner stays accurate.
+``timings.csv`` holds each cell's ``fit_seconds`` (apart: ``results.csv`` is the same bytes on any machine).
+
+Each study × learner is a cell (:mod:`teabot.experiments.cells`: ``--workers``, ``--ray``;
+journaled, ``--resume``). With ``--source sim`` (:mod:`teabot.experiments.robot_loop`) the
+demonstrations are the robot's and each plan is executed closed-loop on the scene of the
+study's seed: ``tea_made`` (the physics) beside ``plan_ok`` (the symbolic model).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from dataclasses import dataclass
@@ -36,6 +43,9 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
+from teabot.experiments.cells import Cell, flatten
+from teabot.experiments.sweep_cli import (add_engine_arguments, add_source_arguments, cache_of, engine_of, finish,
+                                          open_journal, run_sweep, without)
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 PARTICIPANTS, TRIALS = 3, 12
@@ -43,8 +53,11 @@ N_DEMOS = PARTICIPANTS * TRIALS
 HESITATIONS = (0.0, 0.1, 0.2)
 LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "maxent", "maxent-paper", "bc")  # the default set
 ACCURATE = 0.99  # "holds at full accuracy" in the printed summary
-COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner", "n_trusted", "precision", "recall",
-           "plan_ok", "accuracy", "expected_accuracy", "fit_seconds")
+KEY_COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner")
+COLUMNS = (*KEY_COLUMNS, "n_trusted", "precision", "recall", "plan_ok", "accuracy", "expected_accuracy")
+SIM_COLUMNS = (*COLUMNS[:COLUMNS.index("plan_ok") + 1], "tea_made", *COLUMNS[COLUMNS.index("plan_ok") + 1:])
+TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
+FILES = ("results.csv", "timings.csv", "adversarial.png")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -62,6 +75,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--kind", choices=KINDS, default="missing",
                         help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
     add_learners_argument(parser, LEARNERS)
+    add_source_arguments(parser)
+    add_engine_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -135,23 +150,48 @@ def score(learner: Any, demos: Sequence[Any]) -> dict[str, Any]:
     }
 
 
-def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:
-    """One row per (spread, hesitation, seed, k, learner), in that order."""
-    from tasks import generate_study
+def cells(sweep: Sweep, cache: Path | None = None) -> list[Cell]:
+    """One cell per (spread, hesitation, seed, k, learner), in that order (the order of ``results.csv``);
+    ``cache``: the robot's demonstrations (``--source sim``), else symbolic ones."""
+    return [Cell(("fit", spread, hesitation, seed, k, name), (sweep, spread, hesitation, seed, k, name,
+                                                              None if cache is None else str(cache)))
+            for spread in sweep.spreads for hesitation in sweep.hesitations for seed in range(sweep.seeds)
+            for k in sweep.ks for name in sweep.learners]
+
+
+def study_design(sweep: Sweep, spread: str, hesitation: float, seed: int, k: int) -> dict[str, Any]:
+    """The arguments of :func:`tasks.plan_study` / :func:`tasks.generate_study` for one study."""
+    return dict(participants=PARTICIPANTS, trials=TRIALS, adversarial=k, kind=sweep.kind, spread=spread, seed=seed,
+                hesitation=hesitation)
+
+
+def fit_cell(args: tuple) -> list[dict[str, Any]]:
+    """A cell: fit one learner on one study and score it (with the robot: also its policy table)."""
+    from tasks import generate_study, plan_study
     from teabot.run.learning import fit_learner
 
-    factories = {name: contestant(name, N_DEMOS) for name in sweep.learners}
-    for spread in sweep.spreads:
-        for hesitation in sweep.hesitations:
-            for seed in range(sweep.seeds):
-                for k in sweep.ks:
-                    demos = generate_study(PARTICIPANTS, TRIALS, adversarial=k, kind=sweep.kind, spread=spread,
-                                           seed=seed, hesitation=hesitation)
-                    for name, make in factories.items():
-                        row = {"spread": spread, "kind": sweep.kind, "hesitation": hesitation, "seed": seed,
-                               "n_adversarial": k, "learner": name}
-                        row.update(score(fit_learner(make(k, seed), demos), demos))
-                        yield row
+    sweep, spread, hesitation, seed, k, name, cache = args
+    design = study_design(sweep, spread, hesitation, seed, k)
+    if cache is None:
+        demos = generate_study(**design)
+    else:
+        from teabot.experiments.robot_loop import load_demonstrations
+
+        demos = load_demonstrations(plan_study(**design), Path(cache))
+    learner = fit_learner(contestant(name, N_DEMOS)(k, seed), demos)
+    row = {"spread": spread, "kind": sweep.kind, "hesitation": hesitation, "seed": seed, "n_adversarial": k,
+           "learner": name, **score(learner, demos)}
+    if cache is not None:
+        from teabot.experiments.robot_loop import policy_table
+
+        row["policy"] = policy_table(learner)
+    return [row]
+
+
+def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:
+    """One row per (spread, hesitation, seed, k, learner), in that order (symbolic, in this process)."""
+    for cell in cells(sweep):
+        yield from fit_cell(cell.args)
 
 
 def mean_curve(rows: Sequence[dict], column: str, **where: Any) -> tuple[list[int], list[float]]:
@@ -257,16 +297,39 @@ def _parse_list(text: str, convert: Callable[[str], Any], option: str) -> tuple[
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     with bad_input():
         sweep = Sweep(seeds=args.seeds, k_step=args.k_step,
                       hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                       spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
                       learners=_parse_list(args.learners, str, "--learners"))
-        check_writable_folder(args.out, files=("results.csv", "adversarial.png"))
-    rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="adversarial", file=sys.stderr, leave=False, disable=None))
-    written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "adversarial.png": plot})
+        engine = engine_of(args)
+        check_writable_folder(args.out, files=FILES)
+        sim = args.source == "sim"
+        params = {**dataclasses.asdict(sweep), "source": args.source}
+        if sim:
+            from teabot.experiments.robot_loop import code_version, perform_demonstrations
+
+            params["code"] = code_version()
+        journal = open_journal(args, "adversarial", params)
+    cache = cache_of(args) if sim else None
+    if sim:
+        from tasks import plan_study
+
+        designs = dict.fromkeys(tuple(study_design(*cell.args[:5]).items()) for cell in cells(sweep))
+        perform_demonstrations((plan_study(**dict(design)) for design in designs), cache, engine, "adversarial")
+    rows = flatten(run_sweep(fit_cell, cells(sweep, cache), engine, journal, "adversarial"))
+    columns = COLUMNS
+    if sim:
+        from teabot.experiments.robot_loop import closed_loop_outcomes
+
+        outcomes = closed_loop_outcomes(((row["seed"], row["policy"]) for row in rows), cache, engine, "adversarial")
+        for row in rows:
+            row["tea_made"] = outcomes[(row["seed"], row["policy"])]["tea_made"]
+        columns = SIM_COLUMNS
+    results = lambda rows, path: csv_writer(columns)(without(rows, "fit_seconds", "policy"), path)  # noqa: E731
+    timings = lambda rows, path: csv_writer(TIMING_COLUMNS)([{c: r[c] for c in TIMING_COLUMNS} for r in rows], path)  # noqa: E731
+    written = write_results(args.out, rows, {"results.csv": results, "timings.csv": timings, "adversarial.png": plot})
+    finish(journal)
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK
