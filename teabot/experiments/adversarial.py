@@ -33,7 +33,6 @@ study's seed: ``tea_made`` (the physics) beside ``plan_ok`` (the symbolic model)
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 from dataclasses import dataclass
@@ -43,10 +42,8 @@ from typing import Any, Callable, Iterator, Sequence
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
 from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
-from teabot.experiments.cells import Cell, flatten
-from teabot.experiments.sweep_cli import (add_engine_arguments, add_source_arguments, cache_of, engine_of, finish,
-                                          open_journal, run_sweep, without)
-from teabot.run.output import check_writable_folder, csv_writer, write_results
+from teabot.experiments.cells import Cell
+from teabot.experiments.sweep_cli import add_engine_arguments, add_source_arguments, run_tea_sweep
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
@@ -57,7 +54,6 @@ KEY_COLUMNS = ("spread", "kind", "hesitation", "seed", "n_adversarial", "learner
 COLUMNS = (*KEY_COLUMNS, "n_trusted", "precision", "recall", "plan_ok", "accuracy", "expected_accuracy")
 SIM_COLUMNS = (*COLUMNS[:COLUMNS.index("plan_ok") + 1], "tea_made", *COLUMNS[COLUMNS.index("plan_ok") + 1:])
 TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
-FILES = ("results.csv", "timings.csv", "adversarial.png")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -302,34 +298,8 @@ def run(args: argparse.Namespace) -> int:
                       hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                       spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
                       learners=_parse_list(args.learners, str, "--learners"))
-        engine = engine_of(args)
-        check_writable_folder(args.out, files=FILES)
-        sim = args.source == "sim"
-        params = {**dataclasses.asdict(sweep), "source": args.source}
-        if sim:
-            from teabot.experiments.robot_loop import code_version, perform_demonstrations
-
-            params["code"] = code_version()
-        journal = open_journal(args, "adversarial", params)
-    cache = cache_of(args) if sim else None
-    if sim:
-        from tasks import plan_study
-
-        designs = dict.fromkeys(tuple(study_design(*cell.args[:5]).items()) for cell in cells(sweep))
-        perform_demonstrations((plan_study(**dict(design)) for design in designs), cache, engine, "adversarial")
-    rows = flatten(run_sweep(fit_cell, cells(sweep, cache), engine, journal, "adversarial"))
-    columns = COLUMNS
-    if sim:
-        from teabot.experiments.robot_loop import closed_loop_outcomes
-
-        outcomes = closed_loop_outcomes(((row["seed"], row["policy"]) for row in rows), cache, engine, "adversarial")
-        for row in rows:
-            row["tea_made"] = outcomes[(row["seed"], row["policy"])]["tea_made"]
-        columns = SIM_COLUMNS
-    results = lambda rows, path: csv_writer(columns)(without(rows, "fit_seconds", "policy"), path)  # noqa: E731
-    timings = lambda rows, path: csv_writer(TIMING_COLUMNS)([{c: r[c] for c in TIMING_COLUMNS} for r in rows], path)  # noqa: E731
-    written = write_results(args.out, rows, {"results.csv": results, "timings.csv": timings, "adversarial.png": plot})
-    finish(journal)
+    rows, written = run_tea_sweep(args, "adversarial", sweep, cells, fit_cell, study_design,
+                                  (COLUMNS, SIM_COLUMNS, TIMING_COLUMNS), plot)
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

@@ -19,8 +19,9 @@ the majority, M = D − k known), ``rmaxent-auto`` (the same, M not given), ``rm
 (the paper's Fig. 2: per-action TPG features, every step counted, likelihood weights,
 M = D − k) and ``rmaxent-paper-auto``, the peers ``ileed``, ``em``, ``segments``, ``itlm``,
 and any plug-in ``module:callable``; ``maxent`` and ``bc`` trust everyone.
-Writes ``results.csv`` and ``detection.png`` into ``--out`` once the sweep has finished,
-and prints exact-detection rates and mean F1 per condition.
+Writes ``results.csv``, ``timings.csv`` (each cell's ``fit_seconds``) and ``detection.png`` into
+``--out`` once the sweep has finished, and prints exact-detection rates and mean F1 per condition.
+Cells, engines, journal and ``--source sim`` as in :mod:`teabot.experiments.adversarial`.
 """
 
 from __future__ import annotations
@@ -36,12 +37,15 @@ from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input, output_path
 from teabot.experiments.adversarial import _parse_list
 from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
-from teabot.run.output import check_writable_folder, csv_writer, write_results
+from teabot.experiments.cells import Cell
+from teabot.experiments.sweep_cli import add_engine_arguments, add_source_arguments, run_tea_sweep
 
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
 DEFAULT_KS = (0, 1, 3, 6, 9, 12, 15, 17, 24)
-COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed", "k", "learner", "n_trusted",
-           "precision", "recall", "f1", "exact", "auc", "plan_ok", "fit_seconds")
+KEY_COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed", "k", "learner")
+COLUMNS = (*KEY_COLUMNS, "n_trusted", "precision", "recall", "f1", "exact", "auc", "plan_ok")
+SIM_COLUMNS = (*COLUMNS, "tea_made")
+TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -60,6 +64,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
     parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
     add_learners_argument(parser, DEFAULT_LEARNERS)
+    add_source_arguments(parser)
+    add_engine_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -135,28 +141,52 @@ def detection_scores(weights: Sequence[float], labels: Sequence[str | None]) -> 
             "auc": auc}
 
 
-def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:
-    """One row per (kind, spread, hesitation, seed, k, learner), in that order."""
-    from tasks import generate_study
+def cells(sweep: DetectionSweep, cache: Path | None = None) -> list[Cell]:
+    """One cell per (kind, spread, hesitation, seed, k, learner), in that order (that of ``results.csv``)."""
+    return [Cell(("fit", kind, spread, hesitation, seed, k, name),
+                 (sweep, kind, spread, hesitation, seed, k, name, None if cache is None else str(cache)))
+            for kind in sweep.kinds for spread in sweep.spreads for hesitation in sweep.hesitations
+            for seed in range(sweep.first_seed, sweep.first_seed + sweep.seeds) for k in sweep.studied_ks
+            for name in sweep.learners]
+
+
+def study_design(sweep: DetectionSweep, kind: str, spread: str, hesitation: float, seed: int, k: int) -> dict:
+    """The arguments of :func:`tasks.plan_study` / :func:`tasks.generate_study` for one study."""
+    return dict(participants=sweep.participants, trials=sweep.trials, adversarial=k, kind=kind, spread=spread,
+                seed=seed, hesitation=hesitation)
+
+
+def fit_cell(args: tuple) -> list[dict[str, Any]]:
+    """A cell: fit one learner on one study and score its flags and plan (with the robot: its policy table)."""
+    from tasks import generate_study, plan_study
     from teabot.run.learning import fit_learner, plan_makes_tea, plan_tea
 
-    factories = {name: contestant(name, sweep.n_demos) for name in sweep.learners}
-    for kind in sweep.kinds:
-        for spread in sweep.spreads:
-            for hesitation in sweep.hesitations:
-                for seed in range(sweep.first_seed, sweep.first_seed + sweep.seeds):
-                    for k in sweep.studied_ks:
-                        demos = generate_study(sweep.participants, sweep.trials, adversarial=k, kind=kind,
-                                               spread=spread, seed=seed, hesitation=hesitation)
-                        for name, make in factories.items():
-                            learner = fit_learner(make(k, seed), demos)
-                            row = {"kind": kind, "spread": spread, "participants": sweep.participants,
-                                   "trials": sweep.trials, "hesitation": hesitation, "seed": seed, "k": k,
-                                   "learner": name, "n_trusted": float(getattr(learner, "n_trusted_", len(demos)))}
-                            row.update(detection_scores(learner.weights_, [d.label for d in demos]))
-                            row["plan_ok"] = int(plan_makes_tea(plan_tea(learner)))
-                            row["fit_seconds"] = float(learner.fit_seconds_)
-                            yield row
+    sweep, kind, spread, hesitation, seed, k, name, cache = args
+    design = study_design(sweep, kind, spread, hesitation, seed, k)
+    if cache is None:
+        demos = generate_study(**design)
+    else:
+        from teabot.experiments.robot_loop import load_demonstrations
+
+        demos = load_demonstrations(plan_study(**design), Path(cache))
+    learner = fit_learner(contestant(name, sweep.n_demos)(k, seed), demos)
+    row = {"kind": kind, "spread": spread, "participants": sweep.participants, "trials": sweep.trials,
+           "hesitation": hesitation, "seed": seed, "k": k, "learner": name,
+           "n_trusted": float(getattr(learner, "n_trusted_", len(demos)))}
+    row.update(detection_scores(learner.weights_, [d.label for d in demos]))
+    row["plan_ok"] = int(plan_makes_tea(plan_tea(learner)))
+    row["fit_seconds"] = float(learner.fit_seconds_)
+    if cache is not None:
+        from teabot.experiments.robot_loop import policy_table
+
+        row["policy"] = policy_table(learner)
+    return [row]
+
+
+def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:
+    """One row per (kind, spread, hesitation, seed, k, learner), in that order (symbolic, in this process)."""
+    for cell in cells(sweep):
+        yield from fit_cell(cell.args)
 
 
 def _mean(rows: Sequence[dict], column: str) -> float:
@@ -234,8 +264,6 @@ def summary(rows: Sequence[dict]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     with bad_input():
         sweep = DetectionSweep(seeds=args.seeds, first_seed=args.first_seed,
                                kinds=_parse_list(args.kinds, str, "--kinds"),
@@ -243,10 +271,8 @@ def run(args: argparse.Namespace) -> int:
                                hesitations=_parse_list(args.hesitation, float, "--hesitation"),
                                ks=_parse_list(args.k, int, "--k"), participants=args.participants,
                                trials=args.trials, learners=_parse_list(args.learners, str, "--learners"))
-        check_writable_folder(args.out, files=("results.csv", "detection.png"))
-    rows = list(tqdm(iter_rows(sweep), total=sweep.n_fits, desc="detection", file=sys.stderr, leave=False,
-                     disable=None))
-    written = write_results(args.out, rows, {"results.csv": csv_writer(COLUMNS), "detection.png": plot})
+    rows, written = run_tea_sweep(args, "detection", sweep, cells, fit_cell, study_design,
+                                  (COLUMNS, SIM_COLUMNS, TIMING_COLUMNS), plot)
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

@@ -10,11 +10,12 @@ results in cell order. The study then writes its final files atomically and call
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from teabot.experiments.cells import Cell, Engine, default_workers, run_cells
+from teabot.experiments.cells import Cell, Engine, default_workers, flatten, run_cells
 from teabot.experiments.journal import Journal
 from teabot.experiments.progress import Progress
 
@@ -88,3 +89,54 @@ def finish(journal: Journal) -> None:
 def without(rows: Sequence[Mapping[str, Any]], *names: str) -> list[dict[str, Any]]:
     """The rows less the columns ``names`` (what a CSV does not hold)."""
     return [{k: v for k, v in row.items() if k not in names} for row in rows]
+
+
+def run_tea_sweep(args: argparse.Namespace, experiment: str, sweep: Any, make_cells: Callable[..., list[Cell]],
+                  function: Callable[[Any], Any], design_of: Callable[..., dict[str, Any]],
+                  columns: tuple[str, tuple[str, ...], tuple[str, ...]], plot: Callable[[Any, Path], None]
+                  ) -> tuple[list[dict[str, Any]], list[Path]]:
+    """A tea study end to end: engine, journal (bad input: exit 2, nothing written), with ``--source sim``
+    the robot's demonstrations first (:func:`teabot.experiments.robot_loop.perform_demonstrations`), the
+    study × learner cells, with the robot each plan's closed-loop episode (``tea_made``), then the final
+    files at once: ``results.csv`` (``columns[0]``, or ``columns[1]`` with the robot), ``timings.csv``
+    (``columns[2]``) and ``<experiment>.png``. ``design_of(*cell.args[1:-2])`` is a cell's study."""
+    from teabot.cli import bad_input
+    from teabot.run.output import check_writable_folder, csv_writer, write_results
+
+    symbolic_columns, sim_columns, timing_columns = columns
+    figure = f"{experiment}.png"
+    sim = args.source == "sim"
+    with bad_input():
+        engine = engine_of(args)
+        check_writable_folder(args.out, files=("results.csv", "timings.csv", figure))
+        params = {**dataclasses.asdict(sweep), "source": args.source}
+        if sim:
+            from teabot.experiments.robot_loop import code_version
+
+            params["code"] = code_version()  # a resumed sweep's demonstrations must be the same physics
+        journal = open_journal(args, experiment, params)
+    cache = cache_of(args) if sim else None
+    if sim:
+        from tasks import plan_study
+        from teabot.experiments.robot_loop import perform_demonstrations
+
+        designs = dict.fromkeys(tuple(design_of(sweep, *cell.args[1:-2]).items()) for cell in make_cells(sweep))
+        performed = perform_demonstrations((plan_study(**dict(d)) for d in designs), cache, engine, experiment)
+        sys.stderr.write(f"{experiment}: {performed} robot demonstrations performed, the rest from {cache}\n")
+    rows = flatten(run_sweep(function, make_cells(sweep, cache), engine, journal, experiment))
+    if sim:
+        from teabot.experiments.robot_loop import closed_loop_outcomes
+
+        outcomes = closed_loop_outcomes(((row["seed"], row["policy"]) for row in rows), cache, engine, experiment)
+        for row in rows:
+            row["tea_made"] = outcomes[(row["seed"], row["policy"])]["tea_made"]
+
+    def results(rows: Sequence[dict], path: Path) -> None:
+        csv_writer(sim_columns if sim else symbolic_columns)(without(rows, "fit_seconds", "policy"), path)
+
+    def timings(rows: Sequence[dict], path: Path) -> None:
+        csv_writer(timing_columns)([{name: row[name] for name in timing_columns} for row in rows], path)
+
+    written = write_results(args.out, rows, {"results.csv": results, "timings.csv": timings, figure: plot})
+    finish(journal)
+    return rows, written
