@@ -21,15 +21,16 @@ def test_small_run_finishes_and_writes_results_and_plots(tmp_path, capsys):
     code = main(["experiment", "classic", "--env", "mountaincar", "--out", str(out), "--seeds", "1",
                  "--adversarial", "0,2", "--episodes", "3"])
     assert code == 0
-    assert sorted(p.name for p in out.iterdir()) == ["fit_times.png", "results.csv", "returns.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["fit_times.png", "results.csv", "returns.png", "timings.csv"]
     rows = _rows(out / "results.csv")
     assert tuple(rows[0]) == COLUMNS
     assert len(rows) == 2 * 3  # two sweep points, three learners
     assert {r["learner"] for r in rows} == {"rmaxent", "maxent", "bc"}
+    assert all(float(row["fit_seconds"]) > 0 for row in _rows(out / "timings.csv"))
     for row in rows:
         k = int(row["n_adversarial"])
         assert float(row["expert_return"]) > float(row["random_return"])
-        assert 0 <= float(row["accuracy"]) <= 1 and float(row["fit_seconds"]) > 0
+        assert 0 <= float(row["accuracy"]) <= 1
         trusted = int(row["trusted_expert"]) + int(row["trusted_adversarial"])
         assert trusted == (n_trusted(k, 6) if row["learner"] == "rmaxent" else 6)
     # With the adversary in the minority R-MaxEnt trusts no adversarial demonstration.

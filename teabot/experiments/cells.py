@@ -27,6 +27,9 @@ from __future__ import annotations
 import json
 import os
 import socket
+import sys
+import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
@@ -81,19 +84,34 @@ class Engine:
         return "this process" if self.kind == "serial" else f"{self.workers} local worker processes"
 
     def check_ray(self) -> None:
-        """Before any work: Ray importable and, for ``host:port`` / ``ray://host:port``, something listening
-        there within :data:`RAY_CONNECT_TIMEOUT` (``ray.init`` itself retries for about a minute)."""
+        """Before any work: Ray importable, and connected (or a local instance started). A remote address is
+        probed first (TCP, :data:`RAY_CONNECT_TIMEOUT`), then ``ray.init`` is given as long to find a Ray
+        head there (``RAY_gcs_server_port_wait_time_s``; it would retry for 20 s or more)."""
         try:
-            import ray  # noqa: F401
+            import ray
         except ImportError:
             raise EngineError("--ray needs Ray: pip install -e '.[ray]'") from None
-        if self.address in (None, "auto", "local"):
+        if ray.is_initialized():
             return
-        host, port = _host_port(self.address)
+        remote = self.address not in (None, "local")
+        if remote and self.address != "auto":
+            host, port = _host_port(self.address)
+            try:
+                socket.create_connection((host, port), timeout=RAY_CONNECT_TIMEOUT).close()
+            except OSError as exc:
+                raise EngineError(f"--ray {self.address}: cannot reach a Ray head there "
+                                  f"({exc.strerror or exc})") from None
+        env = {"env_vars": {name: "1" for name in _SINGLE_THREAD_VARS}}
+        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "runtime_env": env,
+                                   "logging_level": "ERROR"}
+        if not remote:
+            options.update(num_cpus=self.workers, object_store_memory=100 * 1024**2)
+        os.environ.setdefault("RAY_gcs_server_port_wait_time_s", str(int(RAY_CONNECT_TIMEOUT)))
         try:
-            socket.create_connection((host, port), timeout=RAY_CONNECT_TIMEOUT).close()
-        except OSError as exc:
-            raise EngineError(f"--ray {self.address}: cannot reach a Ray head there ({exc.strerror or exc})") from None
+            with _quiet_stderr():  # Ray's C++ client logs every retry on file descriptor 2
+                ray.init(address=self.address or "local", **options)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise EngineError(f"--ray {self.address}: {str(exc).splitlines()[0]}") from None
 
     def map(self, function: Callable[[Any], Any], cells: Sequence[Cell]) -> Iterator[tuple[Key, Any]]:
         """``(key, function(cell.args))`` for every cell, in the order they finish."""
@@ -104,6 +122,20 @@ class Engine:
         if self.kind == "pool":
             return _pool_map(function, cells, min(self.workers, len(cells)))
         return _ray_map(function, cells, self)
+
+
+@contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """File descriptor 2 goes to a scratch file inside (C++ libraries write there, not to ``sys.stderr``)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as scratch:
+        os.dup2(scratch.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
 
 
 def default_workers() -> int:
@@ -159,28 +191,20 @@ def _pool_map(function: Callable[[Any], Any], cells: Sequence[Cell], workers: in
 
 
 def _ray_map(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine) -> Iterator[tuple[Key, Any]]:
+    """Ray tasks of one CPU each; Ray stays up for the sweep's next stage (it shuts down with the process)."""
     import ray
 
-    started_here = not ray.is_initialized()
-    if started_here:
-        env = {"env_vars": {name: "1" for name in _SINGLE_THREAD_VARS}}
-        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "runtime_env": env}
-        if engine.address is None:
-            options.update(num_cpus=engine.workers, object_store_memory=100 * 1024**2)
-        try:
-            ray.init(address=engine.address, **options)
-        except (ConnectionError, RuntimeError) as exc:
-            raise EngineError(f"--ray {engine.address}: {str(exc).splitlines()[0]}") from None
+    engine.check_ray()
+    task = ray.remote(num_cpus=1, max_retries=0)(_single_threaded)
+    pending = {task.remote(function, cell.args): cell.key for cell in cells}
     try:
-        task = ray.remote(num_cpus=1, max_retries=0)(_single_threaded)
-        pending = {task.remote(function, cell.args): cell.key for cell in cells}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
                 yield pending.pop(ref), ray.get(ref)
     finally:
-        if started_here:
-            ray.shutdown()
+        for ref in pending:
+            ray.cancel(ref, force=True)
 
 
 def run_cells(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine, journal: Any = None,

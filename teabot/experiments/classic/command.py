@@ -1,9 +1,10 @@
 """``teabot experiment classic``: Mountain-Car / Acrobot with 0 ... 6 adversarial demonstrations of 6.
 
 Writes ``results.csv`` (one row per seed, number of adversarial demonstrations and
-learner), ``returns.png`` (Fig. 3(a-b): return and held-out accuracy, expert and random
+learner; each cell's ``fit_seconds`` in ``timings.csv``), ``returns.png`` (Fig. 3(a-b): return and held-out accuracy, expert and random
 returns as reference lines) and ``fit_times.png`` (Fig. 3(c)) into ``--out``, and prints
-the mean return per learner. The files appear only when the whole sweep has finished.
+the mean return per learner. The files appear only when the whole sweep has finished; the
+cells run on :mod:`teabot.experiments.cells` (``--workers``, ``--ray``), journaled (``--resume``).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import sys
 from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
+from teabot.experiments.sweep_cli import add_engine_arguments, engine_of, finish, open_journal, run_sweep, without
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 
@@ -35,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--learners", default="rmaxent,maxent,bc",
                         help="comma-separated learners: rmaxent, maxent, bc (default), the peers ileed, em, segments, "
                              "itlm, or module:callable plug-ins (docs/learners.md)")
+    add_engine_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -49,23 +52,31 @@ def _parse_counts(text: str | None) -> tuple[int, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+    import dataclasses
 
+    from teabot.experiments.cells import flatten
     from teabot.experiments.classic.plots import plot_fit_times, plot_returns
-    from teabot.experiments.classic.study import COLUMNS, ClassicStudy, iter_rows, summary
+    from teabot.experiments.classic.study import COLUMNS, TIMING_COLUMNS, ClassicStudy, cells, fit_cell, summary
 
     options = {} if args.alpha is None else {"alpha": args.alpha}
+    files = ("results.csv", "timings.csv", "returns.png", "fit_times.png")
     with bad_input():
         study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
                              n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes,
                              learners=tuple(name.strip() for name in args.learners.split(",") if name.strip()),
                              **options)
-        check_writable_folder(args.out, files=("results.csv", "returns.png", "fit_times.png"))
-    total = study.seeds * len(study.sweep) * len(study.learners)
-    rows = list(tqdm(iter_rows(study), total=total, desc=f"classic {study.env}", file=sys.stderr, leave=False, disable=None))
+        engine = engine_of(args)
+        check_writable_folder(args.out, files=files)
+        journal = open_journal(args, "classic", dataclasses.asdict(study))
+    rows = flatten(run_sweep(fit_cell, cells(study), engine, journal, f"classic {study.env}"))
 
-    writers = {"results.csv": csv_writer(COLUMNS), "returns.png": plot_returns, "fit_times.png": plot_fit_times}
+    def timings(rows: list[dict], path: Path) -> None:
+        csv_writer(TIMING_COLUMNS)([{name: row[name] for name in TIMING_COLUMNS} for row in rows], path)
+
+    writers = {"results.csv": lambda rows, path: csv_writer(COLUMNS)(without(rows, "fit_seconds"), path),
+               "timings.csv": timings, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
     written = write_results(args.out, rows, writers)
+    finish(journal)
     print(summary(rows))
     print(f"wrote {', '.join(map(str, written))}")
     return EXIT_OK

@@ -23,6 +23,7 @@ the learned policies act greedily (most likely action), as ``learners.plan`` doe
 from __future__ import annotations
 
 import time
+from functools import lru_cache
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -35,10 +36,11 @@ from teabot.experiments.classic.gym_tasks import ClassicTask, Policy, get_task
 LEARNER_NAMES: tuple[str, ...] = ("rmaxent", "maxent", "bc")  # the default; also the peers and plug-ins
 PEERS: tuple[str, ...] = ("ileed", "em", "segments", "itlm")
 FEATURE_NAMES: tuple[str, ...] = ("onehot", "rbf")
-COLUMNS: tuple[str, ...] = (
-    "env", "learner", "n_adversarial", "seed", "trusted_expert", "trusted_adversarial",
-    "accuracy", "return_mean", "fit_seconds", "expert_return", "random_return",
+KEY_COLUMNS: tuple[str, ...] = ("env", "learner", "n_adversarial", "seed")
+COLUMNS: tuple[str, ...] = (  # results.csv: fit_seconds goes to timings.csv (results are the same bytes anywhere)
+    *KEY_COLUMNS, "trusted_expert", "trusted_adversarial", "accuracy", "return_mean", "expert_return", "random_return",
 )
+TIMING_COLUMNS: tuple[str, ...] = (*KEY_COLUMNS, "fit_seconds")
 # The L2 weight on lambda for R-MaxEnt and MaxEnt. The experts are deterministic sign rules,
 # so the demonstrations are (nearly) separable and the paper's problem is unregularised; the
 # learners' default 1e-2 blurs the decision boundary (MaxEnt on 6 expert Mountain-Car
@@ -159,17 +161,33 @@ def run_study(study: ClassicStudy) -> list[dict]:
 
 
 def iter_rows(study: ClassicStudy) -> Iterator[dict]:
-    """The study's rows, one at a time (learners fitted and evaluated lazily)."""
+    """The study's rows, one at a time (learners fitted and evaluated lazily, in this process)."""
+    for cell in cells(study):
+        yield from fit_cell(cell.args)
+
+
+def cells(study: ClassicStudy) -> list:
+    """One :class:`teabot.experiments.cells.Cell` per (seed, k, learner), in that order (that of ``results.csv``)."""
+    from teabot.experiments.cells import Cell
+
+    return [Cell(("fit", seed, k, name), (study, seed, k, name))
+            for seed in range(study.seeds) for k in study.sweep for name in study.learners]
+
+
+@lru_cache(maxsize=4)
+def _seed_setup(study: ClassicStudy, seed: int) -> _SeedSetup:
+    """A run seed's set-up, once per process: every k and learner of that seed shares it."""
+    return _setup(get_task(study.env), study, seed)
+
+
+def fit_cell(args: tuple) -> list[dict]:
+    """A cell: one learner fitted on the seed's demonstrations with k adversarial, and evaluated."""
+    study, seed, k, name = args
     task = get_task(study.env)
-    for seed in range(study.seeds):
-        setup = _setup(task, study, seed)
-        for k in study.sweep:
-            demos = setup.demos(task, k)
-            for name in study.learners:
-                learner = make_learner(name, study.features, task.n_actions, n_trusted(k, study.n_demos), seed,
-                                       study.alpha)
-                yield {"env": study.env, "learner": name, "n_adversarial": k, "seed": seed,
-                       **_fit_and_evaluate(task, setup, demos, learner)}
+    setup = _seed_setup(study, seed)
+    learner = make_learner(name, study.features, task.n_actions, n_trusted(k, study.n_demos), seed, study.alpha)
+    return [{"env": study.env, "learner": name, "n_adversarial": k, "seed": seed,
+             **_fit_and_evaluate(task, setup, setup.demos(task, k), learner)}]
 
 
 def _fit_and_evaluate(task: ClassicTask, setup: _SeedSetup, demos: DemoSet, learner: Any) -> dict:
