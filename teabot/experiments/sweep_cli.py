@@ -20,20 +20,9 @@ from teabot.experiments.journal import Journal
 from teabot.experiments.progress import Progress
 
 
-def workers_value(text: str) -> int:
-    """A ``--workers``: a whole number >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {value}")
-    return value
-
-
 def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
     """``--workers N``, ``--ray [ADDRESS]`` and ``--resume``."""
-    parser.add_argument("--workers", type=workers_value, default=None,
+    parser.add_argument("--workers", type=int, default=None,
                         help=f"local worker processes, one cell each at a time (default: every core, "
                              f"{default_workers()} here; 1: this process)")
     parser.add_argument("--ray", nargs="?", const=None, default=False, metavar="ADDRESS",
