@@ -218,6 +218,8 @@ def plot(rows: Sequence[dict], path: Path) -> None:
     learners = list(dict.fromkeys(row["learner"] for row in rows))
     metrics = (("accuracy", "accuracy (%)"), ("expected_accuracy", "P(correct action) (%)"),
                ("recall", "recall (%)"), ("plan_ok", "plan makes tea (%)"))
+    if "tea_made" in rows[0]:  # --source sim: what the robot's physics said of each plan
+        metrics += (("tea_made", "robot made tea (%)"),)
     panels = [(spread, metric) for spread in spreads for metric in metrics]
     fig, axes = plt.subplots(len(panels), len(hesitations), figsize=(4.2 * len(hesitations), 2.6 * len(panels) + 0.8),
                              sharex=True, sharey=True, squeeze=False)

@@ -213,6 +213,8 @@ def plot(rows: Sequence[dict], path: Path) -> None:
     n_demos = rows[0]["participants"] * rows[0]["trials"]
     seeds = len({row["seed"] for row in rows})
     metrics = (("f1", "F1"), ("exact", "exact detection"), ("plan_ok", "plan makes tea"))
+    if "tea_made" in rows[0]:  # --source sim: what the robot's physics said of each plan
+        metrics += (("tea_made", "robot made tea"),)
     fig, axes = plt.subplots(len(metrics), len(conditions), figsize=(3.6 * len(conditions), 2.6 * len(metrics) + 0.8),
                              sharex=True, sharey=True, squeeze=False)
     for j, (kind, spread) in enumerate(conditions):
