@@ -101,11 +101,14 @@ class Engine:
             except OSError as exc:
                 raise EngineError(f"--ray {self.address}: cannot reach a Ray head there "
                                   f"({exc.strerror or exc})") from None
-        env = {"env_vars": {name: "1" for name in _SINGLE_THREAD_VARS}}
-        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "runtime_env": env,
-                                   "logging_level": "ERROR"}
+        # No runtime_env: its agent starts a dedicated worker per environment, seconds per task on a small
+        # machine. Each task limits its BLAS pools itself (_single_threaded); a local instance's workers
+        # also inherit these variables from the raylet this process starts.
+        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "ERROR"}
         if not remote:
             options.update(num_cpus=self.workers, object_store_memory=100 * 1024**2)
+            for name in _SINGLE_THREAD_VARS:
+                os.environ.setdefault(name, "1")
         os.environ.setdefault("RAY_gcs_server_port_wait_time_s", str(int(RAY_CONNECT_TIMEOUT)))
         try:
             with _quiet_stderr():  # Ray's C++ client logs every retry on file descriptor 2
