@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Sequence
@@ -253,12 +252,13 @@ def plot(rows: Sequence[dict], path: Path) -> None:
 
 def summary(rows: Sequence[dict]) -> str:
     """Per condition and learner: the largest k up to which mean accuracy stays ≥ 99 %, mean
-    accuracy, expected accuracy (P) and plan success for k < D/2 and for k ≥ D/2, and mean
-    recall for 0 < k < D/2."""
+    accuracy, expected accuracy (P) and plan success for k < D/2 and for k ≥ D/2, mean
+    recall for 0 < k < D/2 and, with the robot in the loop, teas it made for k < D/2 and k ≥ D/2."""
     import numpy as np
 
     lines = [f"{'condition':<26} {'learner':<14} {'holds to k':>10} {'acc<D/2':>8} {'acc>=D/2':>8} "
-             f"{'P<D/2':>7} {'P>=D/2':>7} {'plan<D/2':>8} {'plan>=D/2':>9} {'recall<D/2':>10}"]
+             f"{'P<D/2':>7} {'P>=D/2':>7} {'plan<D/2':>8} {'plan>=D/2':>9} {'recall<D/2':>10}"
+             + (f" {'tea<D/2':>8} {'tea>=D/2':>8}" if "tea_made" in rows[0] else "")]
     conditions = dict.fromkeys((row["spread"], row["hesitation"]) for row in rows)
     for spread, hesitation in conditions:
         for learner in dict.fromkeys(row["learner"] for row in rows):
@@ -267,6 +267,7 @@ def summary(rows: Sequence[dict]) -> str:
             _, expected = mean_curve(rows, "expected_accuracy", **where)
             _, plans = mean_curve(rows, "plan_ok", **where)
             _, recall = mean_curve(rows, "recall", **where)
+            tea = mean_curve(rows, "tea_made", **where)[1] if "tea_made" in rows[0] else []  # the robot's physics
             holds = -1
             for k, a in zip(ks, acc):
                 if not a >= ACCURATE:
@@ -283,7 +284,8 @@ def summary(rows: Sequence[dict]) -> str:
                          f"{100 * mean(acc, low):>7.1f}% {100 * mean(acc, high):>7.1f}% "
                          f"{100 * mean(expected, low):>6.1f}% {100 * mean(expected, high):>6.1f}% "
                          f"{100 * mean(plans, low):>7.0f}% {100 * mean(plans, high):>8.0f}% "
-                         f"{100 * mean(recall, [i for i in low if ks[i] > 0]):>9.0f}%")
+                         f"{100 * mean(recall, [i for i in low if ks[i] > 0]):>9.0f}%"
+                         + (f" {100 * mean(tea, low):>7.0f}% {100 * mean(tea, high):>7.0f}%" if tea else ""))
     return "\n".join(lines)
 
 

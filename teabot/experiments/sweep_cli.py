@@ -63,9 +63,6 @@ def open_journal(args: argparse.Namespace, experiment: str, params: Mapping[str,
 def run_sweep(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine, journal: Journal,
               desc: str) -> list[Any]:
     """Every cell's result in cell order; finished ones journaled as they finish, progress on stderr."""
-    if journal.resumed:
-        sys.stderr.write(f"{desc}: resuming, {sum(c.key in journal.finished for c in cells)} of {len(cells)} "
-                         "cells already done\n")
     with journal, Progress(len(cells), desc) as progress:
         return run_cells(function, cells, engine, journal, progress)
 

@@ -10,7 +10,6 @@ cells run on :mod:`teabot.experiments.cells` (``--workers``, ``--ray``), journal
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
