@@ -101,7 +101,7 @@ def test_resume_on_another_sweeps_journal_is_exit_2_and_keeps_it(tmp_path: Path,
 
 
 @pytest.mark.parametrize("damage", [b'{"cell": ["fit", "random"\n', b"\n", b'{"cell": [], "rows": 1}\n',
-                                    b'{"cell": ["fit"], "result": []}'])
+                                    b'{"cell": "fit", "result": []}\n'])
 def test_a_corrupt_journal_line_is_exit_2_and_the_journal_is_never_overwritten(
         tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch, damage: bytes) -> None:
     out = tmp_path / "corrupt"
@@ -160,3 +160,39 @@ def test_journal_lines_are_whole_json(tmp_path: Path) -> None:
     assert json.loads(lines[0])["params"] == {"a": [1, 2]} and json.loads(lines[1])["cell"] == ["fit", 1]
     resumed = Journal(tmp_path, "x", {"a": [1, 2]}, resume=True)
     assert list(resumed.finished) == [("fit", 1)]
+
+
+def test_a_line_cut_short_by_a_kill_is_dropped_and_its_cell_runs_again(tmp_path: Path, serial_bytes: bytes,
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "torn"
+    journal = _interrupted_journal(out, monkeypatch)
+    (out / NAME).write_bytes(journal + b'{"cell": ["fit", "random", 0.1, 0, 0, "rmax')  # no newline: torn
+    assert _sweep(out, "--resume", "--workers", "1") == 0
+    assert (out / "results.csv").read_bytes() == serial_bytes
+
+
+def test_a_sweep_killed_by_sigkill_resumes_to_the_bytes_of_an_uninterrupted_one(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    sweep = ["experiment", "classic", "--env", "mountaincar", "--seeds", "1", "--adversarial", "0,1,2,3",
+             "--episodes", "2", "--learners", "rmaxent,maxent,bc", "--workers", "1"]
+    assert main([*sweep, "--out", str(tmp_path / "whole")]) == 0
+    out = tmp_path / "killed"
+    command = [sys.executable, "-c", "import sys; from teabot.cli import main; sys.exit(main(sys.argv[1:]))"]
+    process = subprocess.Popen([*command, *sweep, "--out", str(out)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if (out / NAME).exists() and (out / NAME).read_bytes().count(b"\n") >= 3:  # header + 2 cells
+            break
+        time.sleep(0.02)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert process.returncode == -signal.SIGKILL, "the sweep ended before it could be killed"
+    assert not (out / "results.csv").exists()
+    finished = (out / NAME).read_bytes().count(b"\n") - 1
+    assert 2 <= finished < 12
+    assert main([*sweep, "--out", str(out), "--resume"]) == 0
+    assert (out / "results.csv").read_bytes() == (tmp_path / "whole" / "results.csv").read_bytes()

@@ -11,7 +11,9 @@ written the journal is removed.
 Refused, and never overwritten: a journal of another sweep (another experiment or other
 parameters: :class:`ForeignJournal`), a line that is not a complete journal entry
 (:class:`CorruptJournal`, naming the line), and, without ``--resume``, any journal (an
-unfinished sweep whose work would be lost: :class:`UnfinishedJournal`).
+unfinished sweep whose work would be lost: :class:`UnfinishedJournal`). The one thing a
+resume removes is a last line without its newline: every entry is written with its newline
+in one ``write``, so that is an append a kill cut short, and it held no complete cell.
 """
 
 from __future__ import annotations
@@ -54,6 +56,7 @@ class Journal:
         self.header = {"format": FORMAT, "experiment": experiment, "params": _canonical(dict(params))}
         self.finished: dict[tuple, Any] = {}
         self._handle: Any = None
+        self._torn_at: int | None = None
         if self.path.exists() or self.path.is_symlink():
             if not resume:
                 raise UnfinishedJournal(f"{self.path} holds an unfinished sweep: --resume continues it "
@@ -66,13 +69,15 @@ class Journal:
 
     def _read(self) -> None:
         try:
-            lines = self.path.read_bytes().split(b"\n")
+            data = self.path.read_bytes()
         except OSError as exc:
             raise JournalError(f"{self.path}: cannot read it ({exc.strerror})") from None
-        if lines and lines[-1] == b"":
-            lines.pop()
-        else:
-            raise CorruptJournal(f"{self.path}:{len(lines)}: the last line is incomplete (no newline)")
+        lines = data.split(b"\n")
+        torn = lines.pop()  # after the last newline: empty, or an append the kill interrupted
+        if torn and lines:
+            self._torn_at = len(data) - len(torn)  # dropped when appending resumes: it holds no whole entry
+        elif torn:
+            raise CorruptJournal(f"{self.path}:1: no complete header line")
         for number, line in enumerate(lines, start=1):
             try:
                 entry = json.loads(line)
@@ -104,6 +109,9 @@ class Journal:
         """Start appending (writing the header of a new journal)."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         new = not self.path.exists()
+        if self._torn_at is not None:  # the line a kill cut short (no newline): its cell runs again
+            os.truncate(self.path, self._torn_at)
+            self._torn_at = None
         self._handle = self.path.open("ab")
         if new:
             self._write(self.header)
