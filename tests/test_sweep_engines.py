@@ -117,7 +117,8 @@ def test_a_corrupt_journal_line_is_exit_2_and_the_journal_is_never_overwritten(
 @pytest.mark.parametrize("option, message", [(["--workers", "0"], "--workers must be a whole number >= 1"),
                                              (["--workers", "-3"], "--workers must be a whole number >= 1"),
                                              (["--ray", "127.0.0.1:1"], "cannot reach a Ray head"),
-                                             (["--ray", "no-port-here:x"], "HOST:PORT")])
+                                             (["--ray", "no-port-here:x"], "HOST:PORT"),
+                                             (["--cache", "somewhere"], "goes with --source sim")])
 def test_bad_engine_options_are_one_line_exit_2_with_nothing_written(tmp_path: Path, capsys, option: list[str],
                                                                     message: str) -> None:
     pytest.importorskip("ray")

@@ -60,7 +60,7 @@ def test_the_content_address_changes_with_anything_a_performance_depends_on() ->
 # A stand-in for the robot: deterministic, and `add_milk` fails the first time it is tried, so that policies
 # that agree on the plan but not on what to do after that failure need episodes of their own.
 def _fake_episode(args: tuple) -> dict:
-    scene, table, cache, version, max_attempts = args
+    scene, table, max_attempts = args
     state, queries, tried, steps = (0, 0, 0, 0, 0, 0), [], set(), 0
     while state != (1,) * 6 and steps < 20:
         action = int(table[robot_loop._state_index(state)])
@@ -73,12 +73,8 @@ def _fake_episode(args: tuple) -> dict:
             break
         tried.add((state, action))
         state = transition(state, ACTIONS[action])
-    result = {"scene": scene, "max_attempts": max_attempts, "queries": queries, "tea_made": int(state == (1,) * 6),
-              "stop_reason": "", "actions": steps, "failed": 1}
-    folder = robot_loop._episode_folder(Path(cache), version, scene)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{abs(hash(table))}.json").write_text(__import__("json").dumps(result))
-    return result
+    return {"scene": scene, "max_attempts": max_attempts, "queries": queries, "tea_made": int(state == (1,) * 6),
+            "stop_reason": "", "actions": steps, "failed": 1}
 
 
 def _table(order: list[str]) -> str:
@@ -100,7 +96,7 @@ def test_episodes_are_shared_exactly_by_the_policies_that_would_produce_them(tmp
     requests = [(0, plan_a), (0, plan_a_elsewhere), (0, plan_b), (1, plan_a)]
     outcomes = robot_loop.closed_loop_outcomes(requests, tmp_path, Engine(), "test")
     for scene, table in requests:  # what running each one alone gives
-        alone = _fake_episode((scene, table, str(tmp_path / "alone"), robot_loop.code_version(), 3))
+        alone = _fake_episode((scene, table, 3))
         assert outcomes[(scene, table)] == alone
     episodes = list((tmp_path / "episodes").rglob("*.json"))
     assert len(episodes) == 3  # plan_a and its twin share one episode per scene

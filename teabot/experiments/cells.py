@@ -211,9 +211,10 @@ def _ray_map(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engi
 
 
 def run_cells(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine, journal: Any = None,
-              progress: Any = None) -> list[Any]:
+              progress: Any = None, on_result: Callable[[Key, Any], None] | None = None) -> list[Any]:
     """The result of every cell, in the order of ``cells``: those ``journal`` already holds are not
-    run again; each one that finishes is appended to it and counted by ``progress`` at once."""
+    run again; each one that finishes is handed to ``on_result`` (in this process: a cache a cluster's
+    workers need not see), appended to the journal and counted by ``progress`` at once."""
     keys = [cell.key for cell in cells]
     if len(set(keys)) != len(keys):
         raise ValueError("two cells of one sweep share a key")
@@ -223,6 +224,8 @@ def run_cells(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Eng
         progress.skip(len(cells) - len(todo))
     for key, result in engine.map(function, todo):
         done[key] = result
+        if on_result is not None:
+            on_result(key, result)
         if journal is not None:
             journal.append(key, result)
         if progress is not None:

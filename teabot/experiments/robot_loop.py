@@ -18,6 +18,10 @@ policy chose in the states the loop asked about. An episode is stored with those
 given that episode, which is exactly the one it would have produced. The episodes still
 needed run in waves: per scene and symbolic plan one representative policy, then the rest
 are matched again; the result does not depend on the order (tested against running each).
+
+The cells return what they did and this process writes the cache as each one finishes
+(atomically): a killed sweep keeps every finished performance, and a Ray cluster's workers
+need no shared folder.
 """
 
 from __future__ import annotations
@@ -68,22 +72,27 @@ def demo_path(cache: Path, digest: str) -> Path:
     return cache / "demos" / f"{digest}.jsonl"
 
 
-def perform_trial(args: tuple[Any, str, str]) -> dict[str, Any]:
-    """A cell: the robot performs the trial; the demonstration goes to the cache (atomically)."""
-    from tasks import write_demos
+def perform_trial(args: tuple[Any, str]) -> dict[str, Any]:
+    """A cell: the robot performs the trial; returns the demonstration as its file line (the driver caches it)."""
+    from tasks.demo_file import to_line
     from teabot.run.sim_demonstrations import record_demonstration
     from teabot.world.env import TeaEnv
 
-    trial, cache, version = args
-    path = demo_path(Path(cache), trial_hash(trial, version))
+    trial, version = args
     demo = record_demonstration(TeaEnv(seed=trial.seed), trial)
+    return {"digest": trial_hash(trial, version), "line": to_line(demo), "label": demo.label, "planned": trial.label}
+
+
+def _write_text(path: Path, text: str) -> None:
+    from teabot.run.output import write_atomically
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_demos(path, [demo])
-    return {"id": demo.id, "label": demo.label, "planned": trial.label}
+    write_atomically(path, lambda temporary: temporary.write_text(text))
 
 
 def perform_demonstrations(plans: Iterable[Sequence[Any]], cache: Path, engine: Engine, desc: str) -> int:
-    """Perform every trial of ``plans`` that the cache lacks; returns how many were performed."""
+    """Perform every trial of ``plans`` that the cache lacks, each cached as soon as it is done (so a
+    killed sweep keeps them); returns how many were performed."""
     from teabot.experiments.progress import Progress
 
     version = code_version()
@@ -93,9 +102,13 @@ def perform_demonstrations(plans: Iterable[Sequence[Any]], cache: Path, engine: 
             digest = trial_hash(trial, version)
             if digest not in todo and not demo_path(cache, digest).exists():
                 todo[digest] = trial
-    cells = [Cell(("demo", digest), (trial, str(cache), version)) for digest, trial in sorted(todo.items())]
+    cells = [Cell(("demo", digest), (trial, version)) for digest, trial in sorted(todo.items())]
+
+    def cache_it(key: tuple, result: dict[str, Any]) -> None:
+        _write_text(demo_path(cache, result["digest"]), result["line"] + "\n")
+
     with Progress(len(cells), f"{desc}: robot demonstrations", unit="demos") as progress:
-        run_cells(perform_trial, cells, engine, progress=progress)
+        run_cells(perform_trial, cells, engine, progress=progress, on_result=cache_it)
     return len(cells)
 
 
@@ -143,15 +156,14 @@ def _episode_folder(cache: Path, version: str, scene: int) -> Path:
     return cache / "episodes" / version / str(scene)
 
 
-def run_episode(args: tuple[int, str, str, str, int]) -> dict[str, Any]:
-    """A cell: the policy ``table`` makes tea closed-loop on ``TeaEnv(seed=scene)``; the episode and
-    the (state, action) queries it made go to the cache."""
+def run_episode(args: tuple[int, str, int]) -> dict[str, Any]:
+    """A cell: the policy ``table`` makes tea closed-loop on ``TeaEnv(seed=scene)``; the episode with the
+    (state, action) queries it made (the driver caches it)."""
     from tasks import ACTIONS
     from teabot.run.closed_loop import ClosedLoopExecutor
-    from teabot.run.output import write_json_atomically
     from teabot.world.env import TeaEnv
 
-    scene, table, cache, version, max_attempts = args
+    scene, table, max_attempts = args
     queries: list[list[Any]] = []
 
     def policy(state: tuple[int, ...]) -> str:
@@ -160,14 +172,9 @@ def run_episode(args: tuple[int, str, str, str, int]) -> dict[str, Any]:
         return ACTIONS[action]
 
     episode = ClosedLoopExecutor(policy, max_attempts=max_attempts).run(TeaEnv(seed=scene))
-    result = {"scene": scene, "max_attempts": max_attempts, "queries": queries, "tea_made": int(episode.success),
-              "stop_reason": episode.stop_reason, "actions": len(episode.steps),
-              "failed": sum(not step.outcome.ok for step in episode.steps)}
-    folder = _episode_folder(Path(cache), version, scene)
-    folder.mkdir(parents=True, exist_ok=True)
-    name = hashlib.sha256(f"{table} {max_attempts}".encode()).hexdigest()[:24]
-    write_json_atomically(folder / f"{name}.json", result)
-    return result
+    return {"scene": scene, "max_attempts": max_attempts, "queries": queries, "tea_made": int(episode.success),
+            "stop_reason": episode.stop_reason, "actions": len(episode.steps),
+            "failed": sum(not step.outcome.ok for step in episode.steps)}
 
 
 def _agrees(episode: Mapping[str, Any], table: str, max_attempts: int) -> bool:
@@ -207,7 +214,12 @@ def closed_loop_outcomes(requests: Iterable[tuple[int, str]], cache: Path, engin
         representatives: dict[tuple[int, tuple[int, ...]], str] = {}
         for scene, table in missing:
             representatives.setdefault((scene, symbolic_plan(table)), table)
-        cells = [Cell(("episode", scene, table), (scene, table, str(cache), version, max_attempts))
+        cells = [Cell(("episode", scene, table), (scene, table, max_attempts))
                  for (scene, _), table in representatives.items()]
+
+        def cache_it(key: tuple, result: dict[str, Any]) -> None:
+            name = hashlib.sha256(f"{key[2]} {max_attempts}".encode()).hexdigest()[:24]
+            _write_text(_episode_folder(cache, version, key[1]) / f"{name}.json", json.dumps(result))
+
         with Progress(len(cells), f"{desc}: robot episodes, wave {wave}", unit="episodes") as progress:
-            run_cells(run_episode, cells, engine, progress=progress)
+            run_cells(run_episode, cells, engine, progress=progress, on_result=cache_it)

@@ -95,6 +95,10 @@ def run_tea_sweep(args: argparse.Namespace, experiment: str, sweep: Any, make_ce
     with bad_input():
         engine = engine_of(args)
         check_writable_folder(args.out, files=("results.csv", "timings.csv", figure))
+        if args.cache is not None and not sim:
+            raise ValueError("--cache holds the robot's demonstrations and episodes: it goes with --source sim")
+        if sim:
+            check_writable_folder(cache_of(args), "--cache")
         params = {**dataclasses.asdict(sweep), "source": args.source}
         if sim:
             from teabot.experiments.robot_loop import code_version
