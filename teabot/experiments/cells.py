@@ -171,8 +171,11 @@ def _single_threaded(function: Callable[[Any], Any], args: Any) -> Any:
 
 
 def _worker_init() -> None:
+    import signal
+
     for name in _SINGLE_THREAD_VARS:  # for libraries loaded later in the worker
         os.environ[name] = "1"
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it stops the sweep
 
 
 def _pool_map(function: Callable[[Any], Any], cells: Sequence[Cell], workers: int) -> Iterator[tuple[Key, Any]]:
@@ -189,8 +192,10 @@ def _pool_map(function: Callable[[Any], Any], cells: Sequence[Cell], workers: in
             for future in finished:
                 key = pending.pop(future)
                 yield key, future.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:  # interrupted, or a cell failed: nothing more starts; running cells end on their own
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _ray_map(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine) -> Iterator[tuple[Key, Any]]:
