@@ -4,8 +4,8 @@ and Ray's overhead against the process pool on the same machine, measured in one
 A robot cell is one demonstration performed by the simulated YuMi (what ``--source sim``
 spends its time on: :func:`teabot.experiments.robot_loop.perform_trial`, a full tea, about
 50 simulated seconds). The same ``--cells`` trials run at each worker count through
-:func:`teabot.experiments.cells.run_cells` (a fresh cache folder each time, so every cell
-really runs); the pool's time includes starting its processes, Ray's excludes ``ray.init``
+:func:`teabot.experiments.cells.run_cells` (nothing is cached: every cell performs its
+trial); the pool's time includes starting its processes, Ray's excludes ``ray.init``
 (printed apart) but includes its workers' first imports. Medians over ``--repeats``.
 
 Targets (issue #13): speed-up >= 0.9 N at N workers for robot cells, Ray within 10 % of the
@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import tempfile
 import time
 
 
@@ -29,12 +28,11 @@ def _time_cells(engine: object, trials: list, repeats: int) -> float:
     from teabot.experiments.robot_loop import code_version, perform_trial
 
     seconds = []
+    cells = [Cell(("demo", i), (trial, code_version())) for i, trial in enumerate(trials)]
     for _ in range(repeats):
-        with tempfile.TemporaryDirectory(prefix="bench-sweep-") as cache:
-            cells = [Cell(("demo", i), (trial, cache, code_version())) for i, trial in enumerate(trials)]
-            started = time.perf_counter()
-            run_cells(perform_trial, cells, engine)
-            seconds.append(time.perf_counter() - started)
+        started = time.perf_counter()
+        run_cells(perform_trial, cells, engine)  # nothing cached: every cell performs its trial
+        seconds.append(time.perf_counter() - started)
     return statistics.median(seconds)
 
 
