@@ -100,3 +100,15 @@ def test_episodes_are_shared_exactly_by_the_policies_that_would_produce_them(tmp
         assert outcomes[(scene, table)] == alone
     episodes = list((tmp_path / "episodes").rglob("*.json"))
     assert len(episodes) == 3  # plan_a and its twin share one episode per scene
+
+
+@pytest.mark.slow
+def test_the_robot_gives_the_same_bytes_in_this_process_and_in_a_pool(tmp_path: Path) -> None:
+    """The physics is deterministic across processes: what lets episodes be cached and shared at all."""
+    assert TINY[-2:] == ["--workers", "1"]
+    sweep = [*TINY[:-2], "--learners", "rmaxent,maxent,bc"]
+    assert main([*sweep, "--workers", "1", "--out", str(tmp_path / "serial")]) == 0
+    assert main([*sweep, "--workers", "2", "--out", str(tmp_path / "pool")]) == 0
+    assert (tmp_path / "serial" / "results.csv").read_bytes() == (tmp_path / "pool" / "results.csv").read_bytes()
+    serial = sorted(p.read_bytes() for p in (tmp_path / "serial" / "sim-cache").rglob("*.json*"))
+    assert serial == sorted(p.read_bytes() for p in (tmp_path / "pool" / "sim-cache").rglob("*.json*"))
