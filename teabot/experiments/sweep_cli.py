@@ -63,6 +63,7 @@ def open_journal(args: argparse.Namespace, experiment: str, params: Mapping[str,
 def run_sweep(function: Callable[[Any], Any], cells: Sequence[Cell], engine: Engine, journal: Journal,
               desc: str) -> list[Any]:
     """Every cell's result in cell order; finished ones journaled as they finish, progress on stderr."""
+    sys.stderr.write(f"{desc}: {len(cells)} cells on {engine.describe()}\n")
     with journal, Progress(len(cells), desc) as progress:
         return run_cells(function, cells, engine, journal, progress)
 
