@@ -86,9 +86,11 @@ COMMANDS: dict[str, tuple[list[str], str, str]] = {
     "render": (["render", "--width", "64", "--height", "48", "--settle", "0"], "scene.png", "scene.png"),
     "run": (["run", "--no-record", "--max-attempts", "1"], "run", "run/report.json"),
     "execute": (["execute", "--actions", "do_nothing"], "exe", "exe/report.json"),
-    "detection": (["experiment", "detection", "--seeds", "1", "--k", "0"], "det", "det/results.csv"),
-    "adversarial": (["experiment", "adversarial", "--seeds", "1", "--k-step", "36"], "adv", "adv/results.csv"),
+    "detection": (["experiment", "detection", "--seeds", "1", "--k", "0", "--workers", "1"], "det", "det/results.csv"),
+    "adversarial": (["experiment", "adversarial", "--seeds", "1", "--k-step", "36", "--workers", "1"], "adv",
+                    "adv/results.csv"),
 }
+SWEEPS = ("detection", "adversarial")
 FAST = [  # every command, both errors and both stages among them; the rest is the slow sweep
     ("demos", "write", "ENOSPC"), ("demos", "rename", "EIO"), ("render", "write", "ENOSPC"),
     ("render", "rename", "EIO"), ("run", "write", "ENOSPC"), ("execute", "rename", "EIO"),
@@ -108,12 +110,17 @@ def _check_io_failure(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: p
     monkeypatch.undo()
     err = capsys.readouterr().err
     assert code == EXIT_IO, err
-    assert err.count("\n") == 1 and "Traceback" not in err, err
-    assert f"I/O error: {folder / named}: {os.strerror(ERRNOS[error])} [{error}]" in err, err
+    # one line of error; a sweep's progress lines ("detection: 3/4 cells ...") may come before it
+    *progress, last = err.splitlines()
+    assert "Traceback" not in err and all(line.startswith(f"{command}: ") for line in progress), err
+    # a sweep writes its journal first: a failing write names it, a failing rename results.csv
+    names = [named, str(Path(named).with_name("journal.jsonl"))] if command in SWEEPS and stage == "write" else [named]
+    assert any(f"I/O error: {folder / name}: {os.strerror(ERRNOS[error])} [{error}]" in last for name in names), err
     left = sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
     # nothing half-written, no temporary: a run or an execution keeps only its recording (whole,
-    # or kept as .partial when its own rename failed)
-    assert all(Path(name).name in ("episode.rrd", "episode.rrd.partial") for name in left), left
+    # or kept as .partial when its own rename failed); a sweep keeps the journal of its finished
+    # cells, so that --resume finishes it without redoing them
+    assert all(Path(name).name in ("episode.rrd", "episode.rrd.partial", "journal.jsonl") for name in left), left
 
 
 @pytest.mark.parametrize("command, stage, error", FAST)
