@@ -162,25 +162,16 @@ def study_design(sweep: Sweep, spread: str, hesitation: float, seed: int, k: int
 
 def fit_cell(args: tuple) -> list[dict[str, Any]]:
     """A cell: fit one learner on one study and score it (with the robot: also its policy table)."""
-    from tasks import generate_study, plan_study
+    from teabot.experiments.robot_loop import policy_cell, study_demonstrations
     from teabot.run.learning import fit_learner
 
     sweep, spread, hesitation, seed, k, name, cache = args
     design = study_design(sweep, spread, hesitation, seed, k)
-    if cache is None:
-        demos = generate_study(**design)
-    else:
-        from teabot.experiments.robot_loop import load_demonstrations
-
-        demos = load_demonstrations(plan_study(**design), Path(cache))
+    demos = study_demonstrations(design, cache)
     learner = fit_learner(contestant(name, N_DEMOS)(k, seed), demos)
     row = {"spread": spread, "kind": sweep.kind, "hesitation": hesitation, "seed": seed, "n_adversarial": k,
            "learner": name, **score(learner, demos)}
-    if cache is not None:
-        from teabot.experiments.robot_loop import policy_table
-
-        row["policy"] = policy_table(learner)
-    return [row]
+    return policy_cell(row, learner, cache)
 
 
 def iter_rows(sweep: Sweep) -> Iterator[dict[str, Any]]:

@@ -30,7 +30,7 @@ import argparse
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.cli import EXIT_OK, bad_input, output_path
@@ -157,17 +157,12 @@ def study_design(sweep: DetectionSweep, kind: str, spread: str, hesitation: floa
 
 def fit_cell(args: tuple) -> list[dict[str, Any]]:
     """A cell: fit one learner on one study and score its flags and plan (with the robot: its policy table)."""
-    from tasks import generate_study, plan_study
+    from teabot.experiments.robot_loop import policy_cell, study_demonstrations
     from teabot.run.learning import fit_learner, plan_makes_tea, plan_tea
 
     sweep, kind, spread, hesitation, seed, k, name, cache = args
     design = study_design(sweep, kind, spread, hesitation, seed, k)
-    if cache is None:
-        demos = generate_study(**design)
-    else:
-        from teabot.experiments.robot_loop import load_demonstrations
-
-        demos = load_demonstrations(plan_study(**design), Path(cache))
+    demos = study_demonstrations(design, cache)
     learner = fit_learner(contestant(name, sweep.n_demos)(k, seed), demos)
     row = {"kind": kind, "spread": spread, "participants": sweep.participants, "trials": sweep.trials,
            "hesitation": hesitation, "seed": seed, "k": k, "learner": name,
@@ -175,11 +170,7 @@ def fit_cell(args: tuple) -> list[dict[str, Any]]:
     row.update(detection_scores(learner.weights_, [d.label for d in demos]))
     row["plan_ok"] = int(plan_makes_tea(plan_tea(learner)))
     row["fit_seconds"] = float(learner.fit_seconds_)
-    if cache is not None:
-        from teabot.experiments.robot_loop import policy_table
-
-        row["policy"] = policy_table(learner)
-    return [row]
+    return policy_cell(row, learner, cache)
 
 
 def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:

@@ -120,6 +120,22 @@ def load_demonstrations(plan: Sequence[Any], cache: Path) -> list[Any]:
     return [read_demos(demo_path(cache, trial_hash(trial, version)))[0] for trial in plan]
 
 
+def study_demonstrations(design: Mapping[str, Any], cache: str | Path | None) -> list[Any]:
+    """A cell's study: generated symbolically, or (``cache`` given) the robot's performances of its plan."""
+    from tasks import generate_study, plan_study
+
+    if cache is None:
+        return generate_study(**design)
+    return load_demonstrations(plan_study(**design), Path(cache))
+
+
+def policy_cell(row: dict[str, Any], learner: Any, cache: str | Path | None) -> list[dict[str, Any]]:
+    """A cell's row; with the robot in the loop (``cache`` given) also the learner's policy table."""
+    if cache is not None:
+        row["policy"] = policy_table(learner)
+    return [row]
+
+
 def _state_index(state: Sequence[int]) -> int:
     return int("".join(str(int(bit)) for bit in state), 2)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path, seed_value
 
