@@ -95,7 +95,9 @@ def test_an_existing_dataset_is_refused_without_force_and_nothing_is_lost(tmp_pa
     forced = _cli("demos", "--out", str(tmp_path / "b.jsonl"), "--trials", "3", "--minari", "teabot/study-v0", "--force")
     assert forced.returncode == 0, forced.stderr
     assert minari.load_dataset("teabot/study-v0").total_episodes == 9
-    for bad, message in [(["--minari", "no version"], "malformed"), (["--force"], "--force needs --minari")]:
+    bad_inputs = [(["--minari", "no version"], "malformed"), (["--minari", "tea"], "malformed"),  # no -vN: minari's TypeError
+                  (["--force"], "--force needs --minari")]
+    for bad, message in bad_inputs:
         done = _cli("demos", "--out", str(tmp_path / "c.jsonl"), *bad)
         assert done.returncode == 2 and message in done.stderr and not (tmp_path / "c.jsonl").exists()
     checked = _cli("demos", "--check", str(tmp_path / "a.jsonl"), "--minari", "teabot/other-v0")

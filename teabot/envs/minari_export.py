@@ -46,7 +46,7 @@ def check_dataset_name(name: str, force: bool = False) -> None:
 
     try:
         parse_dataset_id(name)
-    except ValueError:
+    except (ValueError, TypeError):  # minari 0.5 raises TypeError for a name without -vN
         raise DatasetError(f"Minari dataset name {name!r} is malformed: it must read [namespace/]name-vN, "
                            f"e.g. teabot/study-v0") from None
     if get_dataset_path(name).exists() and not force:
