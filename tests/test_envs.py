@@ -14,7 +14,7 @@ from dm_env import test_utils
 from gymnasium.utils.env_checker import check_env
 
 import teabot  # noqa: F401 - registers the Gymnasium ids
-from tasks.task import ACTION_INDEX, ACTIONS
+from tasks.task import ACTION_INDEX
 from teabot.envs import dm
 from teabot.envs.judge import TeaJudge
 
@@ -198,4 +198,3 @@ def test_the_judge_applies_the_tasks_rules() -> None:
     judge.reset((1, 0, 0, 0, 0, 0))
     judge.update((1, 0, 0, 0, 0, 0), stuck=True)
     assert judge.terminated and judge.reason() == "the robot is stuck"
-    assert len(ACTIONS) == 7

@@ -134,7 +134,7 @@ def test_a_random_task_level_policy_never_crashes() -> None:
     env = gym.make("teabot/Tea-v0", max_steps=30)
     env.action_space.seed(0)
     obs, _ = env.reset(seed=1)
-    steps, episodes = 0, 1
+    steps = 0
     while steps < 30:
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
         steps += 1
@@ -142,8 +142,6 @@ def test_a_random_task_level_policy_never_crashes() -> None:
         assert info["outcome"].reason is None or isinstance(info["outcome"].reason, str)
         if terminated or truncated:
             obs, _ = env.reset()
-            episodes += 1
-    assert episodes >= 1
 
 
 @pytest.mark.slow

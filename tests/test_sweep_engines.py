@@ -121,7 +121,8 @@ def test_a_corrupt_journal_line_is_exit_2_and_the_journal_is_never_overwritten(
                                              (["--cache", "somewhere"], "goes with --source sim")])
 def test_bad_engine_options_are_one_line_exit_2_with_nothing_written(tmp_path: Path, capsys, option: list[str],
                                                                     message: str) -> None:
-    pytest.importorskip("ray")
+    if "--ray" in option:  # the other options are checked without Ray
+        pytest.importorskip("ray")
     started = time.perf_counter()
     assert _sweep(tmp_path / "never", *option) == 2
     assert time.perf_counter() - started < 10  # not Ray's minute of retries

@@ -36,7 +36,7 @@ from dm_env import specs
 
 from tasks.task import ACTIONS
 from teabot.envs.hand import GraspRule
-from teabot.envs.judge import TeaJudge
+from teabot.envs.judge import WATER_HOT, TeaJudge
 from teabot.envs.observe import ObservationOptions, Observer
 from teabot.run.execution import execute_action
 from teabot.world.env import TeaEnv, TeaOptions
@@ -152,10 +152,10 @@ class PrimitiveTask(_TeaTask):
 
     def before_step(self, action: Any, physics: TeaPhysics) -> None:
         index = primitive_index(action)
-        tea = physics.tea
-        before = tea.state()
-        outcome = execute_action(tea, ACTIONS[index], self.noise, self.listener)
-        self.judge.update(tea.state(), water_hot_before=before[0], stuck=outcome.stuck)
+        hot_before = self.judge.state[WATER_HOT]  # the judge holds the bits of the last step (nothing moved since)
+        outcome = execute_action(physics.tea, ACTIONS[index], self.noise, self.listener)
+        self._observation = self.observe(physics)  # its bits are env.state(), read once per step
+        self.judge.update(tuple(self._observation["state"]), water_hot_before=hot_before, stuck=outcome.stuck)
         self.info = {"seed": self.seed, "action": ACTIONS[index], "outcome": outcome}
         self._finish_step()
 

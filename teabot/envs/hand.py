@@ -28,14 +28,12 @@ import numpy as np
 
 from teabot.primitives.segments import CLOSED
 from teabot.robot import grasp
-from teabot.robot.motion.arm_motion import GAP_TOLERANCE
+from teabot.robot.motion.arm_motion import GAP_TOLERANCE, STALL_TICKS, STOPPED  # set_gripper's stall test
 from teabot.robot.model import ARMS, ArmIndex
 from teabot.world.props import GRASPABLE
 
 LOST_TICKS = 5  # 0.1 s without a finger on the held prop: it is gone
 CLOSED_TOLERANCE = 1e-6  # m: a gap command this close to CLOSED is "closed"
-STOPPED = 1e-4  # m per tick: fingers moving less than this have stopped (set_gripper's stall test)
-STALL_TICKS = 3  # set_gripper's: this many stopped ticks, short of the command, is a stall
 
 
 class GraspRule:

@@ -213,8 +213,9 @@ def closed_loop_outcomes(requests: Iterable[tuple[int, str]], cache: Path, engin
     wanted = sorted(set(requests))
     outcomes: dict[tuple[int, str], dict[str, Any]] = {}
     wave = 0
+    # Read once: the episodes of later waves are added as they finish (cache_it), not read back.
+    known = {scene: _cached_episodes(cache, version, scene) for scene in {scene for scene, _ in wanted}}
     while True:
-        known = {scene: _cached_episodes(cache, version, scene) for scene in {scene for scene, _ in wanted}}
         missing = []
         for scene, table in wanted:
             if (scene, table) in outcomes:
@@ -236,6 +237,7 @@ def closed_loop_outcomes(requests: Iterable[tuple[int, str]], cache: Path, engin
         def cache_it(key: tuple, result: dict[str, Any]) -> None:
             name = hashlib.sha256(f"{key[2]} {max_attempts}".encode()).hexdigest()[:24]
             _write_text(_episode_folder(cache, version, key[1]) / f"{name}.json", json.dumps(result))
+            known[key[1]].append(result)
 
         with Progress(len(cells), f"{desc}: robot episodes, wave {wave}", unit="episodes") as progress:
             run_cells(run_episode, cells, engine, progress=progress, on_result=cache_it)

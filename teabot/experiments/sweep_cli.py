@@ -73,11 +73,6 @@ def finish(journal: Journal) -> None:
     journal.remove()
 
 
-def without(rows: Sequence[Mapping[str, Any]], *names: str) -> list[dict[str, Any]]:
-    """The rows less the columns ``names`` (what a CSV does not hold)."""
-    return [{k: v for k, v in row.items() if k not in names} for row in rows]
-
-
 def run_tea_sweep(args: argparse.Namespace, experiment: str, sweep: Any, make_cells: Callable[..., list[Cell]],
                   function: Callable[[Any], Any], design_of: Callable[..., dict[str, Any]],
                   columns: tuple[str, tuple[str, ...], tuple[str, ...]], plot: Callable[[Any, Path], None]
@@ -122,12 +117,8 @@ def run_tea_sweep(args: argparse.Namespace, experiment: str, sweep: Any, make_ce
         for row in rows:
             row["tea_made"] = outcomes[(row["seed"], row["policy"])]["tea_made"]
 
-    def results(rows: Sequence[dict], path: Path) -> None:
-        csv_writer(sim_columns if sim else symbolic_columns)(without(rows, "fit_seconds", "policy"), path)
-
-    def timings(rows: Sequence[dict], path: Path) -> None:
-        csv_writer(timing_columns)([{name: row[name] for name in timing_columns} for row in rows], path)
-
-    written = write_results(args.out, rows, {"results.csv": results, "timings.csv": timings, figure: plot})
+    writers = {"results.csv": csv_writer(sim_columns if sim else symbolic_columns, only=True),  # no timings, tables
+               "timings.csv": csv_writer(timing_columns, only=True), figure: plot}
+    written = write_results(args.out, rows, writers)
     finish(journal)
     return rows, written

@@ -13,10 +13,11 @@ import mujoco
 import numpy as np
 import rerun as rr
 
+from teabot import robot
+
 TIMELINE = "sim_time"
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
-ARM_JOINT_ORDER: tuple[int, ...] = (1, 2, 7, 3, 4, 5, 6)  # the YuMi's chain order
 SIDES: dict[str, str] = {"l": "left", "r": "right"}
 
 
@@ -154,12 +155,12 @@ def joint_groups(model: mujoco.MjModel, stream: rr.RecordingStream) -> dict[str,
 
     groups: dict[str, np.ndarray] = {}
     for suffix, side in SIDES.items():
-        arm = [address(f"yumi_joint_{k}_{suffix}") for k in ARM_JOINT_ORDER]
+        arm = [address(name) for name in robot.arm_joint_names(suffix)]
         if None not in arm:
             groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
-            names = [f"joint_{k}" for k in ARM_JOINT_ORDER]
+            names = [f"joint_{k}" for k in robot.CHAIN]
             stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
-    fingers = [[address(f"gripper_{suffix}_joint"), address(f"gripper_{suffix}_joint_m")] for suffix in SIDES]
+    fingers = [[address(name) for name in robot.finger_joint_names(suffix)] for suffix in SIDES]
     if all(None not in pair for pair in fingers):
         groups["robot/gripper_opening"] = np.array(fingers)
         stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)

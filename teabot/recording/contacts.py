@@ -54,22 +54,22 @@ def bodies_below(model: mujoco.MjModel, ancestors: set[int]) -> np.ndarray:
 
 
 def geom_roles(model: mujoco.MjModel) -> np.ndarray:
-    """(ngeom,) role of each geom: :data:`FINGER_L`, :data:`FINGER_R`, :data:`LINK`, :data:`PROP` or :data:`NONE`."""
-    from teabot import robot
+    """(ngeom,) role of each geom: :data:`FINGER_L`, :data:`FINGER_R`, :data:`LINK`, :data:`PROP` or :data:`NONE`.
+
+    The links are the collision monitor's (:func:`teabot.robot.motion.collisions.geom_owners`)
+    and the fingers the grasp layer's (:func:`teabot.robot.grasp.finger_geoms`), so that a
+    contact this recording shows is one the motion layer and the grasp see."""
+    from teabot.robot.grasp import finger_geoms
+    from teabot.robot.motion.collisions import LINK_L, LINK_R, geom_owners
     from teabot.world.props import GRASPABLE, PROPS
 
-    def ids(names: object) -> set[int]:
-        return {model.body(name).id for name in names}  # type: ignore[attr-defined]
-
     roles = np.full(model.ngeom, NONE, dtype=np.int8)
-    body_of = model.geom_bodyid
-    roles[bodies_below(model, ids([prop.name for prop in PROPS] + list(GRASPABLE)))[body_of]] = PROP
-    links = bodies_below(model, ids(f"yumi_link_1_{arm}" for arm in robot.ARMS))
-    links &= ~bodies_below(model, ids(robot.gripper_body_name(arm) for arm in robot.ARMS))
-    roles[links[body_of]] = LINK
+    props = {model.body(name).id for name in [prop.name for prop in PROPS] + list(GRASPABLE)}
+    roles[bodies_below(model, props)[model.geom_bodyid]] = PROP
+    owners = geom_owners(model)
+    roles[(owners == LINK_L) | (owners == LINK_R)] = LINK
     for arm, role in (("l", FINGER_L), ("r", FINGER_R)):
-        fingers = {int(model.jnt_bodyid[model.joint(name).id]) for name in robot.finger_joint_names(arm)}
-        roles[bodies_below(model, fingers)[body_of]] = role
+        roles[np.concatenate(finger_geoms(model, arm))] = role
     return roles
 
 

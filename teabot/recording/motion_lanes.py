@@ -29,9 +29,8 @@ import numpy as np
 import rerun as rr
 
 from teabot import robot
-from teabot.recording.buffers import TIMELINE, send_scalars
+from teabot.recording.buffers import SIDES, TIMELINE, send_scalars
 
-SIDES = {"l": "left", "r": "right"}
 TRAIL_EVERY = 2  # pose samples per trail point (12.5 Hz at the recorder's 25 Hz)
 TRAIL_PERIOD = 0.5  # s between two re-logs of a trail
 TRAIL_RGBA = {"l": 0x1E88E5FF, "r": 0xFB8C00FF}

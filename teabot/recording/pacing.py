@@ -51,7 +51,6 @@ class CameraPacer:
         self.fast = RateLimiter(fast_hz)
         self.dofs = free_linear_dofs(model, falling_bodies(model))
         self.fast_until = -np.inf
-        self.fast_frames = 0
 
     def in_flight(self, data: mujoco.MjData) -> bool:
         if not len(self.dofs):
@@ -65,6 +64,5 @@ class CameraPacer:
             if self.in_flight(data):
                 self.fast_until = t + HOLD_SECONDS
             if t <= self.fast_until and not slow:
-                self.fast_frames += 1
                 return True
         return slow

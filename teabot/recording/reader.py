@@ -2,8 +2,24 @@
 
 from __future__ import annotations
 
+import functools
 import os
+from pathlib import Path
 from typing import Any
+
+
+def _chunks(path: str | os.PathLike[str]) -> list[Any]:
+    """The recording's chunks, decoded once per file version (a test or a figure asks many questions of one file)."""
+    resolved = Path(path).resolve()
+    stat = resolved.stat()
+    return _decoded(str(resolved), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=4)
+def _decoded(path: str, mtime_ns: int, size: int) -> list[Any]:
+    from rerun.chunk import RrdReader
+
+    return list(RrdReader(path).store().stream())
 
 
 def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, int]]:
@@ -11,10 +27,8 @@ def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, int]]
 
     Only the recording is summarised, not the blueprint that comes with it.
     """
-    from rerun.chunk import RrdReader
-
     summary: dict[str, dict[str, int]] = {}
-    for chunk in RrdReader(path).store().stream():
+    for chunk in _chunks(path):
         components = summary.setdefault(chunk.entity_path, {})
         for column in chunk.to_record_batch().schema.names:
             if ":" in column:  # archetype components are named "Archetype:field"; time columns are not
@@ -26,10 +40,8 @@ def entity_values(path: str | os.PathLike[str], entity: str, component: str) -> 
     """Every value of ``component`` (e.g. ``"Points3D:positions"``) logged to ``entity``
     (e.g. ``"/world/contacts/fingers"``), as ``(sim_time in s, or None when static, value)`` in
     time order; a value is what Arrow makes of one row (a list of the row's instances)."""
-    from rerun.chunk import RrdReader
-
     rows: list[tuple[float | None, Any]] = []
-    for chunk in RrdReader(path).store().stream():
+    for chunk in _chunks(path):
         if chunk.entity_path != entity:
             continue
         batch = chunk.to_record_batch()
@@ -44,10 +56,8 @@ def entity_values(path: str | os.PathLike[str], entity: str, component: str) -> 
 
 def recording_properties(path: str | os.PathLike[str]) -> dict[str, Any]:
     """The recording's name and its ``run`` properties (:mod:`teabot.recording.identity`), read back."""
-    from rerun.chunk import RrdReader
-
     found: dict[str, Any] = {}
-    for chunk in RrdReader(path).store().stream():
+    for chunk in _chunks(path):
         if not chunk.entity_path.startswith("/__properties"):
             continue
         batch = chunk.to_record_batch()

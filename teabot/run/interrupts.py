@@ -60,7 +60,7 @@ class Progress:
 
 
 def write_interrupted_report(
-    config: Any, progress: Progress, seconds: dict[str, float], signal_name: str, say: Callable[[str], None]
+    config: Any, progress: Progress, clock: Any, signal_name: str, say: Callable[[str], None]
 ) -> None:
     """``report.json`` of a run stopped by ``signal_name``: ``success`` false, ``interrupted`` the signal,
     whatever was done (the demonstrations' labels, the weights, the executed steps) and the partial
@@ -69,7 +69,7 @@ def write_interrupted_report(
         return
     from teabot.run.closed_loop import ClosedLoopEpisode
     from teabot.run.output import clear_previous_run, write_json_atomically
-    from teabot.run.pipeline import Stopwatch, build_report
+    from teabot.run.pipeline import build_report
 
     if progress.recorder is not None and not progress.recorder.closed:  # stopped before its ``with`` began
         progress.recorder.close(complete=False)
@@ -82,16 +82,16 @@ def write_interrupted_report(
     final = tuple(steps[-1].outcome.state_after) if steps else ()
     episode = ClosedLoopEpisode(steps=list(steps), final_state=final, success=False, stop_reason=stop_reason)
     if progress.demos is not None and progress.learned is not None:
-        clock = Stopwatch()
-        clock.seconds = seconds
         report = build_report(config, progress.demos, progress.learned, episode, progress.recorder, clock, signal_name)
     else:
         report = {"success": False, "stop_reason": stop_reason, "executed": [], "seed": config.seed,
                   "learner": config.learner, "recording": None,
-                  "timings": {name: round(value, 4) for name, value in seconds.items()}}
+                  "timings": {name: round(value, 4) for name, value in clock.seconds.items()}}
     partial = config.out / "episode.rrd.partial"
     if report.get("recording") is None and progress.cleared and partial.exists():  # stopped while the recorder opened
-        report["recording"] = {"path": str(partial), "complete": False, "error": None, "interrupted": signal_name}
+        from teabot.recording.closing import RecordingStatus
+
+        report["recording"] = RecordingStatus(partial, complete=False, interrupted=signal_name).to_dict()
     report["interrupted"] = signal_name
     write_json_atomically(config.out / "report.json", report)
     say(f"INTERRUPTED ({signal_name}) after {len(steps)} actions; report: {config.out / 'report.json'}")

@@ -167,12 +167,15 @@ def write_results(out: Path, rows: Any, writers: Mapping[str, Callable[[Any, Pat
     return list(staged)
 
 
-def csv_writer(columns: Sequence[str]) -> Callable[[Sequence[Mapping[str, Any]], Path], None]:
-    """A writer for :func:`write_results`: the rows as CSV with a header of ``columns``, in that order."""
+def csv_writer(columns: Sequence[str], *, only: bool = False) -> Callable[[Sequence[Mapping[str, Any]], Path], None]:
+    """A writer for :func:`write_results`: the rows as CSV with a header of ``columns``, in that order.
+
+    A row with a key not in ``columns`` is an error, unless ``only``: then the CSV holds just
+    ``columns`` of rows that carry more (a sweep's timings, its policy tables)."""
 
     def write(rows: Sequence[Mapping[str, Any]], path: Path) -> None:
         with path.open("w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(columns))
+            writer = csv.DictWriter(handle, fieldnames=list(columns), extrasaction="ignore" if only else "raise")
             writer.writeheader()
             writer.writerows(rows)
 

@@ -143,9 +143,13 @@ class RunResult:
     learned: Learned
     episode: Any  # teabot.run.closed_loop.ClosedLoopEpisode
     report: dict[str, Any]
-    recording: Path | None = None
     seconds: dict[str, float] = field(default_factory=dict)
     recording_status: Any = None  # teabot.recording.closing.RecordingStatus: whole, or .partial and why
+
+    @property
+    def recording(self) -> Path | None:
+        """The file that holds the recording: ``episode.rrd``, or ``episode.rrd.partial`` when it is not whole."""
+        return None if self.recording_status is None else Path(self.recording_status.path)
 
     @property
     def success(self) -> bool:
@@ -174,7 +178,7 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
         learned = progress.learned = learn(config, demos, clock, say)
         episode, recorder = execute(config, learned, demos, clock, say, progress)
     except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: what was done is reported, marked so
-        write_interrupted_report(config, progress, clock.seconds, interruption(interrupt), say)
+        write_interrupted_report(config, progress, clock, interruption(interrupt), say)
         raise
     except BaseException:  # a bug: no room kept for a report that will not be written
         progress.release()
@@ -186,8 +190,8 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
 
         write_json_atomically(config.out / "report.json", report)
     summarise(episode, clock.seconds, config, recorder, say)
-    return RunResult(config, demos, learned, episode, report, recorder.path if recorder is not None else None,
-                     clock.seconds, recorder.status() if recorder is not None else None)
+    return RunResult(config, demos, learned, episode, report, clock.seconds,
+                     recorder.status() if recorder is not None else None)
 
 
 def generate_demonstrations(config: RunConfig, say: Echo) -> list[Any]:

@@ -66,7 +66,7 @@ class KettleHeater:
         """Advance by ``dt`` seconds with the button pressed ``button_depth`` metres deep;
         ``holds_water``: the kettle holds enough water to heat (the physics says, see the env)."""
         pressed = button_depth >= self.latch_depth
-        if pressed and not self._was_pressed and self.temperature_ < self.boil_at and holds_water:
+        if pressed and not self._was_pressed and self.temperature_ < self.boil_at:
             self.on_ = True
         if not holds_water:
             self.on_ = False  # run dry: the guard cuts the heater out

@@ -121,13 +121,14 @@ def generate(args: argparse.Namespace) -> int:
             kind=args.kind, spread=args.spread, seed=args.seed, hesitation=args.hesitation,
             missing=args.missing, noise=args.noise,
         )
+    episodes = None  # the control ticks of robot demonstrations, for a control-level dataset
     if args.source == "symbolic":
         demos = [symbolic_demonstration(trial) for trial in plan]
     else:
         demos, episodes = _simulate(plan, args.record, control_level=args.minari is not None)
     write_demos(out, demos)
     if args.minari is not None:
-        _write_minari(args, demos, episodes if args.source == "sim" else None)
+        _write_minari(args, demos, episodes)
     seconds = time.perf_counter() - started
     print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
     print("\n".join(summary(demos)))

@@ -146,8 +146,10 @@ class Episode:
         if self.recorder is not None:
             recording: dict[str, Any] | None = self.recorder.status(self.interrupted).to_dict()
         elif (out / "episode.rrd.partial").exists():  # stopped while the recorder was opening its file
-            recording = {"path": str(out / "episode.rrd.partial"), "complete": False, "error": None,
-                         "interrupted": self.interrupted}
+            from teabot.recording.closing import RecordingStatus
+
+            recording = RecordingStatus(out / "episode.rrd.partial", complete=False,
+                                        interrupted=self.interrupted).to_dict()
         else:
             recording = None
         report = {

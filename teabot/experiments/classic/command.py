@@ -10,10 +10,9 @@ cells run on :mod:`teabot.experiments.cells` (``--workers``, ``--ray``), journal
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
-from teabot.experiments.sweep_cli import add_engine_arguments, engine_of, finish, open_journal, run_sweep, without
+from teabot.experiments.sweep_cli import add_engine_arguments, engine_of, finish, open_journal, run_sweep
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 
@@ -69,11 +68,8 @@ def run(args: argparse.Namespace) -> int:
         journal = open_journal(args, "classic", dataclasses.asdict(study))
     rows = flatten(run_sweep(fit_cell, cells(study), engine, journal, f"classic {study.env}"))
 
-    def timings(rows: list[dict], path: Path) -> None:
-        csv_writer(TIMING_COLUMNS)([{name: row[name] for name in TIMING_COLUMNS} for row in rows], path)
-
-    writers = {"results.csv": lambda rows, path: csv_writer(COLUMNS)(without(rows, "fit_seconds"), path),
-               "timings.csv": timings, "returns.png": plot_returns, "fit_times.png": plot_fit_times}
+    writers = {"results.csv": csv_writer(COLUMNS, only=True), "timings.csv": csv_writer(TIMING_COLUMNS, only=True),
+               "returns.png": plot_returns, "fit_times.png": plot_fit_times}
     written = write_results(args.out, rows, writers)
     finish(journal)
     print(summary(rows))

@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
-import mink
 import mujoco
 import numpy as np
 
@@ -27,6 +26,8 @@ from teabot.robot.motion.servo import REASONS, MoveResult, ServoLoop, SteppableE
 __all__ = ["REASONS", "ArmMotion", "MoveResult", "SteppableEnv"]
 
 GAP_TOLERANCE = 1e-3  # m: a gripper command has arrived (or stalled short) beyond this
+STOPPED = 1e-4  # m per tick: fingers moving less than this have stopped
+STALL_TICKS = 3  # this many stopped ticks, short of the command, is a stall (the fingers pinch something)
 
 
 class ArmMotion(ServoLoop):
@@ -44,13 +45,6 @@ class ArmMotion(ServoLoop):
             (:data:`teabot.robot.motion.ik.ObstacleSpec`), each following its scene body;
             those named in :attr:`ignored_obstacles` (props being handled) are left out.
     """
-
-    @property
-    def goals(self) -> dict[str, mink.SE3]:
-        """The goal of each arm's latest Cartesian move (a new object per move; the recorder's waypoints)."""
-        if not hasattr(self, "_goals"):
-            self._goals: dict[str, mink.SE3] = {}
-        return self._goals
 
     def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
         """Measured TCP pose: (position (3,), quaternion (w, x, y, z)) in the world frame."""
@@ -168,8 +162,8 @@ class ArmMotion(ServoLoop):
             # "Well short" is the arrival tolerance: a soft contact lets the pads sink into a
             # small object by millimetres, so the stall may lie within a few mm of the target.
             lagging = abs(data.ctrl[index.gripper_actuator] - current_gap) > GAP_TOLERANCE
-            stalled_ticks = stalled_ticks + 1 if lagging and abs(current_gap - previous_gap) < 1e-4 else 0
-            if stalled_ticks >= 3:
+            stalled_ticks = stalled_ticks + 1 if lagging and abs(current_gap - previous_gap) < STOPPED else 0
+            if stalled_ticks >= STALL_TICKS:
                 data.ctrl[index.gripper_actuator] = gap
                 self.env.step(self.substeps)
                 return MoveResult(True, None, data.time - start_time)

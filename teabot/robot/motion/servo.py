@@ -114,6 +114,8 @@ class ServoLoop:
         self.max_speed = max_speed
         self.max_angular_speed = max_angular_speed
         self.arms = {arm: robot.ArmIndex.from_model(model, arm) for arm in robot.ARMS}
+        # The goal of each arm's latest Cartesian move (a new object per move; the recorder's waypoints).
+        self.goals: dict[str, mink.SE3] = {}
 
         # yumi_body is welded to the world: its pose follows from kinematics alone.
         scratch = mujoco.MjData(model)
