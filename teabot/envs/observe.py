@@ -37,9 +37,9 @@ N_JOINTS = 16  # 7 arm joints and a finger gap per arm, the data.ctrl layout
 
 @dataclass(frozen=True)
 class ObservationOptions:
-    """Which entries to observe; ``camera`` is a camera name or ``None``, ``image_size`` (H, W)."""
+    """Which entries to observe besides the six bits (always there: the judge reads them);
+    ``camera`` is a camera name or ``None``, ``image_size`` (H, W)."""
 
-    state: bool = True
     proprioception: bool = False
     poses: bool = False
     camera: str | None = None
@@ -63,10 +63,10 @@ class Observer:
         # of each slot (a gap's main finger), and of the mirrored finger added to the gap slots.
         qpos, dof, mirror_qpos, mirror_dof = [], [], [], []
         for index in self._arms:
-            main, mirror = (model.joint(n) for n in finger_joint_names(index.arm))
-            qpos.extend([*index.qpos, int(main.qposadr[0])])
+            main, mirror = (model.joint(n) for n in finger_joint_names(index.arm))  # for their dof addresses
+            qpos.extend([*index.qpos, int(index.fingers_qpos[0])])
             dof.extend([*index.dof, int(main.dofadr[0])])
-            mirror_qpos.append(int(mirror.qposadr[0]))
+            mirror_qpos.append(int(index.fingers_qpos[1]))
             mirror_dof.append(int(mirror.dofadr[0]))
         self._qpos, self._dof = np.array(qpos), np.array(dof)
         self._mirror_qpos, self._mirror_dof = np.array(mirror_qpos), np.array(mirror_dof)
@@ -78,8 +78,7 @@ class Observer:
         """The dm_env observation spec (an ordered dict of arrays)."""
         o = self.options
         out: OrderedDict[str, specs.Array] = OrderedDict()
-        if o.state:
-            out["state"] = specs.BoundedArray((6,), np.int8, 0, 1, name="state")
+        out["state"] = specs.BoundedArray((6,), np.int8, 0, 1, name="state")
         if o.proprioception:
             out["joint_pos"] = specs.Array((N_JOINTS,), np.float64, name="joint_pos")
             out["joint_vel"] = specs.Array((N_JOINTS,), np.float64, name="joint_vel")
@@ -95,10 +94,7 @@ class Observer:
         image (the dm_control physics' renderer)."""
         o, data = self.options, env.data
         out: OrderedDict[str, np.ndarray] = OrderedDict()
-        if o.state:
-            out["state"] = np.array(env.state(), dtype=np.int8)  # refreshes the frames (mj_kinematics)
-        else:
-            mujoco.mj_kinematics(env.model, data)
+        out["state"] = np.array(env.state(), dtype=np.int8)  # refreshes the frames (mj_kinematics)
         if o.proprioception:
             pos, vel = data.qpos[self._qpos], data.qvel[self._dof]  # copies
             pos[self._gap_slots] += data.qpos[self._mirror_qpos]  # the gap: both fingers' openings

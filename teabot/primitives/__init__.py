@@ -134,15 +134,15 @@ def execute(env: Any, action: str, noise: float | MotionNoise | None = None) -> 
     start = env.sim_time
     reason: str | None = None
     detail: str | None = None
-    already_lying, broken = lying(env, NEEDS.get(action, ())), unsound(env)
+    fallen = lying(env, STANDING)  # NEEDS are among STANDING: the tilts are read once
+    already_lying = {name: angle for name, angle in fallen.items() if name in NEEDS.get(action, ())}
+    broken = unsound(env)
     if already_lying or broken:  # seen before moving: pushing into a cup on its side only shoves it about
         failures[key] = failures.get(key, 0) + 1
         _FAILURES[env] = (env.sim_time, failures)
-        if broken:
-            return Outcome(False, UNSTABLE, state_before, env.state(), 0.0, broken)
-        return Outcome(False, KNOCKED_OVER, state_before, env.state(), 0.0,
-                       describe_lying(already_lying, f"before {action} began"))
-    standing = [name for name in STANDING if name not in lying(env, STANDING)]
+        detail = broken if broken else describe_lying(already_lying, f"before {action} began")
+        return Outcome(False, UNSTABLE if broken else KNOCKED_OVER, state_before, state_before, 0.0, detail)
+    standing = [name for name in STANDING if name not in fallen]
     warnings_before = warning_counts(env)
     try:
         primitive(hand)

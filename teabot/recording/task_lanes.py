@@ -30,13 +30,10 @@ class TaskLanes:
     """Samples the cup's liquids, the kettle and the stirring tracker of a ``TeaEnv``."""
 
     def __init__(self, env: Any, stream: rr.RecordingStream) -> None:
-        from teabot.world.props import KETTLE_BUTTON_JOINT
-
         self.env = env
         readout = env.readout
         self.n_water, self.n_milk = max(len(readout.water), 1), max(len(readout.milk), 1)
         self.thresholds = (100.0 * readout.min_water / self.n_water, 100.0 * readout.min_milk / self.n_milk)
-        self.button = env.joint_qpos_address(KETTLE_BUTTON_JOINT)
         self.liquid = ScalarBuffer("state/cup_liquid", 4)
         self.stirring = ScalarBuffer("state/stirring", 2)
         self.lanes: dict[str, str] = {}
@@ -55,8 +52,7 @@ class TaskLanes:
         self.liquid.append(t, [100.0 * contents.water / self.n_water, 100.0 * contents.milk / self.n_milk,
                                *self.thresholds])
         self.stirring.append(t, [abs(env.stir.angle_) / (2 * math.pi), env.stir.full_turn / (2 * math.pi)])
-        pressed = -float(env.data.qpos[self.button]) >= env.kettle.latch_depth
-        self._lane(t, stream, "switch", "pressed" if pressed else "released")
+        self._lane(t, stream, "switch", "pressed" if env.kettle.pressed_ else "released")
         self._lane(t, stream, "heater", "on" if env.kettle.on_ else "off")
 
     def _lane(self, t: float, stream: rr.RecordingStream, lane: str, value: str) -> None:

@@ -55,7 +55,7 @@ class KettleHeater:
         """Switch off, water at ``temperature`` (default: room temperature), button released."""
         self.temperature_ = self.ambient if temperature is None else float(temperature)
         self.on_ = False
-        self._was_pressed = False
+        self.pressed_ = False  # the button was down at the last update (the latch acts on a fresh press)
 
     @property
     def boil_time(self) -> float:
@@ -66,11 +66,11 @@ class KettleHeater:
         """Advance by ``dt`` seconds with the button pressed ``button_depth`` metres deep;
         ``holds_water``: the kettle holds enough water to heat (the physics says, see the env)."""
         pressed = button_depth >= self.latch_depth
-        if pressed and not self._was_pressed and self.temperature_ < self.boil_at:
+        if pressed and not self.pressed_ and self.temperature_ < self.boil_at:
             self.on_ = True
         if not holds_water:
             self.on_ = False  # run dry: the guard cuts the heater out
-        self._was_pressed = pressed
+        self.pressed_ = pressed
         decay = math.exp(-dt / self.cooling_time)
         self.temperature_ = self.ambient + (self.temperature_ - self.ambient) * decay
         if self.on_:
