@@ -2,7 +2,10 @@
 
 The recording is the full one (issue #15: contacts and forces, grasp welds, TCP trails and
 IK targets, servo tracking, π(a | s) at every decision, the learner's bars and table, the
-task state's detail, the camera's pinhole and its faster frames while something falls).
+task state's detail, the camera's pinhole and its faster frames while something falls). The
+run's process samples the physics and describes what to log; the writer process
+(``teabot.recording.writer``) imports rerun-sdk, makes the archetypes, draws the camera and
+writes the file, on the other core.
 
 Runs the whole main job in-process (generate, fit, plan, execute closed-loop, report)
 ``--repeats`` times with recording and as many without, interleaved so that a busy
@@ -13,18 +16,18 @@ software renderer's start; those are measured apart, last), and prints
 - the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
   ``record``) and of the whole run, with and without recording;
 - the ratio of the medians of the whole run (target: recording costs <= 25 % extra), and
-  the recorder's own time (its callbacks, its start and its close, timed inside the
-  recording runs) over the rest of those runs — the same figure without the noise of
-  comparing two sets of runs on a shared machine;
-- the same ratio in CPU seconds of the whole process (every thread: Rerun's encoder and
-  the software renderer's workers too), which a busy machine distorts far less than wall
-  time;
+  the recorder's own time (its callbacks, its start and its close, which waits for the
+  writer to finish the file, timed inside the recording runs) over the rest of those runs —
+  the same figure without the noise of comparing two sets of runs on a shared machine;
+- the same ratio in CPU seconds of the run's process and of the writer process (every
+  thread: Rerun's encoder and the software renderer's workers too), which a busy machine
+  distorts far less than wall time;
 - the median size of ``episode.rrd`` per simulated minute;
 - what the runs in one process leave out, as a user running ``teabot run`` in a fresh
   process sees it: the median wall time of ``--repeats`` fresh processes with and without
-  recording (interleaved; imports, the renderer's start and the exit included), and of
-  that the seconds an interpreter spends importing rerun-sdk, which ``--no-record`` never
-  pays.
+  recording (interleaved; imports, the writer's start and the exit included), and the
+  seconds an interpreter spends importing rerun-sdk, which the writer pays beside the
+  physics.
 
 Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/bench_run.py [--repeats 3] [--seed 0]``.
 """
@@ -50,13 +53,19 @@ from teabot.cli import main as teabot  # noqa: E402  (MUJOCO_GL must be set befo
 STAGES = ("generate", "fit", "plan", "execute", "record")
 
 
+def cpu_seconds() -> float:
+    """CPU seconds of this process and of its children that ended (the writer process, once closed)."""
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
 def one_run(seed: int, record: bool, out: Path) -> dict[str, float]:
     """One ``teabot run`` in this process; its stage timings, total wall time and recording size."""
     argv = ["run", "--seed", str(seed), "--out", str(out)] + ([] if record else ["--no-record"])
-    started, cpu_started = time.perf_counter(), time.process_time()
+    started, cpu_started = time.perf_counter(), cpu_seconds()
     with contextlib.redirect_stdout(io.StringIO()):
         code = teabot(argv)
-    total, cpu = time.perf_counter() - started, time.process_time() - cpu_started
+    total, cpu = time.perf_counter() - started, cpu_seconds() - cpu_started
     report = json.loads((out / "report.json").read_text())
     if code != 0:
         sys.exit(f"teabot run --seed {seed} did not make tea (exit {code}): {report['stop_reason']}")
@@ -120,7 +129,7 @@ def main() -> None:
     print(f"recorder's own time / the rest of the same runs: {own:.3f} (target <= 0.25)")
     cpu_ratio = median(runs[True], "cpu") / median(runs[False], "cpu")
     print(
-        f"CPU seconds (all threads: Rerun's encoder, the renderer's): {median(runs[False], 'cpu'):.2f} without, "
+        f"CPU seconds (both processes, all threads): {median(runs[False], 'cpu'):.2f} without, "
         f"{median(runs[True], 'cpu'):.2f} with recording, ratio {cpu_ratio:.3f}"
     )
     print(f"simulated episode: {simulated:.1f} s; real-time factor {simulated / median(runs[False], 'total'):.1f}x (whole run)")
@@ -129,7 +138,8 @@ def main() -> None:
     imported = rerun_import_seconds(args.repeats)
     print(
         f"fresh processes (imports and exit included): {without:.3f} s without, {with_recording:.3f} s with "
-        f"recording ({(with_recording / without - 1) * 100:+.1f} %), of which importing rerun-sdk {imported:.3f} s"
+        f"recording ({(with_recording / without - 1) * 100:+.1f} %; target <= +25 %); importing rerun-sdk takes "
+        f"{imported:.3f} s, in the writer process"
     )
 
 

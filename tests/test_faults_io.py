@@ -13,6 +13,7 @@ import builtins
 import errno
 import io
 import os
+import sys
 import threading
 import time
 from pathlib import Path
@@ -138,19 +139,23 @@ def test_a_failing_disk_sweep(command: str, stage: str, error: str, tmp_path: Pa
 
 # -- the recording: Rerun's file writer dies, or hangs ----------------------------------
 
+# Rerun's two ways of saying that the file writer stopped: its thread died, or its flush stalled.
+RERUN_WRITER_ERRORS = ("File-writer thread shut down prematurely", "Flush timed out - not all log messages were sent")
 
-def _dead_writer(monkeypatch: pytest.MonkeyPatch) -> list[float]:
-    """Rerun's flush fails as it does on a full disk; returns the timeouts it was called with."""
-    import rerun
 
-    timeouts: list[float] = []
+def _writer(monkeypatch: pytest.MonkeyPatch, prelude: str) -> None:
+    """Run the recording's writer process (teabot.recording.writer) after ``prelude``."""
+    from teabot.recording import remote
 
-    def flush(self: Any, *, timeout_sec: float = 1e38) -> None:
-        timeouts.append(timeout_sec)
-        raise RuntimeError("File-writer thread shut down prematurely")
+    code = f"{prelude}; from teabot.recording.writer import main; main()"
+    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-c", code))
 
-    monkeypatch.setattr(rerun.RecordingStream, "flush", flush)
-    return timeouts
+
+def _small_disk(monkeypatch: pytest.MonkeyPatch, limit: int = 200_000) -> None:
+    """The writer's files may not grow past ``limit`` bytes (RLIMIT_FSIZE): past it every write
+    fails (EFBIG) as on a full disk, and Rerun's file writer stalls or dies, for real."""
+    _writer(monkeypatch, "import resource, signal; signal.signal(signal.SIGXFSZ, signal.SIG_IGN); "
+                         f"resource.setrlimit(resource.RLIMIT_FSIZE, ({limit}, {limit}))")
 
 
 @pytest.mark.parametrize("argv", [["execute", "--actions", "do_nothing"], ["run", "--max-attempts", "1"]])
@@ -159,21 +164,45 @@ def test_a_recording_that_fails_keeps_its_partial_file_and_the_report_says_so(
 ) -> None:
     import json
 
-    from teabot.recording.closing import FLUSH_TIMEOUT_S
+    from teabot.recording.closing import ABANDON_WAIT_S, FLUSH_TIMEOUT_S
 
-    timeouts = _dead_writer(monkeypatch)
+    _small_disk(monkeypatch)
     out = tmp_path / "out"
+    started = time.perf_counter()
     code = main([*argv, "--out", str(out)])
+    elapsed = time.perf_counter() - started
     err = capsys.readouterr().err
     assert code == EXIT_IO and err.count("\n") == 1, err
-    assert "the recording could not be written whole (File-writer thread shut down prematurely" in err
+    assert any(f"the recording could not be written whole ({reason}" in err for reason in RERUN_WRITER_ERRORS), err
     assert str(out / "episode.rrd.partial") in err and str(out / "report.json") in err
-    assert timeouts and all(t <= FLUSH_TIMEOUT_S for t in timeouts)  # never an unbounded wait
+    assert elapsed < 60 + FLUSH_TIMEOUT_S + ABANDON_WAIT_S  # never an unbounded wait
     assert sorted(p.name for p in out.iterdir()) == ["episode.rrd.partial", "report.json"]
     report = json.loads((out / "report.json").read_text())
-    assert report["recording"] == {"path": str(out / "episode.rrd.partial"), "complete": False,
-                                   "error": "File-writer thread shut down prematurely"}
+    assert report["recording"]["path"] == str(out / "episode.rrd.partial")
+    assert report["recording"]["complete"] is False and report["recording"]["error"] in RERUN_WRITER_ERRORS
     assert report["executed"]  # what the physics did is all there
+
+
+@pytest.mark.parametrize("prelude, reason", [
+    ("import sys; sys.exit(5)", "the recording's writer stopped"),
+    ("import time; time.sleep(60)", "the recording's writer did not finish within 1 s"),
+])
+def test_a_writer_process_that_dies_or_hangs_costs_the_recording_not_the_run(
+    prelude: str, reason: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    import json
+
+    from teabot.recording import remote
+
+    _writer(monkeypatch, prelude)
+    monkeypatch.setattr(remote, "WRITER_GRACE_S", 1.0)
+    out = tmp_path / "out"
+    code = main(["execute", "--actions", "add_water", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == EXIT_IO and err.count("\n") == 1 and reason in err, err
+    report = json.loads((out / "report.json").read_text())
+    assert report["recording"]["complete"] is False and reason in report["recording"]["error"]
+    assert report["executed"][0]["ok"]  # the water was poured all the same
 
 
 def test_closing_a_stream_that_hangs_is_bounded() -> None:
@@ -213,7 +242,7 @@ def test_a_disk_already_full_is_reported_before_the_episode(tmp_path: Path, monk
 
 def test_sim_demonstrations_whose_recordings_fail_keep_the_study_and_say_so(tmp_path: Path, monkeypatch,
                                                                              capsys) -> None:
-    _dead_writer(monkeypatch)
+    _small_disk(monkeypatch)
     study, record = tmp_path / "study.jsonl", tmp_path / "rec"
     code = main(["demos", "--source", "sim", "--participants", "1", "--trials", "1", "--noise", "0",
                  "--out", str(study), "--record", str(record)])

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from teabot.recording import JointBuffer, PoseBuffer, RateLimiter, geometry_archetypes, jpeg_image, visible_geoms
+from teabot.recording import JointBuffer, PoseBuffer, RateLimiter, geometry_archetypes, jpeg_image, resolve, visible_geoms
+from teabot.recording.remote import RemoteStream
 
 MODEL = """
 <mujoco>
@@ -35,8 +36,8 @@ def model() -> mujoco.MjModel:
 
 
 def component(archetype: object, name: str) -> np.ndarray:
-    """The values of one component of an archetype, as a numpy array."""
-    batch = getattr(archetype, name)
+    """The values of one component of an archetype (described, as the recorder makes them), as a numpy array."""
+    batch = getattr(resolve(archetype, rr), name)
     return np.asarray(batch.as_arrow_array().to_pylist())
 
 
@@ -97,15 +98,13 @@ def test_joint_series_are_sent_per_group_with_fingers_summed(tmp_path: Path) -> 
     from rerun.chunk import RrdReader
 
     path = tmp_path / "joints.rrd"
-    stream = rr.RecordingStream("test")
-    stream.save(path)
+    stream = RemoteStream("test", path, learner=False)  # through the writer process, as the recorder sends them
     # qpos addresses: an "arm" plotting joints 0 and 2, a "gripper" whose opening is qpos[1] + qpos[3].
     joints = JointBuffer({"arm": np.array([[0], [2]]), "gripper": np.array([[1, 3]])})
     joints.sample(0.0, np.array([1.0, 2.0, 3.0, 4.0]))
     joints.sample(0.04, np.array([5.0, 6.0, 7.0, 8.0]))
     joints.send(stream)
-    stream.flush()
-    stream.disconnect()
+    assert stream.close().error is None
     sent, rows = {}, {}
     for chunk in RrdReader(path).store().stream():
         batch = chunk.to_record_batch()
@@ -124,7 +123,7 @@ def test_a_camera_frame_is_a_jpeg_that_decodes_to_the_picture() -> None:
 
     pixels = np.zeros((24, 32, 3), dtype=np.uint8)
     pixels[:, 16:] = (200, 40, 40)  # a red right half
-    image = jpeg_image(pixels, quality=90)
+    image = resolve(jpeg_image(pixels, quality=90), rr)
     assert component(image, "media_type").tolist() == ["image/jpeg"]
     blob = bytes(image.blob.as_arrow_array().to_pylist()[0])
     decoded = np.asarray(Image.open(io.BytesIO(blob)))

@@ -1,22 +1,38 @@
 """Rerun recordings of episodes, one concept a module:
 
 - :mod:`.recorder`: :class:`Recorder`, an observer of ``TeaEnv`` that writes one ``.rrd``;
+- :mod:`.remote` and :mod:`.writer`: the recorder describes what to log, a writer process
+  makes it with rerun-sdk (the physics' process never imports it);
 - :mod:`.geometry`: the scene's geoms as Rerun archetypes;
 - :mod:`.camera`: the offscreen camera, its frames drawn when the recording closes;
 - :mod:`.buffers`: samples kept and sent in column batches on the ``sim_time`` timeline;
 - :mod:`.blueprint`: the viewer's default layout;
 - :mod:`.reader`: what a recording holds, read back.
+
+The names below are imported when first used (PEP 562), so that the writer process, which
+needs only :mod:`.remote`, :mod:`.blueprint` and :mod:`.closing`, starts without MuJoCo.
 """
 
-from teabot.recording.blueprint import default_blueprint
-from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, send_scalars
-from teabot.recording.camera import DeferredCamera, jpeg_image, make_renderer
-from teabot.recording.geometry import geometry_archetypes, visible_geoms
-from teabot.recording.reader import entity_values, recording_properties, recording_summary
-from teabot.recording.recorder import Recorder
+from __future__ import annotations
 
-__all__ = [
-    "TIMELINE", "DeferredCamera", "JointBuffer", "PoseBuffer", "RateLimiter", "Recorder", "ScalarBuffer",
-    "default_blueprint", "entity_values", "geometry_archetypes", "jpeg_image", "make_renderer", "recording_properties", "recording_summary",
-    "send_scalars", "visible_geoms",
-]
+import importlib
+from typing import Any
+
+_HOMES = {
+    "default_blueprint": "blueprint",
+    "TIMELINE": "buffers", "JointBuffer": "buffers", "PoseBuffer": "buffers", "RateLimiter": "buffers",
+    "ScalarBuffer": "buffers", "send_scalars": "buffers",
+    "DeferredCamera": "camera", "jpeg_image": "camera", "make_renderer": "camera",
+    "geometry_archetypes": "geometry", "visible_geoms": "geometry",
+    "entity_values": "reader", "recording_properties": "reader", "recording_summary": "reader",
+    "Recorder": "recorder",
+    "resolve": "remote",
+}
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_HOMES[name]}"), name)

@@ -11,7 +11,7 @@ from typing import Sequence
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 from teabot import robot
 
@@ -79,7 +79,7 @@ class PoseBuffer:
         return arrays
 
 
-def send_scalars(stream: rr.RecordingStream, entity: str, times: Sequence[float], values: np.ndarray) -> None:
+def send_scalars(stream: RemoteStream, entity: str, times: Sequence[float], values: np.ndarray) -> None:
     """One column batch of ``values`` (F, width) at ``times`` (F,): a row of ``width`` scalars per time.
 
     Times and row lengths go to the SDK as numpy arrays: from Python lists it converts them
@@ -104,7 +104,7 @@ class ScalarBuffer:
         self.times.append(t)
         self.values.append(values)
 
-    def send(self, stream: rr.RecordingStream) -> None:
+    def send(self, stream: RemoteStream) -> None:
         """Send what is buffered (one row per sample, ``width`` scalars per row) and empty the buffer."""
         if self.times:
             send_scalars(stream, self.entity, self.times, np.asarray(self.values).reshape(len(self.times), self.width))
@@ -129,7 +129,7 @@ class JointBuffer:
         self.times.append(t)
         self.rows.append(qpos.take(self.addresses))
 
-    def send(self, stream: rr.RecordingStream) -> None:
+    def send(self, stream: RemoteStream) -> None:
         """Send each group's buffered series as one column batch and empty the buffer."""
         if self.times and self.groups:
             rows = np.asarray(self.rows)
@@ -142,7 +142,7 @@ class JointBuffer:
         self.times, self.rows = [], []
 
 
-def joint_groups(model: mujoco.MjModel, stream: rr.RecordingStream) -> dict[str, np.ndarray]:
+def joint_groups(model: mujoco.MjModel, stream: RemoteStream) -> dict[str, np.ndarray]:
     """Plotted entity -> ``qpos`` addresses (series, k) of ``model``; a series is the sum over k.
 
     The arms plot each joint (k = 1); a gripper's opening is the sum of its two fingers.

@@ -1,4 +1,4 @@
-"""The recorder's camera: an offscreen renderer drawn cheaply, and frames drawn when the recording closes."""
+"""The recording's camera: an offscreen renderer drawn cheaply; its frames are drawn by the writer process."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Iterator
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 from PIL import Image
 
 from teabot.recording.buffers import TIMELINE
@@ -33,7 +33,7 @@ def jpeg_image(pixels: np.ndarray, quality: int) -> rr.EncodedImage:
     return rr.EncodedImage(contents=encoded.getvalue(), media_type="image/jpeg")
 
 
-def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
+def pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
     """The camera ``name``; by default the ``overview`` camera, the first one, or a free camera."""
     if name is not None:
         camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
@@ -51,7 +51,7 @@ def _pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCam
 def make_renderer(
     model: mujoco.MjModel, name: str | None, size: tuple[int, int]
 ) -> tuple[mujoco.Renderer, mujoco.MjvCamera | int]:
-    """An offscreen renderer of ``model`` and the camera it looks through (see :func:`_pick_camera`).
+    """An offscreen renderer of ``model`` and the camera it looks through (see :func:`pick_camera`).
 
     The renderer draws from a copy of the model with coarser tessellation of round
     shapes, one quad per box face, planes drawn as a coarse grid, no multisampling, an
@@ -70,14 +70,14 @@ def make_renderer(
     planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
     model.geom_size[planes, 2] = np.maximum(model.geom_size[planes, 2], RENDER_PLANE_GRID)  # size[2]: drawing only
     model.vis.global_.offwidth, model.vis.global_.offheight = width, height
-    camera = _pick_camera(model, name)
+    camera = pick_camera(model, name)
     renderer = mujoco.Renderer(model, height, width)
     renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
     renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
     return renderer, camera
 
 
-def log_pinhole(stream: rr.RecordingStream, model: mujoco.MjModel, camera: int | mujoco.MjvCamera,
+def log_pinhole(stream: RemoteStream, model: mujoco.MjModel, camera: int | mujoco.MjvCamera,
             size: tuple[int, int]) -> None:
     """The camera in 3-D (static): its pose and its pinhole (vertical field of view
     ``cam_fovy``, the image's size), under ``world``. MuJoCo's camera looks down its
@@ -98,16 +98,15 @@ def log_pinhole(stream: rr.RecordingStream, model: mujoco.MjModel, camera: int |
 
 
 class DeferredCamera:
-    """Camera frames taken during the episode and drawn when the recording closes.
+    """Camera frames kept as configurations and drawn later, from a model of their own.
 
     :meth:`take` keeps only what the picture depends on, the joint positions (and mocap
     poses); :meth:`pictures` restores each into a scratch ``MjData``, recomputes what the
     renderer reads (body, geom, camera and light frames, tendon paths) and renders it —
-    the same picture as rendering the live data at that tick. Drawn back to back, a frame
-    costs the CPU renderer (Mesa llvmpipe) ≈3.5 ms instead of ≈5.5 ms between physics
-    steps, where its caches and threads have gone cold, and the physics runs with no
-    renderer beside it. The renderer itself is made at once, so a bad camera or a broken
-    EGL fails before the episode, not after it.
+    the same picture as rendering the live data at that tick (tested). So the picture can be
+    drawn away from the physics: the recording's writer process (:mod:`.writer`) owns one,
+    with its own copy of the model, and draws each frame as its configuration arrives. The
+    renderer itself is made at once, so a bad camera or a broken EGL fails at the start.
     """
 
     def __init__(self, model: mujoco.MjModel, name: str | None, size: tuple[int, int], jpeg_quality: int) -> None:
@@ -118,7 +117,7 @@ class DeferredCamera:
         self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self._scratch: mujoco.MjData | None = None
 
-    def log_pinhole(self, stream: rr.RecordingStream) -> None:
+    def log_pinhole(self, stream: RemoteStream) -> None:
         """The camera in 3-D (see :func:`log_pinhole`)."""
         log_pinhole(stream, self.model, self.camera, self.size)
 
@@ -145,7 +144,7 @@ class DeferredCamera:
             mujoco.mj_tendon(self.model, scratch)
             yield t, self.render(scratch)
 
-    def draw(self, stream: rr.RecordingStream) -> None:
+    def draw(self, stream: RemoteStream) -> None:
         """Render every frame taken and log it, JPEG-compressed, at its time to ``world/camera``."""
         for t, picture in self.pictures():
             stream.set_time(TIMELINE, duration=t)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
 
@@ -82,7 +82,7 @@ def grasp_welds(model: mujoco.MjModel) -> dict[int, str]:
 class ContactLanes:
     """Samples the contacts of the fingers and arms with the props and the grasp welds' states."""
 
-    def __init__(self, model: mujoco.MjModel, stream: rr.RecordingStream) -> None:
+    def __init__(self, model: mujoco.MjModel, stream: RemoteStream) -> None:
         self.model = model
         self.roles = geom_roles(model)
         self.welds = grasp_welds(model)
@@ -100,7 +100,7 @@ class ContactLanes:
             stream.log(f"grasp/{name}", style, static=True)
         stream.log("world/contacts/arm_prop", rr.Points3D.from_fields(colors=COLLISION_RGBA, radii=0.006), static=True)
 
-    def sample(self, t: float, data: mujoco.MjData, stream: rr.RecordingStream) -> None:
+    def sample(self, t: float, data: mujoco.MjData, stream: RemoteStream) -> None:
         """Read the contacts and welds of ``data`` at simulated time ``t``."""
         self._sample_welds(t, data, stream)
         fingers, arms = np.zeros((0, 8)), np.zeros((0, 3))
@@ -133,7 +133,7 @@ class ContactLanes:
         arrows = normals * (towards_prop * forces * METRES_PER_NEWTON)[:, None]
         return np.column_stack((data.contact.pos[contacts], arrows, forces, roles)).reshape(-1, 8)
 
-    def _sample_welds(self, t: float, data: mujoco.MjData, stream: rr.RecordingStream) -> None:
+    def _sample_welds(self, t: float, data: mujoco.MjData, stream: RemoteStream) -> None:
         state = data.eq_active[self.weld_ids].astype(bool)
         if self.weld_state is not None and np.array_equal(state, self.weld_state):
             return
@@ -143,7 +143,7 @@ class ContactLanes:
             stream.log(f"grasp/{name}", rr.StateChange(state=ENGAGED if state[i] else RELEASED))
         self.weld_state = state
 
-    def send(self, stream: rr.RecordingStream) -> None:
+    def send(self, stream: RemoteStream) -> None:
         """Send the buffered samples as column batches and empty the buffers."""
         for buffer in self.forces.values():
             buffer.send(stream)

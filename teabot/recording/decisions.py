@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 from tasks.task import ACTIONS
 from teabot.recording.buffers import TIMELINE, send_scalars
@@ -30,7 +30,7 @@ BAR_RGBA = 0x90A4AEFF
 class DecisionLog:
     """Writes the plan, the decisions and the retries of an episode to ``stream``."""
 
-    def __init__(self, stream: rr.RecordingStream, action_colors: Sequence[int]) -> None:
+    def __init__(self, stream: RemoteStream, action_colors: Sequence[int]) -> None:
         self.stream = stream
         self.action_colors = list(action_colors)
         self.styled = False  # the lanes' styles go out with the first decision: a demonstration has none

@@ -6,7 +6,7 @@ from typing import Any, Sequence
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, escape_entity_path_part, rr
 
 VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
@@ -14,7 +14,7 @@ INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, dr
 
 def entity_name(model: mujoco.MjModel, kind: mujoco.mjtObj, index: int, fallback: str) -> str:
     name = mujoco.mj_id2name(model, kind, index)
-    return rr.escape_entity_path_part(name) if name else f"{fallback}_{index}"
+    return escape_entity_path_part(name) if name else f"{fallback}_{index}"
 
 
 def xyzw(wxyz: np.ndarray) -> np.ndarray:
@@ -96,7 +96,7 @@ def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
     return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
 
 
-def log_geometry(model: mujoco.MjModel, stream: rr.RecordingStream) -> tuple[list[int], dict[int, str]]:
+def log_geometry(model: mujoco.MjModel, stream: RemoteStream) -> tuple[list[int], dict[int, str]]:
     """Log every visible geom of ``model`` once, in its body's frame; return the bodies that
     move and their entity paths.
 

@@ -13,7 +13,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
 
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 PROPERTIES = "run"  # the name of the property group
 
@@ -54,7 +54,7 @@ def teabot_version() -> str:
     return "unknown"
 
 
-def send_identity(stream: rr.RecordingStream, name: str | None, properties: Mapping[str, Any] | None) -> None:
+def send_identity(stream: RemoteStream, name: str | None, properties: Mapping[str, Any] | None) -> None:
     """Name the recording and send ``properties`` (plus teabot's version and git revision) as its
     ``run`` property group. Values that are not numbers or strings are sent as their ``str``."""
     if name is not None:

@@ -18,7 +18,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 BAR_HEIGHT = 10.0  # drawing units per unit of weight (a bar is 0.8 wide): the bars read as bars
 LABEL_RGBA = {"correct": 0x43A047FF, "adversarial": 0xE53935FF}
@@ -26,7 +26,7 @@ UNKNOWN_RGBA, FLAG_RGBA, THRESHOLD_RGBA = 0x9E9E9EFF, 0x212121FF, 0xFDD835FF
 
 
 def log_learner(
-    stream: rr.RecordingStream,
+    stream: RemoteStream,
     ids: Sequence[str],
     weights: Sequence[float],
     flagged: Sequence[str] = (),

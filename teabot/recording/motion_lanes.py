@@ -26,7 +26,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 from teabot import robot
 from teabot.recording.buffers import SIDES, TIMELINE, send_scalars
@@ -41,7 +41,7 @@ MOVED = 1e-4  # m: an IK target closer than this to the last one logged is not l
 class MotionLanes:
     """Samples the TCPs, the IK targets and the servo targets of both arms (see the module docstring)."""
 
-    def __init__(self, model: mujoco.MjModel, env: Any, stream: rr.RecordingStream) -> None:
+    def __init__(self, model: mujoco.MjModel, env: Any, stream: RemoteStream) -> None:
         self.env = env
         self.arms = [arm for arm in robot.ARMS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE,
                                                                     robot.tcp_site_name(arm)) >= 0]
@@ -120,7 +120,7 @@ class MotionLanes:
                 self.waypoints[arm].append(np.asarray(goal.translation()))
                 self.waypoint_rows[arm].append((t, np.asarray(self.waypoints[arm])))
 
-    def send(self, stream: rr.RecordingStream) -> None:
+    def send(self, stream: RemoteStream) -> None:
         """Send what is buffered as column batches and empty the buffers."""
         if self.times:
             rows = np.asarray(self.servo_rows)

@@ -18,15 +18,18 @@ A :class:`Recorder` attaches to a :class:`teabot.TeaEnv` through ``env.add_obser
   the learner's weights and the demonstrations (:mod:`.learner_view`); the recording's name
   and properties (:mod:`.identity`);
 - ``world/camera``: an offscreen render (``mujoco.Renderer``, EGL) under the camera's pinhole,
-  JPEG, paced by :mod:`.pacing` (fast while something falls); a frame is kept as the joint
-  positions of its tick and drawn by the camera's worker thread (:mod:`.camera_thread`);
+  JPEG, paced by :mod:`.pacing` (fast while something falls); a frame is sent as the joint
+  positions of its tick and drawn by the writer process;
 - a default blueprint laying these out.
 
-Everything is on the timeline ``sim_time`` (simulated seconds). High-rate data (poses,
-joints) is buffered and sent in column batches (``send_columns``), a simulated minute at
-a time, and camera frames are drawn beside the physics on a worker thread: that is what
-keeps the cost of recording small next to the physics (with every lane, on the shared
-2-core machine, ≈0.2 of the rest of a ``teabot run`` in one process; see the README).
+Everything is on the timeline ``sim_time`` (simulated seconds). The recorder only reads the
+physics and *describes* what to log (:mod:`.remote`); the writer process (:mod:`.writer`)
+imports rerun-sdk, makes the archetypes, draws the camera and writes the file on another
+core. High-rate data (poses, joints) is buffered and sent in column batches
+(``send_columns``), 10 simulated seconds at a time. That is what keeps the cost of recording
+small next to the physics: on the shared 2-core machine a fresh ``teabot run`` takes ≈14 %
+longer with every lane than without (``scripts/bench_run.py``; +35 % when all of it ran in
+the physics' process).
 """
 
 from __future__ import annotations
@@ -40,13 +43,12 @@ from typing import Any, Callable, Concatenate, Mapping, ParamSpec, Protocol, Seq
 
 import mujoco
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, WriterFault, rr
 
 from tasks.task import ACTIONS, BITS
-from teabot.recording.blueprint import default_blueprint
 from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, joint_groups
-from teabot.recording.camera_thread import BackgroundCamera
-from teabot.recording.closing import RecordingStatus, finish_stream
+from teabot.recording.camera import log_pinhole, pick_camera
+from teabot.recording.closing import RecordingStatus
 from teabot.recording.contacts import ContactLanes
 from teabot.recording.decisions import DecisionLog
 from teabot.recording.geometry import log_geometry, xyzw
@@ -120,9 +122,10 @@ class Recorder:
     camera: name of a camera of the model; ``None`` takes the scene's ``overview`` camera
         (the whole robot and table), else the model's first camera, else a free camera.
     jpeg_quality: quality of the JPEG-compressed camera frames.
-    flush_every: number of buffered pose samples after which they are sent (the default is
-        a simulated minute at 25 Hz). Sending costs ≈0.3 ms per moving body and batch
-        whatever its length, so few long batches are cheap; what waits is ≈5 kB a sample.
+    flush_every: number of buffered pose samples after which they are sent to the writer
+        (the default is 10 simulated s at 25 Hz). Making the batch costs the writer ≈0.3 ms
+        per moving body whatever its length; what is left at the close is what the run waits
+        for, so the batches are short enough to keep that small.
     name, properties: the recording's name and run metadata (:func:`.identity.send_identity`).
     learner: whether a learner acts in this recording (``False``, a demonstration: its
         blueprint has no learner or policy tabs).
@@ -139,7 +142,7 @@ class Recorder:
         camera_size: tuple[int, int] = (240, 320),
         camera: str | None = None,
         jpeg_quality: int = 80,
-        flush_every: int = 1500,
+        flush_every: int = 250,
         application_id: str = "teabot",
         fast_camera_hz: float = 5.0,
         contact_hz: float = 10.0,
@@ -165,17 +168,15 @@ class Recorder:
         started = time.perf_counter()
 
         # The camera first: an unknown camera name fails before any file is opened.
-        self.camera = BackgroundCamera(self.model, camera, camera_size, jpeg_quality) if camera_hz > 0 else None
-        self.stream = rr.RecordingStream(application_id)
-        # sim_time is the one timeline; wall-clock log_time and a log tick would only add bytes.
-        self.stream.set_log_time_enabled(False)
-        self.stream.set_log_tick_enabled(False)
-        self.stream.save(self.partial_path, default_blueprint=default_blueprint(learner))
+        view = pick_camera(self.model, camera) if camera_hz > 0 else None
+        self.camera = view is not None
+        self.stream = RemoteStream(application_id, self.partial_path, learner)
         send_identity(self.stream, name, properties)
         self.moving_bodies, self.body_paths = log_geometry(self.model, self.stream)
         self._log_lane_styles()
-        if self.camera is not None:
-            self.camera.log_pinhole(self.stream)
+        if view is not None:
+            self.stream.open_camera(self.model, camera, camera_size, jpeg_quality)
+            log_pinhole(self.stream, self.model, view, camera_size)
         self.contacts = ContactLanes(self.model, self.stream)
         self.motion = MotionLanes(self.model, env, self.stream)
         self.task = TaskLanes(env, self.stream)
@@ -212,8 +213,8 @@ class Recorder:
             self._log_state(t)
         if self.contact_rate.due(t):
             self.contacts.sample(t, env.data, self.stream)
-        if self.camera is not None and self.camera_rate.due(t, env.data):
-            self.camera.take(t, env.data)
+        if self.camera and self.camera_rate.due(t, env.data):
+            self.stream.camera_frame(t, env.data)
 
     def _sample_kinematics(self, t: float, final: bool = False) -> None:
         data = self.env.data
@@ -247,6 +248,7 @@ class Recorder:
         for lanes in (self.contacts, self.motion, self.task):
             lanes.send(self.stream)
         self.decisions.send()
+        self.stream.send()
 
     def _send_poses(self) -> None:
         """One ``Transform3D`` column batch per body, holding only the samples at which it moved."""
@@ -334,9 +336,11 @@ class Recorder:
         path of the file. ``complete=False`` (the episode was interrupted or raised): the file
         keeps its ``.partial`` name, so that a truncated recording never looks like a whole one.
 
-        A file that could not be written whole (a full disk, EIO) never raises and never waits
-        (:func:`teabot.recording.closing.finish_stream`): it keeps its ``.partial`` name and
-        :attr:`error` says why; :meth:`status` is what a report says of it."""
+        The writer process (:mod:`.writer`) makes the calls still queued and closes the file.
+        A file that could not be written whole (a full disk, EIO, a writer that died) never
+        raises and never waits unbounded (:func:`teabot.recording.closing.finish_stream`): it
+        keeps its ``.partial`` name and :attr:`error` says why; :meth:`status` is what a report
+        says of it. A call the writer could not make is a bug: :class:`.remote.WriterFault`."""
         if self.closed:
             return self.written
         self.env.remove_observer(self.observe)
@@ -345,13 +349,12 @@ class Recorder:
             t = float(self.env.sim_time)
             self._sample_kinematics(t, final=True)
             self._log_state(t)
-            if self.camera is not None:
-                self.camera.take(t, self.env.data)
-                self.camera.draw(self.stream)
-                self.camera.close()
+            if self.camera:
+                self.stream.camera_frame(t, self.env.data)
             self._flush()
         finally:  # the file is closed, bounded, whatever happened above
-            self.error = finish_stream(self.stream, self.path.parent)
+            reply = self.stream.close()
+            self.error = reply.error or (reply.bug and "the recording's writer failed on a call")
         if complete and self.error is None:
             try:
                 os.replace(self.partial_path, self.path)
@@ -359,6 +362,8 @@ class Recorder:
             except OSError as exc:
                 self.error = f"cannot rename {self.partial_path.name} to {self.path.name}: {exc.strerror}"
         self.complete = complete and self.error is None
+        if reply.bug is not None:  # a call the writer could not make: a fault in this package, loud
+            raise WriterFault(f"the recording's writer failed on a call (the file holds what came before):\n{reply.bug}")
         return self.written
 
     def status(self, interrupted: str | None = None) -> RecordingStatus:

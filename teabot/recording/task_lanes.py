@@ -19,7 +19,7 @@ import math
 from typing import Any
 
 import numpy as np
-import rerun as rr
+from teabot.recording.remote import RemoteStream, rr
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
 
@@ -29,7 +29,7 @@ ON_RGBA, OFF_RGBA = 0x43A047FF, 0x9E9E9EFF
 class TaskLanes:
     """Samples the cup's liquids, the kettle and the stirring tracker of a ``TeaEnv``."""
 
-    def __init__(self, env: Any, stream: rr.RecordingStream) -> None:
+    def __init__(self, env: Any, stream: RemoteStream) -> None:
         self.env = env
         readout = env.readout
         self.n_water, self.n_milk = max(len(readout.water), 1), max(len(readout.milk), 1)
@@ -45,7 +45,7 @@ class TaskLanes:
             stream.log(f"state/kettle/{lane}", rr.StateConfiguration(values=values, colors=[ON_RGBA, OFF_RGBA]),
                        static=True)
 
-    def sample(self, t: float, stream: rr.RecordingStream) -> None:
+    def sample(self, t: float, stream: RemoteStream) -> None:
         """Read the cup, the kettle and the stir at simulated time ``t`` (the env's frames current)."""
         env = self.env
         contents = env.readout.contents(env.data)
@@ -55,12 +55,12 @@ class TaskLanes:
         self._lane(t, stream, "switch", "pressed" if env.kettle.pressed_ else "released")
         self._lane(t, stream, "heater", "on" if env.kettle.on_ else "off")
 
-    def _lane(self, t: float, stream: rr.RecordingStream, lane: str, value: str) -> None:
+    def _lane(self, t: float, stream: RemoteStream, lane: str, value: str) -> None:
         if self.lanes.get(lane) != value:
             self.lanes[lane] = value
             stream.set_time(TIMELINE, duration=t)
             stream.log(f"state/kettle/{lane}", rr.StateChange(state=value))
 
-    def send(self, stream: rr.RecordingStream) -> None:
+    def send(self, stream: RemoteStream) -> None:
         self.liquid.send(stream)
         self.stirring.send(stream)

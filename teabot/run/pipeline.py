@@ -314,7 +314,7 @@ def open_recorder(config: RunConfig, env: Any) -> Any:
     if not config.record or config.out is None:
         return None
     started = time.perf_counter()
-    from teabot.recording import Recorder  # imports rerun-sdk: ≈0.25 s in a fresh process
+    from teabot.recording import Recorder  # not rerun-sdk: the writer process imports that
 
     imported = time.perf_counter() - started
     recorder = Recorder(config.out / "episode.rrd", env, name=f"run seed {config.seed} {config.learner}",

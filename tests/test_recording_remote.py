@@ -1,0 +1,93 @@
+"""The recorder's descriptions of Rerun calls, and the writer process that makes them."""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun
+
+from teabot.recording.reader import entity_values, recording_summary
+from teabot.recording.remote import RemoteStream, escape_entity_path_part, resolve, rr
+
+
+def arrow(archetype: object, component: str) -> list:
+    return getattr(archetype, component).as_arrow_array().to_pylist()
+
+
+def test_a_description_makes_what_rerun_makes() -> None:
+    points = np.arange(12.0).reshape(4, 3)
+    described = rr.Points3D.columns(positions=points).partition([1, 3])
+    described = pickle.loads(pickle.dumps(described))  # as it travels to the writer
+    made = resolve(described, rerun)
+    direct = rerun.Points3D.columns(positions=points).partition([1, 3])
+    assert [c.as_arrow_array().to_pylist() for c in made] == [c.as_arrow_array().to_pylist() for c in direct]
+    text = resolve(rr.TextLog("hi", level=rr.TextLogLevel.WARN), rerun)
+    assert arrow(text, "text") == ["hi"] and arrow(text, "level") == ["WARN"]
+    assert resolve([rr.ViewCoordinates.RUB, {"k": 1}], rerun) == [rerun.ViewCoordinates.RUB, {"k": 1}]
+
+
+def test_a_description_is_not_mistaken_for_a_protocol() -> None:
+    """Pickle and copy ask objects for dunders; a description must answer like any object."""
+    with pytest.raises(AttributeError):
+        rr.Points3D.__getnewargs_ex__
+    with pytest.raises(AttributeError):
+        rr.Points3D(positions=[[0, 0, 0]]).__reduce_ex_custom__
+
+
+@pytest.mark.parametrize("name", ["cup", "yumi_link_1_r", "milk.jug-2", "a b/c", "tab\there", "x:y[0]", "café",
+                                  "a\u0301", "\x01", "\u00a0", "日本", "line\nbreak\r", "²"])
+def test_entity_names_are_escaped_as_rerun_escapes_them(name: str) -> None:
+    assert escape_entity_path_part(name) == rerun.escape_entity_path_part(name)
+
+
+def test_the_physics_process_never_imports_rerun() -> None:
+    """What keeps recording cheap (+35 % to about +14 % for a fresh ``teabot run``): rerun-sdk
+    is imported only by the writer process."""
+    code = ("import sys, teabot.recording.recorder, teabot.recording.camera, teabot.run.pipeline; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rerun'))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_the_writer_makes_the_calls_in_order(tmp_path: Path) -> None:
+    path = tmp_path / "calls.rrd"
+    stream = RemoteStream("test", path, learner=False)
+    for i in range(600):  # more than a batch
+        stream.set_time("sim_time", duration=0.1 * i)
+        stream.log("count", rr.Scalars(float(i)))
+    stream.send_recording_name("counting")
+    reply = stream.close()
+    assert reply.error is None and reply.bug is None
+    values = entity_values(path, "/count", "Scalars:scalars")
+    assert [v for _, v in values] == [[float(i)] for i in range(600)]
+    assert values[-1][0] == pytest.approx(59.9)
+
+
+def test_a_call_the_writer_cannot_make_is_a_bug_not_a_disk_error(tmp_path: Path) -> None:
+    path = tmp_path / "bug.rrd"
+    stream = RemoteStream("test", path, learner=False)
+    stream.log("before", rr.Scalars(1.0))
+    stream.log("bad", rr.NoSuchArchetype(1))
+    stream.log("after", rr.Scalars(2.0))
+    reply = stream.close()
+    assert reply.error is None and "AttributeError" in reply.bug and "NoSuchArchetype" in reply.bug
+    held = recording_summary(path)
+    assert "/before" in held and "/after" not in held  # what came before is kept, nothing after
+
+
+def test_a_recorder_whose_writer_fails_a_call_raises_and_keeps_the_partial_file(tmp_path: Path) -> None:
+    from teabot import TeaEnv
+    from teabot.recording import Recorder
+    from teabot.recording.remote import WriterFault
+
+    env = TeaEnv(seed=0)
+    recorder = Recorder(tmp_path / "x.rrd", env, camera_hz=0)
+    recorder.stream.log("bad", rr.NoSuchArchetype())
+    with pytest.raises(WriterFault, match="the recording's writer failed on a call"):
+        recorder.close()
+    assert not recorder.complete and (tmp_path / "x.rrd.partial").is_file()
