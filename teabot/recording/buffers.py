@@ -11,9 +11,9 @@ from typing import Sequence
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 
 from teabot import robot
+from teabot.recording.remote import RemoteStream, rr
 
 TIMELINE = "sim_time"
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again

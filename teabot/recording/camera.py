@@ -8,10 +8,10 @@ from typing import Iterator
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 from PIL import Image
 
 from teabot.recording.buffers import TIMELINE
+from teabot.recording.remote import Call, RemoteStream, rr
 
 CAMERA_ENTITY = "world/camera"  # the image under the camera's pinhole, so the 3-D view shows where it looks
 PINHOLE_IMAGE_PLANE = 0.25  # m: how far in front of the camera the 3-D view draws its image
@@ -22,7 +22,7 @@ RENDER_BOX_QUADS = 1  # quads per box face side (default 4: per-vertex lighting 
 RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor's 5 cm made 14 400 quads)
 
 
-def jpeg_image(pixels: np.ndarray, quality: int) -> rr.EncodedImage:
+def jpeg_image(pixels: np.ndarray, quality: int) -> Call:
     """An RGB image (H, W, 3) uint8 as a JPEG for Rerun.
 
     What ``rr.Image(pixels).compress(quality)`` gives, encoded by Pillow straight from the

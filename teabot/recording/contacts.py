@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
+from teabot.recording.remote import RemoteStream, rr
 
 NONE, FINGER_L, FINGER_R, LINK, PROP = range(5)
 METRES_PER_NEWTON = 0.005  # arrow length: the gripper's 20 N make 10 cm

@@ -19,10 +19,10 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 
 from tasks.task import ACTIONS
 from teabot.recording.buffers import TIMELINE, send_scalars
+from teabot.recording.remote import RemoteStream, rr
 
 BAR_RGBA = 0x90A4AEFF
 

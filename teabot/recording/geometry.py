@@ -6,7 +6,8 @@ from typing import Any, Sequence
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, escape_entity_path_part, rr
+
+from teabot.recording.remote import Call, RemoteStream, escape_entity_path_part, rr
 
 VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
@@ -86,7 +87,7 @@ def _rotation_matrix(wxyz: np.ndarray) -> np.ndarray:
     return matrix.reshape(3, 3)
 
 
-def _mesh_archetype(model: mujoco.MjModel, geom: int) -> rr.Mesh3D:
+def _mesh_archetype(model: mujoco.MjModel, geom: int) -> Call:
     """A mesh geom's triangles, placed by the geom's pose in its body (MuJoCo recentres meshes)."""
     mesh = model.geom_dataid[geom]
     first, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]

@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+
 from teabot.recording.remote import RemoteStream, rr
 
 BAR_HEIGHT = 10.0  # drawing units per unit of weight (a bar is 0.8 wide): the bars read as bars

@@ -26,10 +26,10 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 
 from teabot import robot
 from teabot.recording.buffers import SIDES, TIMELINE, send_scalars
+from teabot.recording.remote import Call, RemoteStream, rr
 
 TRAIL_EVERY = 2  # pose samples per trail point (12.5 Hz at the recorder's 25 Hz)
 TRAIL_PERIOD = 0.5  # s between two re-logs of a trail
@@ -148,5 +148,5 @@ class MotionLanes:
             self.trail_rows[arm], self.targets[arm], self.waypoint_rows[arm] = [], [], []
 
 
-def _times(rows: list[tuple[float, np.ndarray]]) -> rr.TimeColumn:
+def _times(rows: list[tuple[float, np.ndarray]]) -> Call:
     return rr.TimeColumn(TIMELINE, duration=np.array([t for t, _ in rows]))

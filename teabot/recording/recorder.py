@@ -43,7 +43,6 @@ from typing import Any, Callable, Concatenate, Mapping, ParamSpec, Protocol, Seq
 
 import mujoco
 import numpy as np
-from teabot.recording.remote import RemoteStream, WriterFault, rr
 
 from tasks.task import ACTIONS, BITS
 from teabot.recording.buffers import TIMELINE, JointBuffer, PoseBuffer, RateLimiter, ScalarBuffer, joint_groups
@@ -56,6 +55,7 @@ from teabot.recording.identity import send_identity
 from teabot.recording.learner_view import log_learner
 from teabot.recording.motion_lanes import MotionLanes
 from teabot.recording.pacing import CameraPacer
+from teabot.recording.remote import RemoteStream, WriterFault, rr
 from teabot.recording.task_lanes import TaskLanes
 
 IDLE = "idle"  # the action lane between two actions
@@ -354,7 +354,9 @@ class Recorder:
             self._flush()
         finally:  # the file is closed, bounded, whatever happened above
             reply = self.stream.close()
-            self.error = reply.error or (reply.bug and "the recording's writer failed on a call")
+            self.error = reply.error
+            if reply.bug is not None and self.error is None:
+                self.error = "the recording's writer failed on a call"
         if complete and self.error is None:
             try:
                 os.replace(self.partial_path, self.path)

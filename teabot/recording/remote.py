@@ -16,6 +16,7 @@ never imports rerun-sdk.
 from __future__ import annotations
 
 import functools
+import os
 import pickle
 import queue
 import select
@@ -35,6 +36,9 @@ BATCH_CALLS = 256
 # loaded machine, where the writer may still be starting.
 WRITER_GRACE_S = 60.0
 WRITER_COMMAND = (sys.executable, "-m", "teabot.recording.writer")
+# The folder that holds this teabot package: the writer imports the same one, also when the
+# run's process found it through a sys.path entry of its own (a script run from a checkout).
+PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,9 +142,10 @@ class RemoteStream:
     """
 
     def __init__(self, application_id: str, path: Path, learner: bool) -> None:
+        search_path = os.pathsep.join(filter(None, (PACKAGE_PARENT, os.environ.get("PYTHONPATH"))))
         self.process = subprocess.Popen(
             WRITER_COMMAND,
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env={**os.environ, "PYTHONPATH": search_path},
             start_new_session=True,  # a Ctrl-C at the terminal is the run's to handle; the writer finishes the file
         )
         self.pending: list[tuple[str, tuple[Any, ...], dict[str, Any]]] = [("open", (application_id, str(path), learner), {})]
@@ -156,8 +161,8 @@ class RemoteStream:
     def send_columns(self, entity: str, indexes: Any, columns: Any) -> None:
         self._queue("send_columns", (entity,), {"indexes": indexes, "columns": columns})
 
-    def set_time(self, timeline: str, **time: Any) -> None:
-        self._queue("set_time", (timeline,), time)
+    def set_time(self, timeline: str, **when: Any) -> None:
+        self._queue("set_time", (timeline,), when)
 
     def send_property(self, name: str, values: Any) -> None:
         self._queue("send_property", (name, values), {})

@@ -19,9 +19,9 @@ import math
 from typing import Any
 
 import numpy as np
-from teabot.recording.remote import RemoteStream, rr
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
+from teabot.recording.remote import RemoteStream, rr
 
 ON_RGBA, OFF_RGBA = 0x43A047FF, 0x9E9E9EFF
 
