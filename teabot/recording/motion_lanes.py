@@ -67,6 +67,7 @@ class MotionLanes:
         self.waypoints: dict[str, list[np.ndarray]] = {arm: [] for arm in self.arms}
         self.waypoint_rows: dict[str, list[tuple[float, np.ndarray]]] = {arm: [] for arm in self.arms}
         self.last_goal: dict[str, Any] = {}
+        self.last_target: dict[str, np.ndarray] = {}  # across sends, so a batch never repeats an unmoved target
         self.samples = 0
         self.next_trail = 0.0
         from teabot.primitives import motion_of  # the primitives know which motion layer drives the env
@@ -111,9 +112,10 @@ class MotionLanes:
         for arm in self.arms:
             pose = motion.ik.frame_tasks[arm].transform_target_to_world  # None before the first target
             target = None if pose is None else np.asarray(pose.translation())
-            rows = self.targets[arm]
-            if target is not None and (not rows or np.max(np.abs(rows[-1][1] - target)) > MOVED):
-                rows.append((t, target))
+            last = self.last_target.get(arm)
+            if target is not None and (last is None or np.max(np.abs(last - target)) > MOVED):
+                self.targets[arm].append((t, target))
+                self.last_target[arm] = target
             goal = motion.goals.get(arm)
             if goal is not None and goal is not self.last_goal.get(arm):
                 self.last_goal[arm] = goal
