@@ -91,3 +91,15 @@ def test_a_recorder_whose_writer_fails_a_call_raises_and_keeps_the_partial_file(
     with pytest.raises(WriterFault, match="the recording's writer failed on a call"):
         recorder.close()
     assert not recorder.complete and (tmp_path / "x.rrd.partial").is_file()
+
+
+def test_what_a_library_prints_in_the_writer_does_not_spoil_its_reply(tmp_path: Path, monkeypatch) -> None:
+    from teabot.recording import remote
+
+    code = ("import os; from teabot.recording import writer; real = writer.Writer.open\n"
+            "def chatty(self, *args):\n    print('a banner'); os.write(1, b'from C')\n    real(self, *args)\n"
+            "writer.Writer.open = chatty; writer.main()")
+    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-c", code))
+    stream = RemoteStream("test", tmp_path / "chatty.rrd", learner=False)
+    stream.log("x", rr.Scalars(1.0))
+    assert stream.close() == remote.WriterReply(None, None)

@@ -144,7 +144,11 @@ def main() -> None:
     # The run handles Ctrl-C and SIGTERM and then closes the recording; the writer is told by
     # its stdin, not by signals (it is in a session of its own; this covers a direct kill -INT).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    serve(sys.stdin.buffer, sys.stdout.buffer)
+    # stdout carries the reply alone: whatever a library prints (from Python or C) goes to stderr.
+    reply_pipe = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
+    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
+    sys.stdout = sys.stderr
+    serve(sys.stdin.buffer, reply_pipe)
     # The file is closed and the reply sent: nothing is left to tear down with care. A file
     # writer that could not be finished is abandoned (closing.abandon), and Rerun's exit hook
     # would wait on it for ever; the GL context's and the interpreter's teardown would only
