@@ -10,8 +10,8 @@ writes the file, on the other core.
 Runs the whole main job in-process (generate, fit, plan, execute closed-loop, report)
 ``--repeats`` times with recording and as many without, interleaved so that a busy
 machine slows both alike, after one untimed run of each (so that neither side's median
-holds the process's first imports, and the recording's the import of rerun-sdk and the
-software renderer's start; those are measured apart, last), and prints
+holds the process's first imports; every recording still starts a writer process of its
+own, which imports rerun-sdk and starts the software renderer beside the physics), and prints
 
 - the median seconds of each stage (``generate``, ``fit``, ``plan``, ``execute``,
   ``record``) and of the whole run, with and without recording;

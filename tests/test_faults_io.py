@@ -147,8 +147,7 @@ def _writer(monkeypatch: pytest.MonkeyPatch, prelude: str) -> None:
     """Run the recording's writer process (teabot.recording.writer) after ``prelude``."""
     from teabot.recording import remote
 
-    code = f"{prelude}; from teabot.recording.writer import main; main()"
-    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-c", code))
+    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-P", "-c", f"{prelude}; {remote.WRITER_BOOTSTRAP}"))
 
 
 def _small_disk(monkeypatch: pytest.MonkeyPatch, limit: int = 200_000) -> None:

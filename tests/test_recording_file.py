@@ -100,24 +100,29 @@ def test_the_lanes_are_styled(recorded: tuple[Path, Recorder, object]) -> None:
 
 
 def test_a_frame_drawn_at_close_is_the_picture_of_the_live_scene() -> None:
-    # Frames are kept as joint positions during the episode and rendered at close; each
-    # must be exactly what rendering the live data at that moment would have shown.
+    # Frames are kept as joint positions and rendered later, by the writer process from its
+    # pickled copy of the model; each must be exactly what rendering the live data at that
+    # moment would have shown.
+    import pickle
+
     import mujoco
 
     from teabot.world.env import TeaEnv
 
     env = TeaEnv(seed=1)
-    camera = DeferredCamera(env.model, None, (120, 160), jpeg_quality=80)
+    live_camera = DeferredCamera(env.model, None, (120, 160), jpeg_quality=80)
+    camera = DeferredCamera(pickle.loads(pickle.dumps(env.model)), None, (120, 160), jpeg_quality=80)
     shoulder = env.model.joint("yumi_joint_1_r").qposadr[0]
     live = []
     for turn in range(3):
         env.data.qpos[shoulder] += 0.4  # swing the right arm, so that every picture differs
         env.step(10)
         mujoco.mj_forward(env.model, env.data)
-        live.append((env.sim_time, camera.render(env.data).copy()))
+        live.append((env.sim_time, live_camera.render(env.data).copy()))
         camera.take(env.sim_time, env.data)
     drawn = list(camera.pictures())
     camera.close()
+    live_camera.close()
     assert [t for t, _ in drawn] == [t for t, _ in live] and camera.frames == []
     assert not np.array_equal(live[0][1], live[1][1]) and not np.array_equal(live[1][1], live[2][1])
     for (_, picture), (_, expected) in zip(drawn, live):

@@ -12,7 +12,7 @@ import pytest
 import rerun
 
 from teabot.recording.reader import entity_values, recording_summary
-from teabot.recording.remote import RemoteStream, escape_entity_path_part, resolve, rr
+from teabot.recording.remote import RemoteStream, WriterReply, escape_entity_path_part, resolve, rr
 
 
 def arrow(archetype: object, component: str) -> list:
@@ -46,7 +46,7 @@ def test_entity_names_are_escaped_as_rerun_escapes_them(name: str) -> None:
 
 
 def test_the_physics_process_never_imports_rerun() -> None:
-    """What keeps recording cheap (+35 % to about +14 % for a fresh ``teabot run``): rerun-sdk
+    """What keeps recording cheap (from +27–43 % to 12–16 % for a fresh ``teabot run``): rerun-sdk
     is imported only by the writer process."""
     code = ("import sys, teabot.recording.recorder, teabot.recording.camera, teabot.run.pipeline; "
             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rerun'))")
@@ -96,10 +96,88 @@ def test_a_recorder_whose_writer_fails_a_call_raises_and_keeps_the_partial_file(
 def test_what_a_library_prints_in_the_writer_does_not_spoil_its_reply(tmp_path: Path, monkeypatch) -> None:
     from teabot.recording import remote
 
-    code = ("import os; from teabot.recording import writer; real = writer.Writer.open\n"
-            "def chatty(self, *args):\n    print('a banner'); os.write(1, b'from C')\n    real(self, *args)\n"
-            "writer.Writer.open = chatty; writer.main()")
-    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-c", code))
+    importing = "from teabot.recording.writer import main"
+    assert importing in remote.WRITER_BOOTSTRAP
+    chatty = remote.WRITER_BOOTSTRAP.replace(  # an import that prints, from Python and from C
+        importing, f"print('a banner'); os.write(1, b'from C'); {importing}")
+    monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-P", "-c", chatty))
     stream = RemoteStream("test", tmp_path / "chatty.rrd", learner=False)
     stream.log("x", rr.Scalars(1.0))
-    assert stream.close() == remote.WriterReply(None, None)
+    assert stream.close() == WriterReply(None, None)
+
+
+def test_the_writer_imports_the_runs_own_teabot_wherever_it_starts(tmp_path: Path, monkeypatch) -> None:
+    """A folder with another ``teabot`` in it (another checkout) is not what the writer imports."""
+    impostor = tmp_path / "teabot"
+    impostor.mkdir()
+    (impostor / "__init__.py").write_text("raise ImportError('the wrong teabot')\n")
+    monkeypatch.chdir(tmp_path)
+    stream = RemoteStream("test", tmp_path / "here.rrd", learner=False)
+    stream.log("x", rr.Scalars(1.0))
+    assert stream.close() == WriterReply(None, None)
+
+
+def test_a_call_that_does_not_pickle_is_a_bug_and_the_stream_still_closes(tmp_path: Path) -> None:
+    stream = RemoteStream("test", tmp_path / "lambda.rrd", learner=False)
+    stream.log("before", rr.Scalars(1.0))
+    stream.send()
+    stream.log("bad", rr.Scalars(lambda: 1.0))  # a lambda does not pickle
+    stream.send()
+    reply = stream.close()
+    assert reply.error is None and "pickle" in reply.bug.lower()
+    assert stream.close() is reply and stream.process.returncode == 0  # closed once, the writer gone
+    assert "/before" in recording_summary(tmp_path / "lambda.rrd")
+    with pytest.raises(RuntimeError, match="closed"):
+        stream.log("late", rr.Scalars(2.0))
+
+
+def test_a_batch_the_writer_cannot_unpickle_is_a_bug_not_a_hang(tmp_path: Path, monkeypatch) -> None:
+    import types
+
+    ghost = types.ModuleType("ghost_module")  # importable here only: the writer cannot unpickle its class
+    exec("class Ghost:\n    pass", ghost.__dict__)
+    ghost.Ghost.__module__ = "ghost_module"
+    monkeypatch.setitem(sys.modules, "ghost_module", ghost)
+    stream = RemoteStream("test", tmp_path / "ghost.rrd", learner=False)
+    stream.log("before", rr.Scalars(1.0))
+    stream.send()
+    stream.log("bad", ghost.Ghost())
+    reply = stream.close()
+    assert reply.error is None and "ghost_module" in reply.bug and stream.fault is None  # it failed over there
+    assert "/before" in recording_summary(tmp_path / "ghost.rrd")
+
+
+def test_a_recorder_that_fails_while_starting_leaves_no_writer_running(tmp_path: Path, monkeypatch) -> None:
+    from teabot import TeaEnv
+    from teabot.recording import recorder as recorder_module
+
+    started: list[RemoteStream] = []
+
+    class Watched(RemoteStream):
+        def __init__(self, *args, **kwargs) -> None:
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    def broken_geometry(*args, **kwargs):
+        raise RuntimeError("a fault while logging the geometry")
+
+    monkeypatch.setattr(recorder_module, "RemoteStream", Watched)
+    monkeypatch.setattr(recorder_module, "log_geometry", broken_geometry)
+    env = TeaEnv(seed=0)
+    with pytest.raises(RuntimeError, match="geometry"):
+        recorder_module.Recorder(tmp_path / "x.rrd", env, camera_hz=0)
+    assert len(started) == 1 and started[0].process.returncode == 0  # closed and waited for
+    assert (tmp_path / "x.rrd.partial").is_file() and not (tmp_path / "x.rrd").exists()
+
+
+def test_a_writer_fault_does_not_hide_the_exception_that_ends_an_episode(tmp_path: Path) -> None:
+    from teabot import TeaEnv
+    from teabot.recording import Recorder
+
+    env = TeaEnv(seed=0)
+    with pytest.raises(KeyboardInterrupt):
+        with Recorder(tmp_path / "x.rrd", env, camera_hz=0) as recorder:
+            recorder.stream.log("bad", rr.NoSuchArchetype())
+            raise KeyboardInterrupt  # Ctrl-C: the run's own handling must see it, not the writer's fault
+    status = recorder.status("SIGINT")
+    assert not status.complete and status.error == "the recording's writer failed on a call"

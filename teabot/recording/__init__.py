@@ -4,13 +4,14 @@
 - :mod:`.remote` and :mod:`.writer`: the recorder describes what to log, a writer process
   makes it with rerun-sdk (the physics' process never imports it);
 - :mod:`.geometry`: the scene's geoms as Rerun archetypes;
-- :mod:`.camera`: the offscreen camera, its frames drawn when the recording closes;
+- :mod:`.camera`: the offscreen camera, its frames drawn by the writer as they arrive;
 - :mod:`.buffers`: samples kept and sent in column batches on the ``sim_time`` timeline;
 - :mod:`.blueprint`: the viewer's default layout;
 - :mod:`.reader`: what a recording holds, read back.
 
-The names below are imported when first used (PEP 562), so that the writer process, which
-needs only :mod:`.remote`, :mod:`.blueprint` and :mod:`.closing`, starts without MuJoCo.
+The names below are imported when first used (PEP 562), so that the writer process imports
+only what it uses (:mod:`.remote`, :mod:`.blueprint`, :mod:`.closing`, and :mod:`.camera`
+with MuJoCo when there is a camera).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ _HOMES = {
     "geometry_archetypes": "geometry", "visible_geoms": "geometry",
     "entity_values": "reader", "recording_properties": "reader", "recording_summary": "reader",
     "Recorder": "recorder",
-    "resolve": "remote",
+    "RemoteStream": "remote", "WriterFault": "remote", "resolve": "remote", "rr": "remote",
 }
 
 __all__ = sorted(_HOMES)

@@ -13,9 +13,8 @@ import mujoco
 import numpy as np
 
 from teabot import robot
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import TIMELINE, RemoteStream, rr
 
-TIMELINE = "sim_time"
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
 SIDES: dict[str, str] = {"l": "left", "r": "right"}

@@ -10,7 +10,6 @@ import mujoco
 import numpy as np
 from PIL import Image
 
-from teabot.recording.buffers import TIMELINE
 from teabot.recording.remote import Call, RemoteStream, rr
 
 CAMERA_ENTITY = "world/camera"  # the image under the camera's pinhole, so the 3-D view shows where it looks
@@ -117,13 +116,13 @@ class DeferredCamera:
         self.frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         self._scratch: mujoco.MjData | None = None
 
-    def log_pinhole(self, stream: RemoteStream) -> None:
-        """The camera in 3-D (see :func:`log_pinhole`)."""
-        log_pinhole(stream, self.model, self.camera, self.size)
-
     def take(self, t: float, data: mujoco.MjData) -> None:
         """Keep the configuration of ``data`` for a frame at simulated time ``t``."""
-        self.frames.append((t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy()))
+        self.add(t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy())
+
+    def add(self, t: float, qpos: np.ndarray, mocap_pos: np.ndarray, mocap_quat: np.ndarray) -> None:
+        """Keep a configuration (joint positions, mocap poses) for a frame at simulated time ``t``."""
+        self.frames.append((t, qpos, mocap_pos, mocap_quat))
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """The camera's picture of ``data`` now, (H, W, 3) uint8."""
@@ -143,12 +142,6 @@ class DeferredCamera:
             mujoco.mj_camlight(self.model, scratch)
             mujoco.mj_tendon(self.model, scratch)
             yield t, self.render(scratch)
-
-    def draw(self, stream: RemoteStream) -> None:
-        """Render every frame taken and log it, JPEG-compressed, at its time to ``world/camera``."""
-        for t, picture in self.pictures():
-            stream.set_time(TIMELINE, duration=t)
-            stream.log(CAMERA_ENTITY, jpeg_image(picture, self.jpeg_quality))
 
     def close(self) -> None:
         """Free the renderer's GL context (frames not yet drawn are lost)."""

@@ -27,8 +27,8 @@ physics and *describes* what to log (:mod:`.remote`); the writer process (:mod:`
 imports rerun-sdk, makes the archetypes, draws the camera and writes the file on another
 core. High-rate data (poses, joints) is buffered and sent in column batches
 (``send_columns``), 10 simulated seconds at a time. That is what keeps the cost of recording
-small next to the physics: on the shared 2-core machine a fresh ``teabot run`` takes ≈14 %
-longer with every lane than without (``scripts/bench_run.py``; +35 % when all of it ran in
+small next to the physics: on the shared 2-core machine a fresh ``teabot run`` takes 12–16 %
+longer with every lane than without (``scripts/bench_run.py``; +27 to +43 % when all of it ran in
 the physics' process).
 """
 
@@ -171,24 +171,29 @@ class Recorder:
         view = pick_camera(self.model, camera) if camera_hz > 0 else None
         self.camera = view is not None
         self.stream = RemoteStream(application_id, self.partial_path, learner)
-        send_identity(self.stream, name, properties)
-        self.moving_bodies, self.body_paths = log_geometry(self.model, self.stream)
-        self._log_lane_styles()
-        if view is not None:
-            self.stream.open_camera(self.model, camera, camera_size, jpeg_quality)
-            log_pinhole(self.stream, self.model, view, camera_size)
-        self.contacts = ContactLanes(self.model, self.stream)
-        self.motion = MotionLanes(self.model, env, self.stream)
-        self.task = TaskLanes(env, self.stream)
-        self.decisions = DecisionLog(self.stream, ACTION_RGBA)
-        self.poses = PoseBuffer(self.moving_bodies)
-        self.joints = JointBuffer(joint_groups(self.model, self.stream))
-        self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
-        self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
-        self.last_bits: tuple[int, ...] | None = None
-        self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
-        env.add_observer(self.observe)
-        self.observe(env)  # the initial frame
+        try:
+            send_identity(self.stream, name, properties)
+            self.moving_bodies, self.body_paths = log_geometry(self.model, self.stream)
+            self._log_lane_styles()
+            if view is not None:
+                self.stream.open_camera(self.model, camera, camera_size, jpeg_quality)
+                log_pinhole(self.stream, self.model, view, camera_size)
+            self.contacts = ContactLanes(self.model, self.stream)
+            self.motion = MotionLanes(self.model, env, self.stream)
+            self.task = TaskLanes(env, self.stream)
+            self.decisions = DecisionLog(self.stream, ACTION_RGBA)
+            self.poses = PoseBuffer(self.moving_bodies)
+            self.joints = JointBuffer(joint_groups(self.model, self.stream))
+            self.kettle_temperatures = ScalarBuffer("state/temperature/kettle", 1)
+            self.cup_temperatures = ScalarBuffer("state/temperature/cup", 1)
+            self.last_bits: tuple[int, ...] | None = None
+            self.wall_seconds = time.perf_counter() - started  # time spent recording, for the run's timings
+            self.observe(env)  # the initial frame
+            env.add_observer(self.observe)
+        except BaseException:  # a fault or a Ctrl-C while starting: no writer is left running
+            self.closed = True
+            self.error = self.stream.close().error or "the recording stopped while it started"
+            raise
 
     # -- static content -------------------------------------------------------------
     def _log_lane_styles(self) -> None:
@@ -289,7 +294,7 @@ class Recorder:
         self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
 
     @_timed
-    def note(self, text: str, level: str = rr.TextLogLevel.INFO) -> None:
+    def note(self, text: str, level: str = "INFO") -> None:
         """A line in the action log (e.g. the verdict of a run) at the current simulated time."""
         self._at_now()
         self.stream.log("action/log", rr.TextLog(text, level=level))
@@ -364,8 +369,10 @@ class Recorder:
             except OSError as exc:
                 self.error = f"cannot rename {self.partial_path.name} to {self.path.name}: {exc.strerror}"
         self.complete = complete and self.error is None
-        if reply.bug is not None:  # a call the writer could not make: a fault in this package, loud
-            raise WriterFault(f"the recording's writer failed on a call (the file holds what came before):\n{reply.bug}")
+        if reply.bug is not None and complete:  # a fault in this package, loud (not over an exception already raised)
+            last_line = reply.bug.strip().splitlines()[-1]
+            raise WriterFault(f"the recording's writer failed on a call: {last_line} (the file holds what came "
+                              f"before; {self.written})\n{reply.bug}")
         return self.written
 
     def status(self, interrupted: str | None = None) -> RecordingStatus:

@@ -2,7 +2,7 @@
 
 Making Rerun's archetypes (Arrow arrays, from Python) and importing rerun-sdk are most of
 what a recording costs, and all of it is Python, so on the physics' thread it is time the
-physics waits (a fresh ``teabot run`` paid +35 % for it). The recorder's lanes therefore
+physics waits (a fresh ``teabot run`` paid +27 to +43 % for it). The recorder's lanes therefore
 write against :data:`rr`, a stand-in for the ``rerun`` module whose attributes and calls only
 *describe* a Rerun expression: ``rr.Points3D.columns(positions=p).partition(n)`` is a
 :class:`Call` tree holding ``p`` and ``n``. :class:`RemoteStream` has the methods of a
@@ -16,6 +16,7 @@ never imports rerun-sdk.
 from __future__ import annotations
 
 import functools
+import json
 import os
 import pickle
 import queue
@@ -24,10 +25,12 @@ import subprocess
 import sys
 import threading
 import time
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+TIMELINE = "sim_time"  # the recording's one timeline (simulated seconds)
 # How many queued calls make a batch. A batch is pickled on the physics' thread; larger ones
 # cost the same per call and reach the writer later.
 BATCH_CALLS = 256
@@ -35,10 +38,14 @@ BATCH_CALLS = 256
 # Its own flush and close are bounded (:mod:`.closing`, 6 s); the rest is a margin for a
 # loaded machine, where the writer may still be starting.
 WRITER_GRACE_S = 60.0
-WRITER_COMMAND = (sys.executable, "-m", "teabot.recording.writer")
-# The folder that holds this teabot package: the writer imports the same one, also when the
-# run's process found it through a sys.path entry of its own (a script run from a checkout).
-PACKAGE_PARENT = str(Path(__file__).resolve().parents[2])
+# The writer's interpreter: the reply keeps stdout to itself from the first line (whatever an
+# import prints goes to stderr), and it imports with this process's own sys.path (argv[1]),
+# so it finds the same teabot, whether installed or found through a script's own path entry.
+WRITER_BOOTSTRAP = (
+    "import json, os, sys; reply = os.dup(1); os.dup2(2, 1); sys.path[:] = json.loads(sys.argv[1]); "
+    "from teabot.recording.writer import main; main(reply)"
+)
+WRITER_COMMAND = (sys.executable, "-P", "-c", WRITER_BOOTSTRAP)  # -P: not the folder it starts in first
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,15 +149,16 @@ class RemoteStream:
     """
 
     def __init__(self, application_id: str, path: Path, learner: bool) -> None:
-        search_path = os.pathsep.join(filter(None, (PACKAGE_PARENT, os.environ.get("PYTHONPATH"))))
         self.process = subprocess.Popen(
-            WRITER_COMMAND,
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env={**os.environ, "PYTHONPATH": search_path},
+            [*WRITER_COMMAND, json.dumps(sys.path)],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
             start_new_session=True,  # a Ctrl-C at the terminal is the run's to handle; the writer finishes the file
         )
         self.pending: list[tuple[str, tuple[Any, ...], dict[str, Any]]] = [("open", (application_id, str(path), learner), {})]
         self.outbox: queue.SimpleQueue[bytes | None] = queue.SimpleQueue()
         self.broken: str | None = None  # why the writer stopped taking batches, if it did
+        self.fault: str | None = None  # a call that could not be sent (it would not pickle): a bug
+        self.reply: WriterReply | None = None  # once closed
         self.sender = threading.Thread(target=self._send, name="teabot-recording-send", daemon=True)
         self.sender.start()
 
@@ -180,16 +188,24 @@ class RemoteStream:
         self._queue("camera_frame", (t, data.qpos.copy(), data.mocap_pos.copy(), data.mocap_quat.copy()), {})
 
     def _queue(self, method: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> None:
+        if self.reply is not None:
+            raise RuntimeError(f"{method}: the recording is closed")
         self.pending.append((method, args, kwargs))
         if len(self.pending) >= BATCH_CALLS:
             self.send()
 
     # -- batches -------------------------------------------------------------------------
     def send(self) -> None:
-        """Pickle the queued calls and hand them to the sending thread."""
-        if self.pending:
-            self.outbox.put(pickle.dumps(self.pending, protocol=pickle.HIGHEST_PROTOCOL))
-            self.pending = []
+        """Pickle the queued calls and hand them to the sending thread. A call that does not
+        pickle is a bug: it is kept as :attr:`fault` and its batch dropped (the writer makes
+        what came before, and the reply carries the fault)."""
+        batch, self.pending = self.pending, []
+        if not batch or self.fault is not None:
+            return
+        try:
+            self.outbox.put(pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL))
+        except Exception:
+            self.fault = traceback.format_exc()
 
     def _send(self) -> None:
         pipe = self.process.stdin
@@ -208,31 +224,55 @@ class RemoteStream:
 
     def close(self) -> WriterReply:
         """Send what is queued, let the writer close the file, and say how it went (within
-        :data:`WRITER_GRACE_S`; a writer that takes longer is killed, and the reply says so)."""
-        self._queue("close", (), {})
-        self.send()
-        self.outbox.put(None)
+        :data:`WRITER_GRACE_S`; a writer that takes longer is killed, and the reply says so).
+
+        Interrupted while it waits (Ctrl-C), it leaves the writer to finish the file on its own:
+        the end of its stdin tells it to."""
+        if self.reply is not None:
+            return self.reply
+        try:
+            self.pending.append(("close", (), {}))
+            self.send()
+        finally:
+            self.outbox.put(None)
         deadline = time.monotonic() + WRITER_GRACE_S
         self.sender.join(WRITER_GRACE_S)  # a writer that reads nothing leaves the sender blocked
-        stdout = self.process.stdout
-        assert stdout is not None
-        ready, _, _ = select.select([stdout], [], [], max(deadline - time.monotonic(), 0.0))
-        if not ready:
+        replied = self._read_to_end(deadline)
+        if replied is None:
             self.process.kill()
             self.process.wait()
             self.sender.join()
-            stdout.close()
-            return WriterReply(f"the recording's writer did not finish within {WRITER_GRACE_S:g} s")
-        try:
-            reply = pickle.load(stdout)
-        except (EOFError, OSError, pickle.UnpicklingError):  # it died: nothing, or half a reply
-            reply = None
-        stdout.close()
-        try:
-            self.process.wait(max(deadline - time.monotonic(), 1.0))  # it exits as soon as it has replied
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
-        if not isinstance(reply, WriterReply):
-            return WriterReply(self.broken or f"the recording's writer stopped (exit code {self.process.returncode})")
+            reply = WriterReply(f"the recording's writer did not finish within {WRITER_GRACE_S:g} s")
+        else:
+            try:
+                self.process.wait(max(deadline - time.monotonic(), 1.0))  # it exits as soon as it has replied
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+            try:
+                reply = pickle.loads(replied)
+            except Exception:  # it died: nothing, or half a reply
+                reply = None
+            if not isinstance(reply, WriterReply):
+                reply = WriterReply(self.broken or f"the recording's writer stopped (exit code {self.process.returncode})")
+        if self.fault is not None:
+            reply = WriterReply(reply.error, self.fault)
+        self.reply = reply
         return reply
+
+    def _read_to_end(self, deadline: float) -> bytes | None:
+        """All the writer writes to its stdout until it exits; ``None`` if it has not by ``deadline``."""
+        stdout = self.process.stdout
+        assert stdout is not None
+        poller = select.poll()
+        poller.register(stdout.fileno(), select.POLLIN)
+        chunks = []
+        with stdout:
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0 or not poller.poll(left * 1000):
+                    return None
+                chunk = os.read(stdout.fileno(), 65536)
+                if not chunk:
+                    return b"".join(chunks)
+                chunks.append(chunk)

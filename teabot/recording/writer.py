@@ -1,7 +1,8 @@
 """The recording's writer process: rerun-sdk and the camera on a core of their own.
 
-Started as ``python -m teabot.recording.writer`` by :class:`teabot.recording.remote.RemoteStream`,
-it reads pickled batches of calls from stdin and makes each one with the real rerun-sdk
+Started by :class:`teabot.recording.remote.RemoteStream` (``WRITER_COMMAND``: an interpreter
+with the run's own ``sys.path`` whose stdout is kept for the reply from its first line), it
+reads pickled batches of calls from stdin and makes each one with the real rerun-sdk
 (:func:`~teabot.recording.remote.resolve` turns a call's description into archetypes). A
 thread reads stdin from the start, so the physics' process never waits while this one is
 still importing rerun-sdk. Besides the calls of a ``rerun.RecordingStream``, it takes
@@ -30,7 +31,7 @@ import traceback
 from pathlib import Path
 from typing import IO, Any
 
-from teabot.recording.remote import WriterReply, resolve
+from teabot.recording.remote import TIMELINE, WriterReply, resolve
 
 
 class Writer:
@@ -75,9 +76,9 @@ class Writer:
         from teabot.recording.camera import jpeg_image
 
         if self.camera is not None:
-            self.camera.frames.append((t, qpos, mocap_pos, mocap_quat))
-            for t, picture in self.camera.pictures():
-                self.frames.append((t, resolve(jpeg_image(picture, self.camera.jpeg_quality), self.rerun)))
+            self.camera.add(t, qpos, mocap_pos, mocap_quat)
+            for taken, picture in self.camera.pictures():
+                self.frames.append((taken, resolve(jpeg_image(picture, self.camera.jpeg_quality), self.rerun)))
 
     def call(self, method: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> None:
         """One call, unless an earlier one failed (what follows a failure is not made)."""
@@ -93,68 +94,85 @@ class Writer:
 
     def finish(self) -> WriterReply:
         """Log the camera's frames, then flush and close the file (bounded)."""
-        from teabot.recording.buffers import TIMELINE
-        from teabot.recording.camera import CAMERA_ENTITY
         from teabot.recording.closing import finish_stream
 
-        if self.stream is not None and self.error is None and self.bug is None:
+        try:
+            if self.stream is not None and self.error is None and self.bug is None:
+                self._log_camera()
+        except Exception:
+            self.bug = traceback.format_exc()
+        finally:
+            if self.camera is not None:
+                self.camera.close()
+            if self.stream is not None:
+                self.error = finish_stream(self.stream, self.folder)
+        return WriterReply(self.error, self.bug)
+
+    def _log_camera(self) -> None:
+        if self.frames:
+            from teabot.recording.camera import CAMERA_ENTITY
+
             for t, image in self.frames:
                 self.stream.set_time(TIMELINE, duration=t)
                 self.stream.log(CAMERA_ENTITY, image)
-            if self.camera_error is not None:
-                self.stream.log("action/log", self.rerun.TextLog(
-                    f"camera: no frames, the renderer did not start ({type(self.camera_error).__name__}: "
-                    f"{self.camera_error})", level=self.rerun.TextLogLevel.WARN))
-        if self.camera is not None:
-            self.camera.close()
-        if self.stream is not None:
-            self.error = finish_stream(self.stream, self.folder)
-        return WriterReply(self.error, self.bug)
+        if self.camera_error is not None:
+            self.stream.log("action/log", self.rerun.TextLog(
+                f"camera: no frames, the renderer did not start ({type(self.camera_error).__name__}: "
+                f"{self.camera_error})", level=self.rerun.TextLogLevel.WARN))
 
 
-def _read(stdin: IO[bytes], inbox: queue.SimpleQueue[list[Any] | None]) -> None:
-    while True:
-        try:
+def _read(stdin: IO[bytes], inbox: queue.SimpleQueue[list[Any] | str | None]) -> None:
+    """Put each batch on ``inbox``, then ``None`` at the end of stdin; a batch that does not
+    unpickle here (a class this process cannot import) is put as its traceback: a bug."""
+    try:
+        while True:
             inbox.put(pickle.load(stdin))
-        except (EOFError, OSError, pickle.UnpicklingError):  # the run closed the pipe, or died mid-batch
-            inbox.put(None)
-            return
+    except (EOFError, OSError):  # the run closed the pipe, or died mid-batch
+        pass
+    except Exception:
+        inbox.put(traceback.format_exc())
+    finally:
+        inbox.put(None)
 
 
-def serve(stdin: IO[bytes], stdout: IO[bytes]) -> WriterReply:
+def serve(stdin: IO[bytes], reply_pipe: IO[bytes]) -> WriterReply:
     """Make the calls that arrive on ``stdin`` until ``close`` or its end; the reply (also
-    written to ``stdout``)."""
-    inbox: queue.SimpleQueue[list[Any] | None] = queue.SimpleQueue()
+    written to ``reply_pipe``, if the run still reads it)."""
+    inbox: queue.SimpleQueue[list[Any] | str | None] = queue.SimpleQueue()
     threading.Thread(target=_read, args=(stdin, inbox), name="teabot-recording-read", daemon=True).start()
     writer = Writer()
     closing = False
     while not closing and (batch := inbox.get()) is not None:
+        if isinstance(batch, str):
+            writer.bug = writer.bug or batch
+            continue
         for method, args, kwargs in batch:
             if method == "close":
                 closing = True
                 break
             writer.call(method, args, kwargs)
     reply = writer.finish()
-    stdout.write(pickle.dumps(reply))
-    stdout.flush()
+    try:
+        reply_pipe.write(pickle.dumps(reply))
+        reply_pipe.flush()
+    except OSError:  # the run is gone (interrupted twice, killed): the file is all that is wanted
+        pass
     return reply
 
 
-def main() -> None:
+def main(reply_fd: int) -> None:
+    """The writer's life: ``reply_fd`` is where the reply goes (the process's stdout already
+    goes to stderr, see ``remote.WRITER_BOOTSTRAP``)."""
     # The run handles Ctrl-C and SIGTERM and then closes the recording; the writer is told by
     # its stdin, not by signals (it is in a session of its own; this covers a direct kill -INT).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # stdout carries the reply alone: whatever a library prints (from Python or C) goes to stderr.
-    reply_pipe = os.fdopen(os.dup(sys.stdout.fileno()), "wb")
-    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
     sys.stdout = sys.stderr
-    serve(sys.stdin.buffer, reply_pipe)
-    # The file is closed and the reply sent: nothing is left to tear down with care. A file
-    # writer that could not be finished is abandoned (closing.abandon), and Rerun's exit hook
-    # would wait on it for ever; the GL context's and the interpreter's teardown would only
-    # cost the run's wait (≈0.1 s).
-    os._exit(0)
-
-
-if __name__ == "__main__":
-    main()
+    try:
+        with os.fdopen(reply_fd, "wb") as reply_pipe:
+            serve(sys.stdin.buffer, reply_pipe)
+    finally:
+        # The file is closed and the reply sent: nothing is left to tear down with care. A file
+        # writer that could not be finished is abandoned (closing.abandon), and Rerun's exit
+        # hook would wait on it for ever; the GL context's and the interpreter's teardown would
+        # only cost the run's wait (≈0.1 s).
+        os._exit(0)
