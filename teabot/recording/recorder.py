@@ -169,7 +169,7 @@ class Recorder:
 
         # The camera first: an unknown camera name fails before any file is opened.
         view = pick_camera(self.model, camera) if camera_hz > 0 else None
-        self.camera = view is not None
+        self.camera_on = view is not None
         self.stream = RemoteStream(application_id, self.partial_path, learner)
         try:
             send_identity(self.stream, name, properties)
@@ -218,7 +218,7 @@ class Recorder:
             self._log_state(t)
         if self.contact_rate.due(t):
             self.contacts.sample(t, env.data, self.stream)
-        if self.camera and self.camera_rate.due(t, env.data):
+        if self.camera_on and self.camera_rate.due(t, env.data):
             self.stream.camera_frame(t, env.data)
 
     def _sample_kinematics(self, t: float, final: bool = False) -> None:
@@ -354,7 +354,7 @@ class Recorder:
             t = float(self.env.sim_time)
             self._sample_kinematics(t, final=True)
             self._log_state(t)
-            if self.camera:
+            if self.camera_on:
                 self.stream.camera_frame(t, self.env.data)
             self._flush()
         finally:  # the file is closed, bounded, whatever happened above
