@@ -33,8 +33,11 @@ def test_the_wheel_carries_the_mjcf_files_and_makes_tea_outside_the_checkout(tmp
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel)], check=True)
     out = tmp_path / "run"
-    result = subprocess.run([str(venv / "bin" / "teabot"), "run", "--no-record", "--out", str(out)], cwd=tmp_path,
+    # with the recording: its writer process must find the installed teabot, not the checkout
+    result = subprocess.run([str(venv / "bin" / "teabot"), "run", "--out", str(out)], cwd=tmp_path,
                             env={**os.environ, "MUJOCO_GL": "egl", "PYTHONPATH": ""}, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
     report = json.loads((out / "report.json").read_text())
     assert report["success"] is True and report["final_state"] == [1, 1, 1, 1, 1, 1]
+    assert report["recording"] == {"path": str(out / "episode.rrd"), "complete": True, "error": None}
+    assert (out / "episode.rrd").stat().st_size > 1_000_000
