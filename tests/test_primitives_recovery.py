@@ -78,6 +78,17 @@ def run_checked(env: TeaEnv, order=RUN_ORDER):
     return episode
 
 
+def run_with_fault(seed: int, make_fault):
+    """The checked closed loop on ``TeaEnv(seed)`` with the observer ``make_fault(env)`` in it;
+    the episode, once the fault has struck."""
+    env = TeaEnv(seed=seed)
+    fault = make_fault(env)
+    env.add_observer(fault)
+    episode = run_checked(env)
+    assert fault.done
+    return episode
+
+
 def test_an_arm_brushing_the_spoon_mid_pour_backs_out_and_the_episode_goes_on(monkeypatch):
     # The layout of issue #18 (seed 25) with the IK's prop margins taken away and the
     # former pour heading of the left arm (120 deg): the left arm's link 5 touches the spoon
@@ -138,11 +149,7 @@ class TakeTheJugMidPour:
 
 
 def test_a_jug_taken_out_of_the_hand_mid_pour_is_poured_again():
-    env = TeaEnv(seed=3)
-    fault = TakeTheJugMidPour(env)
-    env.add_observer(fault)
-    episode = run_checked(env)
-    assert fault.done
+    episode = run_with_fault(3, TakeTheJugMidPour)
     milk = [step.outcome for step in episode.steps if step.action == "add_milk"]
     assert milk[0].reason == "grasp_lost"
     assert episode.success, episode.stop_reason
@@ -171,11 +178,7 @@ class SlipOnce:
 
 
 def test_a_slipping_sugar_cube_is_taken_again():
-    env = TeaEnv(seed=1)
-    fault = SlipOnce(env)
-    env.add_observer(fault)
-    episode = run_checked(env)
-    assert fault.done
+    episode = run_with_fault(1, SlipOnce)
     sugar = [step for step in episode.steps if step.action == "add_sugar"]
     assert sugar[0].outcome.reason == "grasp_lost" and sugar[-1].outcome.ok
     assert episode.success, episode.stop_reason

@@ -101,9 +101,9 @@ def resolve(value: Any, rerun: Any) -> Any:
     if isinstance(value, Call):
         function = resolve(value.function, rerun)
         return function(*resolve(value.args, rerun), **resolve(value.kwargs, rerun))
-    if isinstance(value, (list, tuple)):
+    if type(value) in (list, tuple):  # exactly these: a named tuple is passed as it is
         return type(value)(resolve(item, rerun) for item in value)
-    if isinstance(value, dict):
+    if type(value) is dict:
         return {key: resolve(item, rerun) for key, item in value.items()}
     return value
 
