@@ -31,6 +31,17 @@
   force-limited to 20 N per finger; an equality keeps the two fingers symmetric.
   Use integrator="implicitfast" in scenes (the servo damping kv is then integrated implicitly).
 
+  Gripper damping lives in the finger joints, not in the actuator. The span tendon couples two
+  dofs on different branches of the tree (each finger hangs from the gripper base), and MuJoCo
+  integrates velocity forces of such cross-branch tendons and actuators explicitly (4.2.0, bug
+  fix 42; 4.1 treated them partly implicitly). A kv on the tendon is then past the explicit
+  limit at the scene's 4 ms step (kv dt / m = 20 * 0.004 / 0.035 = 2.3 > 2; m is the tendon's
+  inertia, two fingers of 0.07 kg with armature in series) and the fingers chatter. Joint damping
+  is per dof and always implicit: damping 42 per finger is the old kv of 20 on the span (2 * kv,
+  both fingers in the gap) plus the joint's own 2, so the closing is as damped as before (about
+  1.25 of critical) on every release; only the actuator's stiffness, well inside the explicit
+  limit (sqrt(kp / m) dt = 0.96), crosses the branches.
+
   Collisions. All geoms collide (contype = conaffinity = 1) with each other, the table and the
   props. MuJoCo already filters parent-child pairs; the <contact> excludes below remove the
   pairs two links apart whose capsules overlap at a joint.
@@ -63,7 +74,8 @@
         <geom type="capsule" rgba="0.82 0.82 0.80 1"/>
       </default>
       <default class="finger">
-        <joint type="slide" axis="1 0 0" range="0 0.025" armature="0.05" damping="2"/>
+        <!-- damping: the gripper servo's (see the header), implicit on every integrator. -->
+        <joint type="slide" axis="1 0 0" range="0 0.025" armature="0.05" damping="42"/>
         <!-- Rubber pads: high sliding friction and torsional friction (condim 4), so that
              a pinch resists both slipping and twisting of the held object. -->
         <geom type="box" size="0.0055 0.0105 0.026" pos="0.0055 0.0065 0.026" mass="0.02"
@@ -234,8 +246,9 @@
     <position name="yumi_joint_4_l" joint="yumi_joint_4_l" class="yumi_minor" ctrlrange="-5.06145 5.06145"/>
     <position name="yumi_joint_5_l" joint="yumi_joint_5_l" class="yumi_wrist" ctrlrange="-1.53589 2.40855"/>
     <position name="yumi_joint_6_l" joint="yumi_joint_6_l" class="yumi_wrist" ctrlrange="-3.99680 3.99680"/>
-    <!-- ctrl = finger gap in m; 20 N per finger at most (the tendon's force acts on each finger). -->
-    <position name="gripper_l_joint" tendon="gripper_l_span" kp="2000" kv="20" ctrlrange="0 0.05"
+    <!-- ctrl = finger gap in m; 20 N per finger at most (the tendon's force acts on each finger).
+         kv 0: the servo's damping is in the finger joints (see the header). -->
+    <position name="gripper_l_joint" tendon="gripper_l_span" kp="2000" kv="0" ctrlrange="0 0.05"
               forcerange="-20 20"/>
     <position name="yumi_joint_1_r" joint="yumi_joint_1_r" class="yumi_major" ctrlrange="-2.94088 2.94088"/>
     <position name="yumi_joint_2_r" joint="yumi_joint_2_r" class="yumi_major" ctrlrange="-2.50455 0.75922"/>
@@ -244,7 +257,7 @@
     <position name="yumi_joint_4_r" joint="yumi_joint_4_r" class="yumi_minor" ctrlrange="-5.06145 5.06145"/>
     <position name="yumi_joint_5_r" joint="yumi_joint_5_r" class="yumi_wrist" ctrlrange="-1.53589 2.40855"/>
     <position name="yumi_joint_6_r" joint="yumi_joint_6_r" class="yumi_wrist" ctrlrange="-3.99680 3.99680"/>
-    <position name="gripper_r_joint" tendon="gripper_r_span" kp="2000" kv="20" ctrlrange="0 0.05"
+    <position name="gripper_r_joint" tendon="gripper_r_span" kp="2000" kv="0" ctrlrange="0 0.05"
               forcerange="-20 20"/>
   </actuator>
   <!-- qpos order: left arm (j1 j2 j7 j3 j4 j5 j6), left fingers, right arm, right fingers;

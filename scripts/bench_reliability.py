@@ -13,7 +13,9 @@ noise (seeds ``--noisy-start`` ..). Printed per setting and order, and in all:
 - episodes in which two consecutive actions failed on the same contact;
 - MuJoCo warnings (``data.warning``, summed over kinds) over all episodes.
 
-    nice .venv/bin/python scripts/bench_reliability.py [--layouts 200] [--jobs 2] [--out r.json]
+    nice .venv/bin/python scripts/bench_reliability.py [--layouts 200] [--jobs 2] [--out r.json] [--require-tea 99.5]
+
+It prints the versions it ran on first (mujoco, mink, rerun-sdk, ...); ``--out`` holds them too.
 """
 
 from __future__ import annotations
@@ -131,9 +133,15 @@ def main() -> None:
     parser.add_argument("--noisy-start", type=int, default=1000, help="first seed of the noisy ones (default: 1000)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default: 1)")
     parser.add_argument("--out", help="write every episode's row to this JSON file")
+    parser.add_argument("--require-tea", type=float, default=None, metavar="PERCENT",
+                        help="exit 1 unless tea is made in at least PERCENT %% of the episodes, none stuck "
+                             "(scripts/canary.sh)")
     args = parser.parse_args()
     if args.layouts < 1 or args.jobs < 1:
         parser.error("--layouts and --jobs must be >= 1")
+    from teabot.versions import version_line
+
+    print(version_line(), flush=True)
     started = time.perf_counter()
     rows = run_benchmark(args.layouts, args.orders, clean_start=args.clean_start, noisy_start=args.noisy_start,
                          jobs=args.jobs)
@@ -144,8 +152,16 @@ def main() -> None:
     print(f"all         {summary(rows)}")
     print(f"{time.perf_counter() - started:.0f} s wall, {args.jobs} job(s)")
     if args.out:
+        from teabot.versions import versions
+
         with open(args.out, "w") as file:
-            json.dump(rows, file, indent=1)
+            json.dump({"versions": versions(), "episodes": rows}, file, indent=1)
+    if args.require_tea is not None:
+        made = 100.0 * sum(r["success"] for r in rows) / len(rows)
+        if made < args.require_tea or any(r["stuck"] for r in rows):
+            print(f"FAILED: tea in {made:.2f} % of the episodes (required {args.require_tea:.2f} %), "
+                  f"stuck {sum(r['stuck'] for r in rows)}")
+            raise SystemExit(1)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,11 @@ and records every report (timings left out) and a SHA-256 of the final simulatio
 particles' temperatures, the stirring angle). The JSON it writes can be compared with a
 saved one: any difference is printed and the exit code is 1.
 
+Bit-identity holds for one set of versions: the JSON records them (``versions``: mujoco,
+mink, numpy, ...), and a comparison across two MuJoCo releases says so before its
+differences (4.1.0 and 4.2.0 give different episodes of the same seed: contact and
+integrator details differ in the last digits, and the episodes diverge from there).
+
     .venv/bin/python scripts/compare_episodes.py --out /tmp/now.json [--seeds 0,1,2] [--against base.json]
 """
 
@@ -104,7 +109,9 @@ def main() -> int:
     parser.add_argument("--against", type=Path, default=None, help="a saved JSON to compare with")
     args = parser.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
-    result: dict[str, Any] = {}
+    from teabot.versions import versions
+
+    result: dict[str, Any] = {"versions": versions()}
     for seed in (int(s) for s in args.seeds.split(",")):
         result[f"seed {seed}"] = {"run": run_pipeline(seed), "execute": run_execute(seed)}
         print(f"seed {seed}: run {result[f'seed {seed}']['run']['sim_hash'][:16]}, "
@@ -112,7 +119,11 @@ def main() -> int:
     args.out.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
     if args.against is None:
         return 0
-    found = differences(json.loads(args.against.read_text()), json.loads(args.out.read_text()))
+    base = json.loads(args.against.read_text())
+    base_mujoco, now_mujoco = base.get("versions", {}).get("mujoco", "unknown"), result["versions"]["mujoco"]
+    if base_mujoco != now_mujoco:
+        print(f"NOTE: base ran on MuJoCo {base_mujoco}, this tree on {now_mujoco}: bit-identity holds within one release")
+    found = differences(base, json.loads(args.out.read_text()))
     for line in found:
         print("DIFFERENT", line)
     print("identical" if not found else f"{len(found)} differences")

@@ -21,7 +21,8 @@ def test_small_run_finishes_and_writes_results_and_plots(tmp_path, capsys):
     code = main(["experiment", "classic", "--env", "mountaincar", "--out", str(out), "--seeds", "1",
                  "--adversarial", "0,2", "--episodes", "3"])
     assert code == 0
-    assert sorted(p.name for p in out.iterdir()) == ["fit_times.png", "results.csv", "returns.png", "timings.csv"]
+    written = sorted(p.name for p in out.iterdir())
+    assert written == ["fit_times.png", "results.csv", "returns.png", "timings.csv", "versions.json"]
     rows = _rows(out / "results.csv")
     assert tuple(rows[0]) == COLUMNS
     assert len(rows) == 2 * 3  # two sweep points, three learners

@@ -47,11 +47,13 @@ def empty_kettle(env: TeaEnv) -> None:
 def test_a_second_pour_from_an_emptied_kettle_is_nothing_poured_though_the_bit_is_set() -> None:
     env = TeaEnv(seed=0)
     assert env.execute("switch_kettle").ok and env.execute("add_water").ok
-    in_cup_before = int(where_the_liquid_is(env, "kettle")[0].sum())
+    in_cup, in_kettle = (int(mask.sum()) for mask in where_the_liquid_is(env, "kettle"))
+    assert in_kettle < env.readout.min_water  # the first pour left less than a pour moves
     outcome = env.execute("add_water")
     assert outcome.state_before[BIT_INDEX["cup_water"]] == 1  # the bit was already 1: checked all the same
-    assert not outcome.ok and outcome.reason == "nothing_poured" and "held 1 water" in outcome.detail
-    assert int(where_the_liquid_is(env, "kettle")[0].sum()) - in_cup_before < env.readout.min_water
+    assert not outcome.ok and outcome.reason == "nothing_poured"
+    assert f"the kettle held {in_kettle} water" in outcome.detail  # what the physics held, counted
+    assert int(where_the_liquid_is(env, "kettle")[0].sum()) - in_cup < env.readout.min_water
 
 
 def test_an_empty_kettle_switched_on_heats_nothing() -> None:

@@ -90,14 +90,15 @@ def run_with_fault(seed: int, make_fault):
 
 
 def test_an_arm_brushing_the_spoon_mid_pour_backs_out_and_the_episode_goes_on(monkeypatch):
-    # The layout of issue #18 (seed 25) with the IK's prop margins taken away and the
-    # former pour heading of the left arm (120 deg): the left arm's link 5 touches the spoon
-    # during add_milk's pour, as it did before. Recovery leaves that contact (a motion that
-    # starts in it is not stopped by it), tilts the jug back, sets it down and goes home:
-    # the next action starts, and none fails on that contact again.
+    # The IK's prop margins taken away and the left arm's pour heading turned to 120 deg,
+    # the spoon stands where link 5's swept path dips deepest into it among the layouts
+    # the scene accepts (its handle about 1 cm inside the path, the same on MuJoCo 4.1 and
+    # 4.2): a brush that does not hang on a millimetre of trajectory. Recovery leaves that
+    # contact (a motion that starts in it is not stopped by it), tilts the jug back, sets it
+    # down and goes home: the next action starts, and none fails on that contact again.
     monkeypatch.setattr(primitives, "IK_OBSTACLES", ())
     monkeypatch.setitem(pour.POUR_HEADING, "l", math.radians(120.0))
-    env = TeaEnv(seed=25)
+    env = TeaEnv(seed=25, jitter=0.0, positions={"spoon": (0.25, 0.19)})
     episode = run_checked(env)
     milk = next(step.outcome for step in episode.steps if step.action == "add_milk")
     assert milk.reason == "collision" and "yumi_link_5_l" in milk.detail and "spoon" in milk.detail

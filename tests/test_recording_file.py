@@ -4,6 +4,7 @@ and holding what the viewer needs (read back with the SDK)."""
 from __future__ import annotations
 
 import shutil
+import sys
 import subprocess
 from pathlib import Path
 
@@ -13,7 +14,7 @@ import pytest
 from tasks.task import BITS
 from teabot.recording import DeferredCamera, Recorder, recording_summary
 
-RERUN = shutil.which("rerun") or str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))  # the viewer beside this Python
 
 
 def state_changes(path: Path, entity: str) -> list[str]:

@@ -9,10 +9,13 @@ import io
 import json
 import math
 import shutil
+import sys
 import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -20,7 +23,7 @@ from tasks.task import ACTIONS
 from teabot.cli import main
 from teabot.recording import entity_values, recording_properties, recording_summary
 
-RERUN = shutil.which("rerun") or str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))  # the viewer beside this Python
 
 
 @pytest.fixture(scope="module")
@@ -189,6 +192,8 @@ def test_the_recording_is_named_and_carries_the_run_metadata(run: tuple[Path, di
     assert properties["seed"] == 0 and properties["learner"] == "rmaxent" and properties["M"] == "24"
     assert properties["participants"] == 3 and properties["trials"] == 12 and properties["adversarial"] == 12
     assert properties["teabot_version"] and properties["command"] == "teabot run"
+    assert properties["mujoco"] == mujoco.__version__  # the versions group: which physics it shows
+    assert properties["mink"] == metadata.version("mink") and properties["rerun_sdk"] == metadata.version("rerun-sdk")
     head = subprocess.run(["git", "-C", str(Path(__file__).parent), "rev-parse", "HEAD"], capture_output=True, text=True)
     if head.returncode == 0:  # a checkout: the revision is read from its files, and must be git's
         assert properties["git_revision"] == head.stdout.strip()[:12]

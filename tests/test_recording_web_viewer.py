@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import sys
 import signal
 import socket
 import subprocess
@@ -21,7 +22,7 @@ import pytest
 
 from teabot.recording import Recorder
 
-RERUN = shutil.which("rerun") or str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))  # the viewer beside this Python
 LOOPBACK = "127.0.0.1"
 STARTUP_SECONDS = 60.0
 

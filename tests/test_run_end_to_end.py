@@ -14,6 +14,7 @@ import contextlib
 import io
 import json
 import shutil
+import sys
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -26,7 +27,7 @@ from tasks.task import BITS, TEA_MADE
 from teabot.cli import EXIT_FAILED, EXIT_OK, main
 from teabot.recording import recording_summary
 
-RERUN = shutil.which("rerun") or str(Path(__file__).resolve().parents[1] / ".venv" / "bin" / "rerun")
+RERUN = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))  # the viewer beside this Python
 
 
 def teabot_run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, dict[str, Any]]:
@@ -77,6 +78,8 @@ def test_seed_0_makes_tea_and_distrusts_exactly_the_adversaries(seed0_run: tuple
     assert [step["action"] for step in report["executed"] if step["ok"]][-1] == "stir"
     for key in ("generate", "fit", "plan", "execute", "record"):
         assert report["timings"][key] >= 0.0
+    assert report["versions"]["mujoco"] == mujoco.__version__  # which physics the result came from
+    assert report["versions"]["mink"] != "absent" and report["versions"]["rerun-sdk"] != "absent"
     assert "TEA MADE" in printed and "exactly the adversarial ones" in printed
 
 

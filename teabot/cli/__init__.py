@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any, Iterator, Sequence
 
 from teabot.run.interrupts import interruption, sigterm_as_interrupt
+from teabot.versions import untested_mujoco, version_line
 
 # The modules that register the subcommands, in the order ``teabot --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -119,6 +120,8 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="exit codes: " + "; ".join(f"{code} {meaning}" for code, meaning in EXIT_CODES.items()),
     )
     parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
+    parser.add_argument("--version", action="version", version=version_line(),
+                        help="print the versions of teabot, MuJoCo, mink, rerun-sdk, ... and the MuJoCo range tested")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     register_modules(sub, COMMAND_MODULES)
     for command in sub.choices.values():  # ``teabot run --debug`` as well as ``teabot --debug run``
@@ -162,6 +165,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     prefix = f"teabot {args.command}"
+    untested = untested_mujoco()
+    if untested is not None:
+        sys.stderr.write(f"{prefix}: warning: {untested}\n")
     os.environ.setdefault("RUST_LOG", "off")  # Rerun's own log lines: a failed recording is reported in one line
     try:
         with sigterm_as_interrupt():

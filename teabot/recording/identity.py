@@ -3,19 +3,21 @@
 The viewer lists a recording by its application id (``teabot``) and its recording name
 (e.g. ``run seed 0 rmaxent``, ``demonstration p1-t03``); the properties hold the run's
 metadata (seed, study, learner, M, teabot's version, the git revision when the code runs
-from a checkout) and show in the viewer's recording panel.
+from a checkout), a second group the versions of mujoco, mink, rerun-sdk and the rest; both
+show in the viewer's recording panel.
 """
 
 from __future__ import annotations
 
-import sys
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
 
 from teabot.recording.remote import RemoteStream, rr
+from teabot.versions import installed_version, versions
 
 PROPERTIES = "run"  # the name of the property group
+VERSIONS = "versions"  # the property group of the versions (teabot.versions.versions)
 
 
 @lru_cache(maxsize=1)
@@ -44,25 +46,17 @@ def git_revision() -> str | None:
     return None
 
 
-@lru_cache(maxsize=1)
-def teabot_version() -> str:
-    """teabot's installed version, from its ``teabot-<version>.dist-info`` folder on ``sys.path``
-    (what ``importlib.metadata`` finds, without its ≈40 ms import), else ``unknown``."""
-    for entry in sys.path:
-        for info in Path(entry or ".").glob("teabot-*.dist-info"):
-            return info.name.removeprefix("teabot-").removesuffix(".dist-info")
-    return "unknown"
-
-
 def send_identity(stream: RemoteStream, name: str | None, properties: Mapping[str, Any] | None) -> None:
     """Name the recording and send ``properties`` (plus teabot's version and git revision) as its
-    ``run`` property group. Values that are not numbers or strings are sent as their ``str``."""
+    ``run`` property group, and the versions the recording was made with (mujoco, mink,
+    rerun-sdk, ...) as the ``versions`` group. Values that are not numbers or strings are sent as their ``str``."""
     if name is not None:
         stream.send_recording_name(name)
-    values: dict[str, Any] = {"teabot_version": teabot_version()}
+    values: dict[str, Any] = {"teabot_version": installed_version("teabot") or "unknown"}
     revision = git_revision()
     if revision is not None:
         values["git_revision"] = revision
     for key, value in (properties or {}).items():
         values[key] = value if isinstance(value, (int, float, str, bool)) else str(value)
     stream.send_property(PROPERTIES, rr.AnyValues(**values))
+    stream.send_property(VERSIONS, rr.AnyValues(**{name.replace("-", "_"): value for name, value in versions().items()}))

@@ -68,7 +68,7 @@ def write_interrupted_report(
     if config.out is None:
         return
     from teabot.run.closed_loop import ClosedLoopEpisode
-    from teabot.run.output import clear_previous_run, write_json_atomically
+    from teabot.run.output import clear_previous_run, write_report
     from teabot.run.pipeline import build_report
 
     if progress.recorder is not None and not progress.recorder.closed:  # stopped before its ``with`` began
@@ -93,5 +93,5 @@ def write_interrupted_report(
 
         report["recording"] = RecordingStatus(partial, complete=False, interrupted=signal_name).to_dict()
     report["interrupted"] = signal_name
-    write_json_atomically(config.out / "report.json", report)
+    write_report(config.out, report)
     say(f"INTERRUPTED ({signal_name}) after {len(steps)} actions; report: {config.out / 'report.json'}")

@@ -136,12 +136,33 @@ def write_json_atomically(path: Path, payload: Mapping[str, Any]) -> None:
     write_atomically(path, dump)
 
 
+VERSIONS_FILE = "versions.json"
+
+
+def _write_versions(_rows: Any, path: Path) -> None:
+    from teabot.versions import versions
+
+    path.write_text(json.dumps(versions(), indent=2) + "\n")
+
+
+def write_report(out: Path, report: Mapping[str, Any]) -> Path:
+    """Write ``out/report.json``: ``report`` and the versions it was made with
+    (:func:`teabot.versions.versions`: mujoco, mink, rerun-sdk, ...). Returns the file's path."""
+    from teabot.versions import versions
+
+    path = out / "report.json"
+    write_json_atomically(path, {**report, "versions": versions()})
+    return path
+
+
 def write_results(out: Path, rows: Any, writers: Mapping[str, Callable[[Any, Path], None]]) -> list[Path]:
     """Write each ``name: writer(rows, path)`` into ``out``, all staged before any is renamed.
 
     Either every file of a study appears, or (on a failure while writing) none of them; an
-    ``OSError`` names the file being written.
+    ``OSError`` names the file being written. ``versions.json`` goes with them: the versions
+    the results were made with (:func:`teabot.versions.versions`).
     """
+    writers = {**writers, VERSIONS_FILE: _write_versions}
     with writing(out):
         out.mkdir(parents=True, exist_ok=True)
     staged: dict[Path, Path] = {}

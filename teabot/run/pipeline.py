@@ -186,9 +186,9 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
     report = build_report(config, demos, learned, episode, recorder, clock)
     progress.release()
     if config.out is not None:
-        from teabot.run.output import write_json_atomically
+        from teabot.run.output import write_report
 
-        write_json_atomically(config.out / "report.json", report)
+        write_report(config.out, report)
     summarise(episode, clock.seconds, config, recorder, say)
     return RunResult(config, demos, learned, episode, report, clock.seconds,
                      recorder.status() if recorder is not None else None)

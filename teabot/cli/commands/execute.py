@@ -18,7 +18,7 @@ from typing import Any
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed, seed_value
 from teabot.run.interrupts import interruption
-from teabot.run.output import SpaceReserve, check_writable_folder, clear_previous_run, write_json_atomically
+from teabot.run.output import SpaceReserve, check_writable_folder, clear_previous_run, write_report
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         finally:  # the report, also when interrupted (Ctrl-C, SIGTERM), which then goes on up
             if episode.finished or episode.interrupted is not None:
                 reserve.release()
-                write_json_atomically(out / "report.json", episode.report(env, out))
+                write_report(out, episode.report(env, out))
                 print(f"wrote {out / 'report.json'}")
     finally:  # whatever happened, the room goes back
         reserve.release()
