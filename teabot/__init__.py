@@ -12,21 +12,9 @@ environments, Minari datasets), ``recording`` (Rerun), ``cli`` (the ``teabot`` c
 from __future__ import annotations
 
 import importlib
-import sys
-from pathlib import Path
 from typing import Any
 
-
-def _assets() -> Path:
-    """The MJCF files: the checkout's ``assets/`` beside the package, else where a wheel put them
-    (``<prefix>/share/teabot/assets``, see pyproject.toml)."""
-    checkout = Path(__file__).resolve().parent.parent / "assets"
-    if (checkout / "yumi.xml").is_file():
-        return checkout
-    return Path(sys.prefix) / "share" / "teabot" / "assets"
-
-
-ASSETS: Path = _assets()
+from teabot.assets import ASSETS
 
 # Public name -> the module that defines it. Imported on first use, so that MuJoCo and
 # Rerun load only when needed and `teabot learn` and friends start fast.

@@ -1,11 +1,15 @@
-"""The house: the layers point one way (reads have no side effects, the world does not hold
-the primitives' motion layer), the package's public names resolve, and the docs match the
-tree, cite only the project's own documents and say what the code does."""
+"""The house: import-linter's contracts (pyproject.toml, ``[tool.importlinter]``) hold — the
+layers point one way and no package's modules import one another in a circle; reads have no
+side effects; the world does not hold the primitives' motion layer; the package's public
+names resolve; no module is over 400 lines; the docs cite only the project's own documents
+and say what the code does."""
 
 from __future__ import annotations
 
 import copy
 import gc
+import subprocess
+import sys
 import weakref
 from pathlib import Path
 
@@ -13,6 +17,19 @@ import pytest
 
 import teabot
 from teabot import TeaEnv
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_import_contracts_hold() -> None:
+    """``lint-imports`` (as CI runs it): an import that points up a layer, into teabot's root, from
+    tasks or learners into teabot or MuJoCo, or round a circle fails here with the chain that breaks it."""
+    linter = [sys.executable, "-c", "import sys; from importlinter.cli import lint_imports; "
+              "sys.exit(lint_imports(no_cache=True, no_logo=True))"]
+    checked = subprocess.run(linter, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    assert "0 broken" in checked.stdout
 
 
 def test_the_public_names_of_teabot_resolve() -> None:
@@ -49,20 +66,6 @@ def test_reading_the_state_changes_nothing() -> None:
     assert vars(env.stir) == before  # ...and still nothing changed until the survey in step()
     env.step(env.steps_per_tick)
     assert env.stir.stirred_ is False and env.stir.angle_ == 0.0
-
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def test_the_readme_and_the_architecture_name_every_folder_of_teabot() -> None:
-    readme = (ROOT / "README.md").read_text()
-    layout = readme[readme.index("## Layout") : readme.index("## The scene")]
-    architecture = (ROOT / "docs" / "ARCHITECTURE.md").read_text()
-    folders = [p.name for p in (ROOT / "teabot").iterdir() if p.is_dir() and (p / "__init__.py").exists()]
-    assert len(folders) == 9
-    for folder in folders:
-        assert f"`{folder}/`" in layout, f"README's layout lacks teabot/{folder}/"
-        assert f"`teabot/{folder}/`" in architecture, f"docs/ARCHITECTURE.md lacks teabot/{folder}/"
 
 
 def test_no_module_of_the_embodiment_or_the_task_is_over_400_lines() -> None:

@@ -23,16 +23,18 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
-import signal
 import sys
 import tempfile
 import time
 import traceback
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Sequence
 
 from teabot.run.interrupts import interruption, sigterm_as_interrupt
+from teabot.usage import (  # re-exported: the commands' exit codes and bad input live below the CLI
+    EXIT_BUG, EXIT_CODES, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_IO, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE,
+    UsageError, bad_input, comma_list, output_path, seed_value,
+)
 from teabot.versions import untested_mujoco, version_line
 
 # The modules that register the subcommands, in the order ``teabot --help`` lists them.
@@ -45,55 +47,11 @@ COMMAND_MODULES: tuple[str, ...] = (
     "teabot.cli.commands.experiment",
 )
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_IO, EXIT_BUG = 0, 1, 2, 3, 4
-EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM  # the shell's convention
-EXIT_CODES: dict[int, str] = {
-    EXIT_OK: "done",
-    EXIT_FAILED: "the physics said no: no tea, or an action failed",
-    EXIT_USAGE: "bad input (one line on stderr, nothing written)",
-    EXIT_IO: "an I/O failure: full disk, EIO, ... (one line naming the file)",
-    EXIT_BUG: "a bug in teabot (one line; the traceback in the log file it names, or on stderr with --debug)",
-    EXIT_INTERRUPTED: "interrupted by SIGINT (Ctrl-C); a run's report says so",
-    EXIT_TERMINATED: "terminated by SIGTERM, handled like SIGINT",
-}
-
-
-class UsageError(Exception):
-    """Bad input from the user: reported in one line, exit code 2."""
-
-
-@contextmanager
-def bad_input(*errors: type[Exception]) -> Iterator[None]:
-    """Inside: a ``ValueError`` (or one of ``errors``) raised by a library about the user's
-    input is a :class:`UsageError` with the same message. Wrap argument validation only."""
-    try:
-        yield
-    except errors or (ValueError,) as exc:
-        raise UsageError(str(exc)) from None
-
 
 def shown(text: str) -> str:
     """``text`` as it may be printed: itself when printable, else Python's escaped form (an id from a
     file could hold a newline or a terminal escape)."""
     return text if text.isprintable() else ascii(text)
-
-
-def seed_value(text: str) -> int:
-    """A ``--seed``: a whole number >= 0 (numpy's seeds are)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
-def output_path(text: str) -> Path:
-    """An ``--out`` value: any path but the empty one (which would mean the current folder)."""
-    if not text.strip():
-        raise argparse.ArgumentTypeError("must name a file or folder, got an empty path")
-    return Path(text)
 
 
 class OneLineParser(argparse.ArgumentParser):

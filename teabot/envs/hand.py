@@ -5,7 +5,7 @@ The primitives make a grasp firm by engaging the scene's weld when both fingers 
 only servo targets and finger gaps. So the hand applies the primitives' own rule to the
 commands and the measured fingers, every control tick, at the moments the primitives apply it:
 
-* **take** (the primitives' ``take``: close to :data:`~teabot.primitives.segments.CLOSED`,
+* **take** (the primitives' ``take``: close to :data:`~teabot.robot.grasp.CLOSED`,
   then engage if both fingers touch the prop): a close ends as ``ArmMotion.set_gripper`` ends
   it — the fingers *arrive* (within 1 mm of a CLOSED command), or they *stall* (3 ticks more
   than 1 mm short of the command without moving 0.1 mm; the command then goes to CLOSED for
@@ -26,7 +26,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from teabot.primitives.segments import CLOSED
 from teabot.robot import grasp
 from teabot.robot.motion.arm_motion import GAP_TOLERANCE, STALL_TICKS, STOPPED  # set_gripper's stall test
 from teabot.robot.model import ARMS, ArmIndex
@@ -65,7 +64,7 @@ class GraspRule:
         """Take what a hand pinches at the end of a close; lose what no finger touches any more."""
         for arm, index in self._index.items():
             command, gap = float(data.ctrl[index.gripper_actuator]), index.gripper_gap(data)
-            closed = command <= CLOSED + CLOSED_TOLERANCE
+            closed = command <= grasp.CLOSED + CLOSED_TOLERANCE
             arrived = closed and abs(gap - command) < GAP_TOLERANCE
             close_ended = (self._stall_seen[arm] and closed) or (arrived and not self._arrived[arm])
             lagging = abs(command - gap) > GAP_TOLERANCE

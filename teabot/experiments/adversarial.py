@@ -36,10 +36,10 @@ import argparse
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
+from teabot.usage import EXIT_OK, bad_input, comma_list, output_path
 from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
 from teabot.experiments.cells import Cell
 from teabot.experiments.sweep_cli import add_engine_arguments, add_source_arguments, run_tea_sweep
@@ -280,19 +280,12 @@ def summary(rows: Sequence[dict]) -> str:
     return "\n".join(lines)
 
 
-def _parse_list(text: str, convert: Callable[[str], Any], option: str) -> tuple[Any, ...]:
-    try:
-        return tuple(convert(part.strip()) for part in text.split(",") if part.strip())
-    except ValueError:
-        raise UsageError(f"{option} must be a comma-separated list, got {text!r}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     with bad_input():
         sweep = Sweep(seeds=args.seeds, k_step=args.k_step,
-                      hesitations=_parse_list(args.hesitation, float, "--hesitation"),
-                      spreads=_parse_list(args.spread, str, "--spread"), kind=args.kind,
-                      learners=_parse_list(args.learners, str, "--learners"))
+                      hesitations=comma_list(args.hesitation, float, "--hesitation"),
+                      spreads=comma_list(args.spread, str, "--spread"), kind=args.kind,
+                      learners=comma_list(args.learners, str, "--learners"))
     rows, written = run_tea_sweep(args, "adversarial", sweep, cells, fit_cell, study_design,
                                   (COLUMNS, SIM_COLUMNS, TIMING_COLUMNS), plot)
     print(summary(rows))

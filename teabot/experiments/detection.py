@@ -33,8 +33,7 @@ from pathlib import Path
 from typing import Any, Iterator, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli import EXIT_OK, bad_input, output_path
-from teabot.experiments.adversarial import _parse_list
+from teabot.usage import EXIT_OK, bad_input, comma_list, output_path
 from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
 from teabot.experiments.cells import Cell
 from teabot.experiments.sweep_cli import add_engine_arguments, add_source_arguments, run_tea_sweep
@@ -258,11 +257,11 @@ def summary(rows: Sequence[dict]) -> str:
 def run(args: argparse.Namespace) -> int:
     with bad_input():
         sweep = DetectionSweep(seeds=args.seeds, first_seed=args.first_seed,
-                               kinds=_parse_list(args.kinds, str, "--kinds"),
-                               spreads=_parse_list(args.spreads, str, "--spreads"),
-                               hesitations=_parse_list(args.hesitation, float, "--hesitation"),
-                               ks=_parse_list(args.k, int, "--k"), participants=args.participants,
-                               trials=args.trials, learners=_parse_list(args.learners, str, "--learners"))
+                               kinds=comma_list(args.kinds, str, "--kinds"),
+                               spreads=comma_list(args.spreads, str, "--spreads"),
+                               hesitations=comma_list(args.hesitation, float, "--hesitation"),
+                               ks=comma_list(args.k, int, "--k"), participants=args.participants,
+                               trials=args.trials, learners=comma_list(args.learners, str, "--learners"))
     rows, written = run_tea_sweep(args, "detection", sweep, cells, fit_cell, study_design,
                                   (COLUMNS, SIM_COLUMNS, TIMING_COLUMNS), plot)
     print(summary(rows))

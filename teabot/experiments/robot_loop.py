@@ -49,7 +49,7 @@ def code_version() -> str:
     import mink
     import mujoco
 
-    from teabot import ASSETS
+    from teabot.assets import ASSETS
 
     root = Path(__file__).resolve().parents[2]
     digest = hashlib.sha256(f"mujoco {mujoco.__version__} mink {getattr(mink, '__version__', '?')}".encode())

@@ -82,7 +82,7 @@ def run_tea_sweep(args: argparse.Namespace, experiment: str, sweep: Any, make_ce
     study × learner cells, with the robot each plan's closed-loop episode (``tea_made``), then the final
     files at once: ``results.csv`` (``columns[0]``, or ``columns[1]`` with the robot), ``timings.csv``
     (``columns[2]``) and ``<experiment>.png``. ``design_of(*cell.args[1:-2])`` is a cell's study."""
-    from teabot.cli import bad_input
+    from teabot.usage import bad_input
     from teabot.run.output import check_writable_folder, csv_writer, write_results
 
     symbolic_columns, sim_columns, timing_columns = columns

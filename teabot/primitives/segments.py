@@ -48,8 +48,7 @@ VIA_TOLERANCE, PLACE_TOLERANCE = 0.012, 0.004
 # carefully at what they are about to touch).
 PRECISE_NOISE = 0.3
 WORK_POSE_TOLERANCE = 0.05  # rad: an arm further than this from "work" is brought there first
-# Finger gaps (m): closed on an object is whatever the object allows.
-CLOSED = 0.0
+CLOSED = grasp.CLOSED  # the finger-gap command that closes the hand (the primitives' own name for it)
 
 
 # A retry draws the k-th of these multiples of a primitive's variation step (the first

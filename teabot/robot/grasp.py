@@ -27,6 +27,11 @@ import numpy as np
 
 from teabot.robot.model import check_arm, finger_joint_names
 
+# The finger-gap command (m) that closes a hand: on an object, the object stops the fingers.
+# The primitives' grasp closes to it, and the control-level grasp assist (teabot.envs.hand)
+# reads a close from it.
+CLOSED = 0.0
+
 # (model id, tree) -> the sleep policy a held prop's tree had before the grasp.
 _sleep_policy: dict[tuple[int, int], int] = {}
 

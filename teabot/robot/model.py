@@ -15,7 +15,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from teabot import ASSETS
+from teabot.assets import ASSETS
 
 __all__ = [
     "ARMS", "CHAIN", "FINGER_SPEED", "FINGER_TRAVEL", "GRIPPER_MAX_FORCE", "GRIPPER_MAX_GAP", "JOINT_SPEED",

@@ -22,74 +22,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-from tasks import KINDS, SOURCES, SPREADS
-from teabot.run.interrupts import Progress, interruption, write_interrupted_report
+from teabot.run.config import ConfigError, RunConfig  # noqa: F401 - re-exported: run_tea's API names them here
+from teabot.run.interrupts import interruption
 
 Echo = Callable[[str], None]  # where the progress lines go (``print`` by default, ``None``: nowhere)
 _print = functools.partial(print, flush=True)
-
-
-class ConfigError(ValueError):
-    """A bad :class:`RunConfig` field: ``field`` names it, ``problem`` says what is wrong with it."""
-
-    def __init__(self, field: str, problem: str) -> None:
-        super().__init__(f"{field} {problem}")
-        self.field = field
-        self.problem = problem
-
-
-@dataclass(frozen=True)
-class RunConfig:
-    """One run. ``adversarial=None`` is a third of the ``participants × trials`` demonstrations;
-    ``trusted=None`` is R-MaxEnt's M = D − K (``"auto"`` estimates it); ``out=None`` writes no
-    files. An impossible value raises :class:`ConfigError` (a ``ValueError``) naming the field."""
-
-    seed: int = 0
-    participants: int = 3
-    trials: int = 12
-    adversarial: int | None = None
-    kind: str = "missing"
-    spread: str = "random"
-    learner: str = "rmaxent"
-    trusted: int | str | None = None
-    source: str = "symbolic"
-    max_attempts: int = 3
-    out: Path | None = None
-    record: bool = True
-
-    def __post_init__(self) -> None:
-        from teabot.run.learning import LEARNERS, TAKES_M, is_plugin, make_learner  # noqa: PLC0415 - loaded for a run
-
-        if self.seed < 0:
-            raise ConfigError("seed", f"must be >= 0, got {self.seed}")
-        for name in ("participants", "trials", "max_attempts"):
-            if getattr(self, name) < 1:
-                raise ConfigError(name, f"must be >= 1, got {getattr(self, name)}")
-        if is_plugin(self.learner):
-            try:
-                make_learner(self.learner, n_trusted="auto", seed=0)  # imports it, calls it once, checks the result
-            except ValueError as exc:
-                raise ConfigError("learner", str(exc)) from None
-        for name, known in (("kind", KINDS), ("spread", SPREADS), ("source", SOURCES),
-                            ("learner", LEARNERS if not is_plugin(self.learner) else (self.learner,))):
-            if getattr(self, name) not in known:
-                raise ConfigError(name, f"must be one of {', '.join(known)}, got {getattr(self, name)!r}")
-        n_demos = self.participants * self.trials
-        adversarial = round(n_demos / 3) if self.adversarial is None else self.adversarial
-        if not 0 <= adversarial <= n_demos:
-            raise ConfigError("adversarial", f"{adversarial}: the study has {n_demos} demonstrations, K must be in 0..{n_demos}")
-        object.__setattr__(self, "adversarial", adversarial)
-        if self.trusted is None:
-            object.__setattr__(self, "trusted", max(n_demos - adversarial, 1))
-        elif self.learner not in TAKES_M and not is_plugin(self.learner):
-            raise ConfigError("trusted", f"is for the learners given M ({', '.join(TAKES_M)}, plug-ins); "
-                                         f"the {self.learner} learner weighs the demonstrations itself")
-        elif self.trusted != "auto" and not (isinstance(self.trusted, int) and 1 <= self.trusted <= n_demos):
-            raise ConfigError("trusted", f"{self.trusted}: must be in 1..{n_demos} (the number of demonstrations)")
-
-    @property
-    def n_demos(self) -> int:
-        return self.participants * self.trials
 
 
 class Stopwatch:
@@ -340,6 +277,58 @@ def log_learned(recorder: Any, learned: Learned, demos: list[Any]) -> Callable[[
                          actions=[list(d.actions) for d in demos], threshold=TRUST_THRESHOLD)
     recorder.log_plan(learned.plan, learned.plan_makes_tea, EMPTY_CUP)
     return recorder.deciding(learned.policy, learned.probabilities)
+
+
+@dataclass
+class Progress:
+    """What a run has done so far: what a report says when the run is interrupted."""
+
+    demos: list[Any] | None = None
+    learned: Learned | None = None
+    steps: list[Any] = field(default_factory=list)  # the executed steps (ExecutedStep)
+    recorder: Any = None
+    cleared: bool = False  # the out folder has been cleared of an earlier run's files
+    reserve: Any = None  # teabot.run.output.SpaceReserve: room kept for the report
+
+    def release(self) -> None:
+        """Give back the room kept for the report (just before it is written)."""
+        if self.reserve is not None:
+            self.reserve.release()
+
+
+def write_interrupted_report(config: RunConfig, progress: Progress, clock: Stopwatch, signal_name: str, say: Echo) -> None:
+    """``report.json`` of a run stopped by ``signal_name``: ``success`` false, ``interrupted`` the signal,
+    whatever was done (the demonstrations' labels, the weights, the executed steps) and the partial
+    recording. The recorder has already closed (its ``with`` block ended) with the file kept as ``.partial``."""
+    if config.out is None:
+        return
+    from teabot.run.closed_loop import ClosedLoopEpisode
+    from teabot.run.output import clear_previous_run, write_report
+
+    if progress.recorder is not None and not progress.recorder.closed:  # stopped before its ``with`` began
+        progress.recorder.close(complete=False)
+    progress.release()
+    if not progress.cleared:  # stopped before the episode began: no earlier run's files beside this report
+        config.out.mkdir(parents=True, exist_ok=True)
+        clear_previous_run(config.out)
+    stop_reason = f"interrupted by {signal_name}"
+    steps = progress.steps
+    final = tuple(steps[-1].outcome.state_after) if steps else ()
+    episode = ClosedLoopEpisode(steps=list(steps), final_state=final, success=False, stop_reason=stop_reason)
+    if progress.demos is not None and progress.learned is not None:
+        report = build_report(config, progress.demos, progress.learned, episode, progress.recorder, clock, signal_name)
+    else:
+        report = {"success": False, "stop_reason": stop_reason, "executed": [], "seed": config.seed,
+                  "learner": config.learner, "recording": None,
+                  "timings": {name: round(value, 4) for name, value in clock.seconds.items()}}
+    partial = config.out / "episode.rrd.partial"
+    if report.get("recording") is None and progress.cleared and partial.exists():  # stopped while the recorder opened
+        from teabot.recording.closing import RecordingStatus
+
+        report["recording"] = RecordingStatus(partial, complete=False, interrupted=signal_name).to_dict()
+    report["interrupted"] = signal_name
+    write_report(config.out, report)
+    say(f"INTERRUPTED ({signal_name}) after {len(steps)} actions; report: {config.out / 'report.json'}")
 
 
 def build_report(

@@ -23,7 +23,7 @@ from typing import Iterator, Mapping
 
 import mujoco
 
-from teabot import ASSETS
+from teabot.assets import ASSETS
 
 from teabot.world.layout import XY
 from teabot.robot.model import ARMS, gripper_body_name

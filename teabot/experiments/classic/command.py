@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import argparse
 
-from teabot.cli import EXIT_OK, UsageError, bad_input, output_path
+from teabot.usage import EXIT_OK, UsageError, bad_input, output_path
 from teabot.experiments.sweep_cli import add_engine_arguments, engine_of, finish, open_journal, run_sweep
 from teabot.run.output import check_writable_folder, csv_writer, write_results
 

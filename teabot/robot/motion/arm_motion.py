@@ -21,7 +21,7 @@ import numpy as np
 
 from teabot import robot
 from teabot.robot.motion.path import CartesianPath
-from teabot.robot.motion.servo import REASONS, MoveResult, ServoLoop, SteppableEnv, Target, _check_positive
+from teabot.robot.motion.servo import REASONS, MoveResult, ServoLoop, SteppableEnv, Target, check_positive
 
 __all__ = ["REASONS", "ArmMotion", "MoveResult", "SteppableEnv"]
 
@@ -90,7 +90,7 @@ class ArmMotion(ServoLoop):
         straight path, all timed to arrive together. Arms not listed hold their pose."""
         if not targets:
             raise ValueError("move_tcps needs at least one arm's target")
-        _check_positive(max_speed=max_speed, tolerance=tolerance, angle_tolerance=angle_tolerance, timeout=timeout)
+        check_positive(max_speed=max_speed, tolerance=tolerance, angle_tolerance=angle_tolerance, timeout=timeout)
         self._sync_reference()
         self._place_obstacles()
         self.ik.hold_targets()
@@ -112,7 +112,7 @@ class ArmMotion(ServoLoop):
                   *, tolerance: float = 0.005, angle_tolerance: float = 0.05) -> bool:
         """Whether the IK can bring the arm's TCP to the pose from the current configuration
         (joint limits and collision avoidance included), without stepping the physics."""
-        _check_positive(tolerance=tolerance, angle_tolerance=angle_tolerance)
+        check_positive(tolerance=tolerance, angle_tolerance=angle_tolerance)
         self._sync_reference()
         self._place_obstacles()
         self.ik.hold_targets()
@@ -142,7 +142,7 @@ class ArmMotion(ServoLoop):
             raise ValueError(f"gripper gap must be in [0, {robot.GRIPPER_MAX_GAP}] m, got {gap}")
         if not 0.0 < force <= robot.GRIPPER_MAX_FORCE:
             raise ValueError(f"gripper force must be in (0, {robot.GRIPPER_MAX_FORCE}] N, got {force}")
-        _check_positive(timeout=timeout)
+        check_positive(timeout=timeout)
         index = self._index(arm)
         data = self.env.data
         self.env.model.actuator_forcerange[index.gripper_actuator] = (-force, force)

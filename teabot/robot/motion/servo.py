@@ -69,7 +69,7 @@ class MoveResult:
 Target = tuple[np.ndarray, np.ndarray | None]  # (position (3,), orientation quaternion / matrix or None)
 
 
-def _check_positive(**values: float | None) -> None:
+def check_positive(**values: float | None) -> None:
     """Raise ValueError naming the first given (not None) value that is not a positive number."""
     for name, value in values.items():
         if value is not None and not (math.isfinite(value) and value > 0):
@@ -161,7 +161,7 @@ class ServoLoop:
 
     def _move_joints(self, targets: Mapping[str, np.ndarray], speed_scale: float | None, tolerance: float,
                      timeout: float | None) -> MoveResult:
-        _check_positive(speed_scale=speed_scale, tolerance=tolerance, timeout=timeout)
+        check_positive(speed_scale=speed_scale, tolerance=tolerance, timeout=timeout)
         goals = {}
         for arm, q in targets.items():
             index, q = self._index(arm), np.asarray(q, dtype=float)
