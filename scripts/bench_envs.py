@@ -32,6 +32,7 @@ import numpy as np
 import teabot  # noqa: F401 - registers the ids
 from tasks.task import ACTION_INDEX
 from teabot import TeaEnv
+from teabot.primitives import Robot
 from teabot.envs import dm
 from teabot.envs.hand import GraspRule
 from teabot.envs.scripted import script_episode
@@ -74,6 +75,7 @@ def control_ways(commands: np.ndarray) -> dict[str, Way]:
 
 def task_ways() -> dict[str, Way]:
     tea = TeaEnv(seed=SEED)
+    Robot(tea)  # tea.execute performs through it
     gym_env = gym.make("teabot/Tea-v0")
     return {
         "TeaEnv direct": (lambda: tea.reset(SEED), lambda i: tea.execute(ORACLE[i])),

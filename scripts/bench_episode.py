@@ -28,6 +28,7 @@ import numpy as np
 
 from tasks.task import TEA_MADE
 from teabot import TeaEnv
+from teabot.primitives import Robot
 from teabot.primitives.noise import DEFAULT_NOISE_SCALE
 
 EPISODE = ("switch_kettle", "add_teabag", "add_water", "add_milk", "add_sugar", "stir")
@@ -85,7 +86,8 @@ def run(seed: int, noise: float, sleep: bool) -> tuple[bool, float, Timing, Timi
     log = TickLog()
     env.add_observer(log)
     wall_start, cpu_start = time.perf_counter(), time.process_time()
-    outcomes = [env.execute(action, noise=noise) for action in EPISODE]
+    robot = Robot(env)
+    outcomes = [robot.execute(action, noise=noise) for action in EPISODE]
     episode = Timing.since(wall_start, cpu_start)
     success = all(outcome.ok for outcome in outcomes) and env.state() == TEA_MADE
     raw, replay_qpos = replay(seed, sleep, log)

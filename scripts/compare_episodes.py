@@ -74,11 +74,13 @@ def run_pipeline(seed: int) -> dict[str, Any]:
 def run_execute(seed: int) -> dict[str, Any]:
     """``teabot execute --actions <the six> --seed S --noise 1`` without files."""
     from teabot import TeaEnv
+    from teabot.primitives import Robot
 
     env = TeaEnv(seed=seed)
+    robot = Robot(env)
     executed = []
     for action in EPISODE:
-        outcome = env.execute(action, noise=1.0)
+        outcome = robot.execute(action, noise=1.0)
         executed.append({"action": action, **outcome.to_dict()})
     return {
         "executed": executed,

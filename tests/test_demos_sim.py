@@ -122,10 +122,12 @@ def _move_body_far_away(env: Any, body: str) -> None:
 
 
 def test_a_short_demonstration_records_the_physics_and_a_failure_as_it_happened() -> None:
+    from teabot.primitives import Robot
     from teabot.world.env import TeaEnv
 
     trial = dataclasses.replace(first_trial(), actions=("switch_kettle", "add_teabag"), label="adversarial")
     env = TeaEnv(seed=trial.seed)
+    Robot(env)  # the spy's env.execute performs through it
     _move_body_far_away(env, "teabag")  # add_teabag cannot succeed now
     spy = Spy(env)
     demo = record_demonstration(spy, trial)

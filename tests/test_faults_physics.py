@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from tasks.task import ACTION_BIT, ACTIONS, BIT_INDEX
+from teabot.primitives import Robot
 from teabot.primitives.outcome import REASONS
 from teabot.primitives.pour import where_the_liquid_is
 from teabot.primitives.sanity import FALLEN_TILT, STANDING, tilt, warning_counts
@@ -46,6 +47,7 @@ def empty_kettle(env: TeaEnv) -> None:
 
 def test_a_second_pour_from_an_emptied_kettle_is_nothing_poured_though_the_bit_is_set() -> None:
     env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
     assert env.execute("switch_kettle").ok and env.execute("add_water").ok
     in_cup, in_kettle = (int(mask.sum()) for mask in where_the_liquid_is(env, "kettle"))
     assert in_kettle < env.readout.min_water  # the first pour left less than a pour moves
@@ -58,6 +60,7 @@ def test_a_second_pour_from_an_emptied_kettle_is_nothing_poured_though_the_bit_i
 
 def test_an_empty_kettle_switched_on_heats_nothing() -> None:
     env = TeaEnv(seed=1)
+    Robot(env)  # env.execute performs through it
     empty_kettle(env)
     outcome = env.execute("switch_kettle")
     assert not outcome.ok and outcome.reason == "kettle_empty"
@@ -68,6 +71,7 @@ def test_an_empty_kettle_switched_on_heats_nothing() -> None:
 
 def test_a_kettle_that_runs_dry_while_heating_switches_off() -> None:
     env = TeaEnv(seed=2)
+    Robot(env)  # env.execute performs through it
     env.kettle.on_ = True  # as if switched on
     empty_kettle(env)
     env.step(100)
@@ -79,6 +83,7 @@ def test_a_kettle_that_runs_dry_while_heating_switches_off() -> None:
                                           ("milk_jug", "add_milk")])
 def test_an_action_whose_prop_lies_on_its_side_says_so_and_does_not_push_into_it(body: str, action: str) -> None:
     env = TeaEnv(seed=3)
+    Robot(env)  # env.execute performs through it
     knock_over(env, body, (1.0, 0.0, 0.0) if body == "cup" else (0.0, 1.0, 0.0))
     where = env.data.body(body).xpos.copy()
     outcome = env.execute(action)
@@ -103,6 +108,7 @@ def test_an_action_that_knocks_the_cup_over_has_failed_whatever_it_reported(monk
 
     monkeypatch.setitem(primitives.PRIMITIVES, "add_sugar", ("l", shove_the_cup))
     env = TeaEnv(seed=5)
+    Robot(env)  # env.execute performs through it
     outcome = env.execute("add_sugar")
     assert tilt(env, "cup") > FALLEN_TILT  # the physics shows it on its side
     assert not outcome.ok and outcome.reason == "knocked_over", outcome
@@ -111,6 +117,7 @@ def test_an_action_that_knocks_the_cup_over_has_failed_whatever_it_reported(monk
 
 def test_a_nan_servo_target_fails_the_action_as_unstable_before_it_moves_and_ends_the_loop() -> None:
     env = TeaEnv(seed=4)
+    Robot(env)  # env.execute performs through it
     env.data.ctrl[0] = float("nan")
     outcome = env.execute("switch_kettle")
     assert not outcome.ok and outcome.reason == "unstable" and outcome.detail.startswith("ctrl[0] is nan")
@@ -124,6 +131,7 @@ def test_mujoco_warnings_during_an_action_fail_it_as_unstable() -> None:
     """A velocity blown up mid-action (MuJoCo warns mjWARN_BADQACC or _BADQVEL and resets the state):
     whatever the primitive then reports, the outcome is ``unstable``, naming the warning."""
     env = TeaEnv(seed=4)
+    Robot(env)  # env.execute performs through it
     cube = env.joint_dof_address(env.model.joint(env.model.body("sugar_cube_0").jntadr[0]).name)
 
     def blow_up(env: TeaEnv) -> None:
@@ -140,6 +148,7 @@ def _random_actions(n: int, seed: int) -> None:
     """``n`` random actions with noise on one scene: every outcome agrees with the physics."""
     rng = np.random.default_rng(seed)
     env = TeaEnv(seed=seed)
+    Robot(env)  # env.execute performs through it
     for action in rng.choice(ACTIONS, size=n):
         warnings = warning_counts(env)
         outcome = env.execute(str(action), noise=1.0)

@@ -1,6 +1,6 @@
 """The house: import-linter's contracts (pyproject.toml, ``[tool.importlinter]``) hold — the
 layers point one way and no package's modules import one another in a circle; reads have no
-side effects; the world does not hold the primitives' motion layer; the package's public
+side effects; the robot owns its motion layer and the scene knows it only as its actor; the package's public
 names resolve; no module is over 400 lines; the docs cite only the project's own documents
 and say what the code does."""
 
@@ -38,17 +38,27 @@ def test_the_public_names_of_teabot_resolve() -> None:
     assert (teabot.ASSETS / "yumi.xml").is_file()
 
 
-def test_the_motion_layer_is_not_the_environments_and_goes_with_it() -> None:
-    from teabot.primitives import _MOTIONS, motion_for
+def test_the_robot_owns_its_motion_and_goes_with_its_scene() -> None:
+    """One motion layer per robot, built at its first action and resumed after; the scene knows the
+    robot only as its actor; a reset forgets the failed attempts, not the motion; both go together."""
+    from teabot.primitives import Robot
 
     env = TeaEnv(seed=0)
-    motion = motion_for(env)
-    assert motion_for(env) is motion  # one per environment, resumed per action
+    with pytest.raises(RuntimeError, match="no robot acts in this TeaEnv"):
+        env.execute("do_nothing")
+    robot = Robot(env)
+    assert env.actor is robot and robot.motion is None
+    assert env.execute("do_nothing").ok
+    motion = robot.motion
+    assert motion is not None and robot.motion_for_action() is motion
     assert not any(value is motion for value in vars(env).values())
+    robot.failures()[((0,) * 6, "stir")] = 1
+    env.reset(0)
+    assert robot.failures() == {} and robot.motion is motion
     alive = weakref.ref(env)
-    del env, motion
+    del env, robot, motion
     gc.collect()
-    assert alive() is None and len(_MOTIONS) == 0
+    assert alive() is None
 
 
 def test_reading_the_state_changes_nothing() -> None:

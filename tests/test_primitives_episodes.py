@@ -14,6 +14,7 @@ import pytest
 
 from tasks.task import INGREDIENT_ACTIONS, TEA_MADE, transition
 from teabot.world.env import TeaEnv
+from teabot.primitives import Robot
 from teabot.primitives.noise import DEFAULT_NOISE_SCALE
 from teabot.state.readout import particle_bodies
 
@@ -30,6 +31,7 @@ def correct_orders() -> list[tuple[str, ...]]:
 
 def run_episode(seed: int, actions: tuple[str, ...], noise: float = DEFAULT_NOISE_SCALE) -> tuple[TeaEnv, list]:
     env = TeaEnv(seed=seed)
+    Robot(env)  # env.execute performs through it
     return env, [env.execute(action, noise=noise) for action in actions]
 
 
@@ -57,6 +59,7 @@ def test_a_correct_order_makes_hot_tea(seed: int, order: tuple[str, ...]) -> Non
 
 def test_water_poured_before_the_boil_is_cold() -> None:
     env = TeaEnv(seed=2)
+    Robot(env)  # env.execute performs through it
     outcome = env.execute("add_water", noise=DEFAULT_NOISE_SCALE)
     assert outcome.ok, outcome.reason
     assert outcome.state_after == (0, 1, 0, 0, 0, 0)
@@ -65,6 +68,7 @@ def test_water_poured_before_the_boil_is_cold() -> None:
 
 def test_do_nothing_changes_nothing() -> None:
     env = TeaEnv(seed=3)
+    Robot(env)  # env.execute performs through it
     env.execute("do_nothing")  # the props settle on the table
     qpos = env.data.qpos.copy()
     outcome = env.execute("do_nothing", noise=DEFAULT_NOISE_SCALE)
@@ -82,6 +86,7 @@ def _shift_free_bodies(env: TeaEnv, bodies: list[str] | np.ndarray, offset: np.n
 
 def test_a_jug_out_of_reach_fails_and_pours_nothing() -> None:
     env = TeaEnv(seed=4)
+    Robot(env)  # env.execute performs through it
     jug_and_milk = ["milk_jug", *particle_bodies(env.model, "milk_")]
     _shift_free_bodies(env, jug_and_milk, np.array([0.35, 0.30, 0.0]))  # on the table, 0.9 m from the shoulder
     env.step(50)
@@ -93,6 +98,7 @@ def test_a_jug_out_of_reach_fails_and_pours_nothing() -> None:
 
 def test_an_empty_jug_pours_no_milk() -> None:
     env = TeaEnv(seed=5)
+    Robot(env)  # env.execute performs through it
     milk = particle_bodies(env.model, "milk_")
     for i, particle in enumerate(milk):  # out of the jug, in a row at the far edge of the table
         adr = env.model.jnt_qposadr[env.model.body_jntadr[particle]]
@@ -105,6 +111,7 @@ def test_an_empty_jug_pours_no_milk() -> None:
 
 def test_a_sugar_cube_let_go_in_the_cup_stays_there() -> None:
     env = TeaEnv(seed=6)
+    Robot(env)  # env.execute performs through it
     outcome = env.execute("add_sugar", noise=DEFAULT_NOISE_SCALE)
     assert outcome.ok, outcome.reason
     welds = [e for e in range(env.model.neq) if env.model.equality(e).name.startswith("grasp_")]

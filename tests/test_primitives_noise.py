@@ -9,6 +9,7 @@ import pytest
 
 from teabot.robot import grasp
 from teabot.world.env import TeaEnv
+from teabot.primitives import Robot
 from teabot.primitives.noise import CLIP_SIGMAS, MotionNoise
 
 
@@ -40,6 +41,7 @@ def test_a_bad_scale_is_refused(scale: float) -> None:
 
 def test_the_weld_engages_only_when_both_fingers_touch() -> None:
     env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
     assert not grasp.pinched(env.model, env.data, "r", "kettle")
     assert not grasp.engage(env.model, env.data, "r", "kettle")
     assert not grasp.is_held(env.model, env.data, "r", "kettle")
@@ -50,6 +52,7 @@ def test_the_weld_does_not_engage_on_one_finger(fingers_touching: tuple[int, ...
     """With the contacts read as one finger on the kettle, no weld; with both, the weld engages
     at the current relative pose (nothing jumps)."""
     env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
     fingers = grasp.finger_geoms(env.model, "r")
     real_touches = grasp.touches
 
@@ -72,6 +75,7 @@ def test_the_weld_does_not_engage_on_one_finger(fingers_touching: tuple[int, ...
 @pytest.mark.parametrize("action, noise", [("brew", None), ("stir", -1.0)])
 def test_execute_refuses_bad_input_before_moving(action: str, noise: float | None) -> None:
     env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
     with pytest.raises(ValueError):
         env.execute(action, noise=noise)
     assert env.sim_time == 0.0

@@ -96,7 +96,7 @@ def test_an_arm_brushing_the_spoon_mid_pour_backs_out_and_the_episode_goes_on(mo
     # 4.2): a brush that does not hang on a millimetre of trajectory. Recovery leaves that
     # contact (a motion that starts in it is not stopped by it), tilts the jug back, sets it
     # down and goes home: the next action starts, and none fails on that contact again.
-    monkeypatch.setattr(primitives, "IK_OBSTACLES", ())
+    monkeypatch.setattr("teabot.primitives.robot.IK_OBSTACLES", ())  # the motion layer is built with them
     monkeypatch.setitem(pour.POUR_HEADING, "l", math.radians(120.0))
     env = TeaEnv(seed=25, jitter=0.0, positions={"spoon": (0.25, 0.19)})
     episode = run_checked(env)
@@ -191,7 +191,8 @@ def test_a_retry_draws_another_approach():
 
     env = TeaEnv(seed=0)
     assert sugar_cube_to_take(env, 0) != sugar_cube_to_take(env, 1) != sugar_cube_to_take(env, 2)
-    hand = primitives.Hand(env, primitives.motion_for(env), "l", primitives.as_noise(None, env.rng), variant=1)
+    motion = primitives.Robot(env).motion_for_action()
+    hand = primitives.Hand(env, motion, "l", primitives.as_noise(None, env.rng), variant=1)
     assert hand.vary(1.0) == 1.0 and primitives.Hand(env, hand.motion, "l", hand.noise).vary(1.0) == 0.0
 
 

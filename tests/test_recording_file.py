@@ -36,15 +36,17 @@ def verify(path: Path) -> subprocess.CompletedProcess[str]:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Recorder, object]:
     """Two seconds of settling, then the kettle switched on and boiled, recorded."""
+    from teabot.primitives import Robot
     from teabot.world.env import TeaEnv
 
     path = tmp_path_factory.mktemp("recording") / "kettle.rrd"
     env = TeaEnv(seed=0)
+    robot = Robot(env)  # the recorder draws its motion layer's IK targets
     with Recorder(path, env, camera_hz=5.0) as recorder:
         recorder.log_weights(["p1-t01", "p1-t02"], [1.0, 0.0], flagged=["p1-t02"], labels=["correct", "adversarial"])
         env.step(100)
         recorder.action_started("switch_kettle")
-        outcome = env.execute("switch_kettle")
+        outcome = robot.execute("switch_kettle")
         recorder.action_finished("switch_kettle", outcome)
     assert outcome.ok, outcome
     return path, recorder, env

@@ -1,6 +1,6 @@
 """What must hold for an action's outcome to be believed: the props stand, the physics is sound.
 
-Two checks that :func:`teabot.primitives.execute` makes around every primitive, whatever it
+Two checks that :meth:`teabot.primitives.Robot.execute` makes around every primitive, whatever it
 reports of itself:
 
 - **Knocked over.** A prop whose z axis is more than :data:`FALLEN_TILT` from the vertical

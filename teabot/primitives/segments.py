@@ -12,7 +12,7 @@ segment starts. A held object's pose follows from the TCP's by the grasp offset
 pose ``T*`` means moving the TCP to ``T* T_tcp_obj^-1``.
 
 A segment that fails physically raises :class:`ActionFailed` with one of the reasons of
-:mod:`teabot.primitives.outcome`; :func:`teabot.primitives.execute` turns it into an outcome
+:mod:`teabot.primitives.outcome`; :meth:`teabot.primitives.Robot.execute` turns it into an outcome
 after :func:`teabot.primitives.recovery.recover` has brought the robot back to a state the next action can start from:
 out of the contacts it is in, what it holds set down upright where it was taken, the hand
 open, the arm in the "work" pose (or, when that cannot be done, an outcome ``stuck``).

@@ -16,8 +16,8 @@ Sampled with the body poses (:class:`MotionLanes.sample`) and sent with them in 
   and ``robot/tracking_error/{left,right}``: commanded minus measured (rad), which the
   lead makes zero on average while a joint moves steadily.
 
-The IK target and the goals are read off the motion layer the primitives drive the
-environment with (:func:`teabot.primitives.motion_of`); before the first action there is none.
+The IK target and the goals are read off the motion layer of the robot acting in the scene
+(``env.actor``, a :class:`teabot.primitives.Robot`: its ``motion``); before its first action there is none.
 """
 
 from __future__ import annotations
@@ -70,9 +70,6 @@ class MotionLanes:
         self.last_target: dict[str, np.ndarray] = {}  # across sends, so a batch never repeats an unmoved target
         self.samples = 0
         self.next_trail = 0.0
-        from teabot.primitives import motion_of  # the primitives know which motion layer drives the env
-
-        self.motion_of = motion_of
 
     def start_action(self, t: float) -> None:
         """A new action: its trails and waypoints start afresh (logged at once, so the last one clears)."""
@@ -106,7 +103,7 @@ class MotionLanes:
 
     def _sample_motion(self, t: float) -> None:
         """The IK targets and the move goals (every :data:`TRAIL_EVERY` samples)."""
-        motion = self.motion_of(self.env)
+        motion = getattr(self.env.actor, "motion", None)  # None: no robot yet, or one that has not moved
         if motion is None:
             return
         for arm in self.arms:

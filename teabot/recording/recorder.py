@@ -75,6 +75,9 @@ class RecordableEnv(Protocol):
     @property
     def sim_time(self) -> float: ...
 
+    @property
+    def actor(self) -> Any: ...  # the robot acting in the scene: its ``motion`` feeds the IK lanes
+
     def add_observer(self, callback: Any) -> None: ...
 
     def remove_observer(self, callback: Any) -> None: ...

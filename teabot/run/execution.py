@@ -3,7 +3,9 @@
 ``teabot execute``, the closed loop (:mod:`teabot.run.closed_loop`) and the demonstrations
 performed by the robot (:mod:`teabot.run.sim_demonstrations`) all run actions the same
 way: tell the listener (the Rerun recorder, when there is one) that the action starts,
-``env.execute`` it, tell the listener how it ended.
+``env.execute`` it, tell the listener how it ended. A ``TeaEnv`` executes through the robot
+acting in it (``env.actor``); one that has none yet gets its :class:`teabot.primitives.Robot`
+here, so every runner takes a plain ``TeaEnv``.
 """
 
 from __future__ import annotations
@@ -34,6 +36,10 @@ def execute_action(
 ) -> Any:
     """``env.execute(action, noise)``, the listener told before and after; returns the outcome
     (a :class:`teabot.primitives.outcome.Outcome`)."""
+    if getattr(env, "actor", False) is None:  # a TeaEnv with no robot yet (a stand-in executes itself)
+        from teabot.primitives import Robot
+
+        Robot(env)  # type: ignore[arg-type]
     if listener is not None:
         listener.action_started(action, attempt)
     outcome = env.execute(action, noise=noise)

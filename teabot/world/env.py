@@ -11,7 +11,7 @@ the physics by :meth:`TeaEnv.state` (:mod:`teabot.state.readout`).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Protocol
 
 import mujoco
 import numpy as np
@@ -23,8 +23,13 @@ from teabot.state.readout import Contents, CupReadout
 from teabot.world.scene import build_scene
 from teabot.state.stirring import StirTracker
 
-if TYPE_CHECKING:
-    from teabot.primitives.outcome import Outcome
+
+
+class Actor(Protocol):
+    """Whoever performs the task actions in a scene (``teabot.primitives.Robot``, which binds itself
+    to it): the world knows it only by this, and needs nothing of the primitives."""
+
+    def execute(self, action: str, noise: Any = None) -> Any: ...
 
 CONTROL_DT = 0.02  # s of simulated time per control tick
 # The survey of where things are (cup contents, water in the kettle, the spoon tip), which the
@@ -92,6 +97,8 @@ class TeaEnv:
         self.stir = StirTracker()
         self._button_qpos = self.joint_qpos_address(KETTLE_BUTTON_JOINT)
         self._observers: list[Callable[[TeaEnv], None]] = []
+        self._actor: Actor | None = None
+        self.resets = 0  # how many times the scene was reset (construction is the first)
         self.reset(seed)
 
     # -- episode -----------------------------------------------------------------------
@@ -100,6 +107,7 @@ class TeaEnv:
 
         ``seed`` reseeds ``rng`` (``None`` draws a fresh seed from the OS).
         """
+        self.resets += 1
         self.rng = np.random.default_rng(seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._robot_key)
         for name, (dx, dy) in sample_offsets(self.rng, self.options.jitter).items():
@@ -180,11 +188,22 @@ class TeaEnv:
             return None
         return float(self.water_temperatures.temperatures_[in_cup].mean())
 
-    def execute(self, action: str, noise: Any = None) -> Outcome:
-        """Perform a task action with the robot (delegates to ``teabot.primitives.execute``)."""
-        from teabot.primitives import execute  # lazily: the primitives import this module
+    def bind_actor(self, actor: Actor) -> None:
+        """Let ``actor`` perform what :meth:`execute` is asked (``Robot(env)`` binds itself)."""
+        self._actor = actor
 
-        return execute(self, action, noise)
+    @property
+    def actor(self) -> Actor | None:
+        """The robot acting in this scene (``None`` until one is made)."""
+        return self._actor
+
+    def execute(self, action: str, noise: Any = None) -> Any:
+        """Perform a task action with the robot bound to this scene (``teabot.primitives.Robot``) and
+        return its ``Outcome``. Without one, a ``RuntimeError`` says how to make it."""
+        if self._actor is None:
+            raise RuntimeError("no robot acts in this TeaEnv: make one with teabot.primitives.Robot(env), "
+                               "then call robot.execute(action) (or env.execute(action))")
+        return self._actor.execute(action, noise)
 
     # -- lookup helpers ----------------------------------------------------------------
     def body_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
