@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate requirements.lock: the exact version of every package, transitively, that
-# `pip install -c requirements.lock -e '.[test]'` installs (the README's commands and .ci/run).
+# `pip install -c requirements.lock -e '.[EXTRAS]'` installs (the README's commands and .ci/run),
+# for every extra (test, ray, docs).
 #
 # uv's resolver (`uv pip compile`) reads the ranges in pyproject.toml and writes one lock for
 # every platform (--universal: markers instead of a lock per machine), in seconds; uv is a
@@ -14,7 +15,7 @@ cd "$(dirname "$0")/.."
 tools="$(mktemp -d)"
 trap 'rm -rf "$tools"' EXIT
 python3 -m venv "$tools" && "$tools/bin/pip" install -q uv
-"$tools/bin/uv" pip compile pyproject.toml --extra test --extra ray --universal --python-version 3.11 \
+"$tools/bin/uv" pip compile pyproject.toml --all-extras --universal --python-version 3.11 \
     --no-header --annotation-style line --output-file requirements.lock "$@"
 sed -i '1i # Exact versions tested together: regenerate with scripts/lock.sh (never by hand).' requirements.lock
 echo "wrote requirements.lock ($(grep -c '==' requirements.lock) packages)"
