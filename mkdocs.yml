@@ -86,6 +86,7 @@ nav:
       - benchmarks/2026-12-16-fig8-sim-sweep.md
       - benchmarks/2026-12-16-bench-run.md
       - benchmarks/2026-12-16-bench-envs.md
+      - benchmarks/2026-12-23-bench-reliability.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md
