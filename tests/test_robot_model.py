@@ -176,3 +176,26 @@ def test_arm_index_and_set_pose_skip_free_joints_of_props() -> None:
         assert data.qpos[index.qpos] == pytest.approx(robot.pose("work", arm))
         assert data.ctrl[index.actuators] == pytest.approx(robot.pose("work", arm))
         assert data.site_xpos[index.tcp_site][2] == pytest.approx(0.25, abs=1e-3)
+
+
+@pytest.mark.parametrize("integrator", ["implicitfast", "implicit"])
+@pytest.mark.parametrize("arm", robot.ARMS)
+def test_the_gripper_settles_in_the_scene_on_both_implicit_integrators(arm: str, integrator: str) -> None:
+    # The servo's damping lives in the finger joints (integrated implicitly per dof on every
+    # MuJoCo release), not on the span tendon across two branches, which MuJoCo 4.2 integrates
+    # explicitly: there, kv on the tendon at the scene's 4 ms step made the fingers chatter
+    # (the gap alternating -0.8 / +3.5 mm at ~1 m/s, never settling; open at 45.7 mm only).
+    from teabot import TeaEnv
+
+    env = TeaEnv(seed=0)
+    env.model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
+    actuator, span = env.model.actuator(f"gripper_{arm}_joint").id, env.model.tendon(f"gripper_{arm}_span").id
+    for command, gap in ((0.0, 0.0), (robot.GRIPPER_MAX_GAP, robot.GRIPPER_MAX_GAP)):
+        env.data.ctrl[actuator] = command
+        env.step(50)  # 0.2 s
+        lengths, speeds = [], []
+        for _ in range(10):  # the next 0.1 s: at rest, not passing through
+            env.step(3)
+            lengths.append(env.data.ten_length[span])
+            speeds.append(abs(env.data.ten_velocity[span]))
+        assert np.allclose(lengths, gap, atol=5e-4) and max(speeds) < 1e-3, (command, lengths, speeds)
