@@ -248,3 +248,5 @@ def test_sim_demonstrations_whose_recordings_fail_keep_the_study_and_say_so(tmp_
     err = capsys.readouterr().err
     assert code == EXIT_IO and err.count("\n") == 1 and "1 recordings could not be written whole" in err, err
     assert study.is_file() and [p.name for p in record.iterdir()] == ["p1-t01.rrd.partial"]
+    # why, not only which: the writer's own reason, as `teabot run` reports it
+    assert any(f"{record / 'p1-t01.rrd.partial'} ({reason}" in err for reason in RERUN_WRITER_ERRORS), err

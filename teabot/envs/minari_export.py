@@ -158,9 +158,11 @@ def export_symbolic(name: str, demos: Sequence[Demonstration], *, force: bool = 
                          description="teabot symbolic demonstrations (task level: one primitive per step)")
 
 
-def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
-    """Perform a study with the robot (:func:`teabot.run.sim_demonstrations.simulate_study`),
-    recording every control tick; returns the demonstrations and their control-level episodes."""
+def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any = None,
+                      on_recorded: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
+    """Perform a study with the robot (:func:`teabot.run.sim_demonstrations.simulate_study`, whose
+    ``record_dir``, ``on_done`` and ``on_recorded`` these are), recording every control tick;
+    returns the demonstrations and their control-level episodes."""
     from teabot.envs.observe import Observer
     from teabot.envs.scripted import CONTROL_OBSERVATION, TickRecorder
     from teabot.run.sim_demonstrations import simulate_study
@@ -184,7 +186,7 @@ def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any 
         env.execute = execute  # type: ignore[method-assign]
         return env
 
-    demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=on_done)
+    demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=on_done, on_recorded=on_recorded)
     episodes = []
     for i, (demo, recorder, end) in enumerate(zip(demos, recorders, ends)):
         recorder.close()

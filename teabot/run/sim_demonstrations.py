@@ -14,12 +14,15 @@ from __future__ import annotations
 
 from contextlib import nullcontext
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from tasks.demonstration import Demonstration, Step
 from tasks.study import Trial
 from tasks.task import is_correct
 from teabot.run.execution import ActionListener, ExecutingEnv, execute_action
+
+if TYPE_CHECKING:
+    from teabot.recording.closing import RecordingStatus
 
 
 def record_demonstration(env: ExecutingEnv, trial: Trial, recorder: ActionListener | None = None) -> Demonstration:
@@ -61,12 +64,14 @@ def simulate_study(
     record_dir: Path | None = None,
     make_env: Callable[[int], ExecutingEnv] | None = None,
     on_done: Callable[[Demonstration], None] | None = None,
+    on_recorded: Callable[[RecordingStatus], None] | None = None,
 ) -> list[Demonstration]:
     """Execute every trial of ``plan`` on its own fresh environment.
 
     ``record_dir``: write ``<id>.rrd`` there for each demonstration (Rerun).
     ``make_env(seed)``: the environment factory (default ``teabot.TeaEnv(seed=seed)``).
     ``on_done``: called with each finished demonstration (progress reporting).
+    ``on_recorded``: called with how each recording ended (whole, or ``.partial`` and why).
     """
     if make_env is None:
         from teabot.world.env import TeaEnv
@@ -77,6 +82,8 @@ def simulate_study(
         env = make_env(trial.seed)
         with _recorder(record_dir, trial.id, env) as recorder:
             demo = record_demonstration(env, trial, recorder)
+        if recorder is not None and on_recorded is not None:
+            on_recorded(recorder.status())
         demos.append(demo)
         if on_done is not None:
             on_done(demo)

@@ -19,7 +19,7 @@ import sys
 import time
 from collections import Counter
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from tasks.demonstration import Demonstration
@@ -122,23 +122,24 @@ def generate(args: argparse.Namespace) -> int:
             missing=args.missing, noise=args.noise,
         )
     episodes = None  # the control ticks of robot demonstrations, for a control-level dataset
+    recordings: list[Any] = []  # how each --record file ended (teabot.recording.closing.RecordingStatus)
     if args.source == "symbolic":
         demos = [symbolic_demonstration(trial) for trial in plan]
     else:
-        demos, episodes = _simulate(plan, args.record, control_level=args.minari is not None)
+        demos, episodes, recordings = _simulate(plan, args.record, control_level=args.minari is not None)
     write_demos(out, demos)
     if args.minari is not None:
         _write_minari(args, demos, episodes)
     seconds = time.perf_counter() - started
     print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
     print("\n".join(summary(demos)))
-    if args.record is not None:
-        # a recording the disk did not take whole keeps its .partial name (teabot.recording.closing)
-        partial = [args.record / f"{d.id}.rrd.partial" for d in demos if (args.record / f"{d.id}.rrd.partial").exists()]
-        if partial:
-            sys.stderr.write(f"teabot demos: I/O error: {len(partial)} recordings could not be written whole, "
-                             f"kept as {', '.join(str(p) for p in partial)}\n")
-            return EXIT_IO
+    # a recording the disk did not take whole keeps its .partial name (teabot.recording.closing)
+    incomplete = [status for status in recordings if not status.complete]
+    if incomplete:
+        why = "; ".join(f"{status.path} ({status.error or 'incomplete'})" for status in incomplete)
+        sys.stderr.write(f"teabot demos: I/O error: {len(incomplete)} recordings could not be written whole, "
+                         f"kept as {why}\n")
+        return EXIT_IO
     return EXIT_OK
 
 
@@ -162,7 +163,9 @@ def _write_minari(args: argparse.Namespace, demos: Sequence[Demonstration], epis
     print(f"wrote Minari dataset {args.minari}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
 
 
-def _simulate(plan: Sequence, record_dir: Path | None, control_level: bool = False) -> tuple[list[Demonstration], list | None]:
+def _simulate(plan: Sequence, record_dir: Path | None,
+              control_level: bool = False) -> tuple[list[Demonstration], list | None, list[Any]]:
+    """The demonstrations, their control-level episodes (``control_level``) and how each recording ended."""
     from teabot.run.sim_demonstrations import failed_actions, simulate_study
 
     if record_dir is not None:
@@ -172,15 +175,16 @@ def _simulate(plan: Sequence, record_dir: Path | None, control_level: bool = Fal
         print(f"  {demo.id}: {_order(demo)} -> {list(demo.final_state)} ({demo.label})", flush=True)
 
     episodes = None
+    recordings: list[Any] = []
     if control_level:  # every control tick recorded for the Minari dataset
         from teabot.envs.minari_export import simulate_recorded
 
-        demos, episodes = simulate_recorded(plan, record_dir=record_dir, on_done=progress)
+        demos, episodes = simulate_recorded(plan, record_dir=record_dir, on_done=progress, on_recorded=recordings.append)
     else:
-        demos = simulate_study(plan, record_dir=record_dir, on_done=progress)
+        demos = simulate_study(plan, record_dir=record_dir, on_done=progress, on_recorded=recordings.append)
     for demo_id, action, reason in failed_actions(demos):
         print(f"  {demo_id}: {action} failed ({reason}); recorded as the physics left it")
-    return demos, episodes
+    return demos, episodes, recordings
 
 
 def check(path: Path) -> int:
