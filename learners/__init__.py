@@ -12,10 +12,12 @@ from learners.demos import Demo, drop_idle_steps
 from learners.estimator import DemoEstimator
 from learners.features import PrecedenceFeatures, StateActionFeatures, TPGFeatures
 from learners.ileed import ILEED
+from learners.longest import LongestDemos
 from learners.mixture import ExpertAdversaryEM
 from learners.planning import plan
 from learners.rmaxent import MaxEnt, RMaxEnt
 from learners.segments import SegmentFilter
+from learners.surprise import SurpriseDetector, wrong_steps
 from learners.termination import TerminationFeatures
 from learners.tpg import PrecedenceGraph, build_precedence_graph
 from learners.trimmed import TrimmedBC
@@ -26,16 +28,19 @@ __all__ = [
     "DemoEstimator",
     "ExpertAdversaryEM",
     "ILEED",
+    "LongestDemos",
     "MaxEnt",
     "PrecedenceFeatures",
     "PrecedenceGraph",
     "RMaxEnt",
     "SegmentFilter",
     "StateActionFeatures",
+    "SurpriseDetector",
     "TerminationFeatures",
     "TPGFeatures",
     "TrimmedBC",
     "build_precedence_graph",
     "drop_idle_steps",
     "plan",
+    "wrong_steps",
 ]

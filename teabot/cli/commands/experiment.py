@@ -1,4 +1,4 @@
-"""``teabot experiment {adversarial,detection,classic}``: the paper's studies, one module each.
+"""``teabot experiment {adversarial,detection,procedures,classic}``: the studies, one module each.
 
 Each study module in :mod:`teabot.experiments` exposes ``register(subparsers)`` like the
 top-level commands do.
@@ -13,6 +13,7 @@ from teabot.cli import register_modules
 STUDY_MODULES: tuple[str, ...] = (
     "teabot.experiments.adversarial",
     "teabot.experiments.detection",
+    "teabot.cli.commands.experiment_procedures",
     "teabot.experiments.classic.command",
 )
 

@@ -1,0 +1,209 @@
+"""Detection on procedures nobody here designed: generated partial orders, mistakes each made differently.
+
+For every study shape (steps n, demonstrations D), number k of wrong demonstrations, mistake
+mixture and seed, a study is generated (:func:`tasks.procedures.generate_procedure_study`) and
+every method is fitted on it with M = D − k given (``-auto``: not given). Scored against the labels:
+
+* ``precision``, ``recall``, ``f1`` of the flags (weight below 0.5; empty where undefined),
+  ``exact`` (the flagged set is the wrong set), ``auroc`` and ``ap`` (average precision) of the
+  method's continuous score (:data:`SCORES`: 1 − weight unless the method has a finer one), all by
+  scikit-learn's metrics;
+* ``named`` — of the flagged wrong demonstrations, the share whose step named as wrong
+  (:func:`learners.wrong_steps`, the rules of that method's trusted demonstrations) is the one at
+  which the generator's mistake first shows (:attr:`tasks.procedures.Mistake.at`).
+
+:func:`run_procedure_detection` is the library function; ``teabot experiment procedures`` its command.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+import learners
+from tasks.procedures import MISTAKE_KINDS, ProcedureStudy, ProcedureStudyDesign, generate_procedure_study
+
+MIXTURES: dict[str, tuple[str, ...]] = {
+    "skip": ("skip", "skip-several"),
+    "order": ("early", "swap"),  # both keep the length
+    "double": ("double",),
+    "stop": ("stop",),
+    "mixed": MISTAKE_KINDS,
+}
+_PRECEDENCE = dict(skip_idle_steps=True, model_termination=True)
+# Each method: (n_steps, M or "auto", seed) -> an unfitted learner.
+METHODS: dict[str, Callable[[int, Any, int], Any]] = {
+    "default": lambda n, m, seed: learners.RMaxEnt(learners.PrecedenceFeatures(n), n_trusted=m, detector="invariants",
+                                                   random_state=seed, **_PRECEDENCE),
+    "paper": lambda n, m, seed: learners.RMaxEnt(learners.TPGFeatures(n), n_trusted=m, detector="likelihood",
+                                                 random_state=seed),
+    "longest": lambda n, m, seed: learners.LongestDemos(learners.PrecedenceFeatures(n), n_trusted=m, **_PRECEDENCE),
+    "itlm": lambda n, m, seed: learners.TrimmedBC(learners.PrecedenceFeatures(n), n_trusted=m, **_PRECEDENCE),
+    "em": lambda n, m, seed: learners.ExpertAdversaryEM(learners.PrecedenceFeatures(n), n_trusted=m,
+                                                        random_state=seed, **_PRECEDENCE),
+    "ileed": lambda n, m, seed: learners.ILEED(learners.PrecedenceFeatures(n), random_state=seed, **_PRECEDENCE),
+    "surprise": lambda n, m, seed: learners.SurpriseDetector(learners.PrecedenceFeatures(n), n_trusted=m,
+                                                             **_PRECEDENCE),
+}
+# Methods that take no M: their "-auto" name is themselves.
+WITHOUT_M = ("ileed",)
+# The continuous score of a method (larger: more suspect), beyond 1 − weight.
+SCORES: dict[str, Callable[[Any], np.ndarray]] = {
+    "itlm": lambda learner: learner.demo_loss_,
+    "longest": lambda learner: learner.scores_,
+    "surprise": lambda learner: learner.scores_,
+}
+DEFAULT_METHODS = ("default", "default-auto", "paper", "longest", "itlm", "em", "ileed", "surprise", "surprise-auto")
+DEFAULT_SHAPES = ((8, 12), (12, 24), (20, 40))
+DEFAULT_K_SHARES = (0.0, 0.25, 0.45, 0.6)
+KEY_COLUMNS = ("n_steps", "n_demos", "k", "mixture", "seed", "method")
+COLUMNS = (*KEY_COLUMNS, "n_flagged", "precision", "recall", "f1", "exact", "auroc", "ap", "named", "fit_seconds")
+
+
+def method_names() -> list[str]:
+    return [*METHODS, *(f"{m}-auto" for m in METHODS if m not in WITHOUT_M)]
+
+
+@dataclass(frozen=True)
+class ProcedureStudyConfig:
+    """``shapes`` (n, D) pairs, ``k_shares`` (k = round(share · D); 0 ≤ share ≤ 1), ``mixtures``
+    (names of :data:`MIXTURES`), ``seeds`` studies per cell from ``first_seed``, ``methods``."""
+
+    shapes: tuple[tuple[int, int], ...] = DEFAULT_SHAPES
+    k_shares: tuple[float, ...] = DEFAULT_K_SHARES
+    mixtures: tuple[str, ...] = tuple(MIXTURES)
+    seeds: int = 8
+    first_seed: int = 0
+    methods: tuple[str, ...] = DEFAULT_METHODS
+
+    def __post_init__(self) -> None:
+        for field_name in ("shapes", "k_shares", "mixtures", "methods"):
+            object.__setattr__(self, field_name, tuple(getattr(self, field_name)))
+            if not getattr(self, field_name):
+                raise ValueError(f"nothing to run: {field_name} is empty")
+        if not 1 <= self.seeds <= 1000:
+            raise ValueError(f"seeds must be in 1 ... 1000, got {self.seeds}")
+        if self.first_seed < 0:
+            raise ValueError(f"first_seed must be >= 0, got {self.first_seed}")
+        for share in self.k_shares:
+            if not 0.0 <= share <= 1.0:
+                raise ValueError(f"a k share is a fraction of D in [0, 1], got {share}")
+        for mixture in self.mixtures:
+            if mixture not in MIXTURES:
+                raise ValueError(f"unknown mixture {mixture!r}; known: {', '.join(MIXTURES)}")
+        known = method_names()
+        for method in self.methods:
+            if method not in known:
+                raise ValueError(f"unknown method {method!r}; known: {', '.join(known)}")
+        for n_steps, n_demos in self.shapes:  # the study's own checks: n in 5 ... 30, D >= 1
+            ProcedureStudyDesign(n_steps=n_steps, n_demos=n_demos)
+
+    def studies(self) -> list[ProcedureStudyDesign]:
+        """Every study, shape by shape, k by k, mixture by mixture, seed by seed (k = 0 once per shape and seed)."""
+        designs = []
+        for n_steps, n_demos in self.shapes:
+            for k in sorted({round(share * n_demos) for share in self.k_shares}):
+                for mixture in (self.mixtures if k else self.mixtures[:1]):
+                    for seed in range(self.first_seed, self.first_seed + self.seeds):
+                        designs.append(ProcedureStudyDesign(n_steps=n_steps, n_demos=n_demos, n_wrong=k,
+                                                            mistakes=MIXTURES[mixture], seed=seed))
+        return designs
+
+
+def mixture_name(design: ProcedureStudyDesign) -> str:
+    if not design.n_wrong:
+        return "none"
+    return next(name for name, kinds in MIXTURES.items() if kinds == design.mistakes)
+
+
+def make_method(name: str, n_steps: int, k: int, n_demos: int, seed: int) -> Any:
+    """A fresh learner: method ``name`` (``-auto``: M not given) for a study with k wrong of D."""
+    base, _, auto = name.partition("-")
+    return METHODS[base](n_steps, "auto" if auto else max(n_demos - k, 1), seed)
+
+
+def scores(study: ProcedureStudy, method: str, learner: Any) -> dict[str, float]:
+    """The row's metrics for one fitted learner (see the module docstring)."""
+    from sklearn.metrics import average_precision_score, f1_score, precision_score, recall_score, roc_auc_score
+
+    wrong = study.wrong
+    weights = np.asarray(learner.weights_, dtype=float)
+    flagged = weights < 0.5
+    base = method.partition("-")[0]
+    score = np.asarray(SCORES[base](learner) if base in SCORES else 1.0 - weights, dtype=float)
+    both = 0 < wrong.sum() < len(wrong)
+    row = {"n_flagged": int(flagged.sum()),
+           "precision": float(precision_score(wrong, flagged, zero_division=np.nan)) if flagged.any() else math.nan,
+           "recall": float(recall_score(wrong, flagged, zero_division=np.nan)) if wrong.any() else math.nan,
+           "f1": float(f1_score(wrong, flagged, zero_division=0.0)) if wrong.any() else math.nan,
+           "exact": int(np.array_equal(flagged, wrong)),
+           "auroc": float(roc_auc_score(wrong, score)) if both else math.nan,
+           "ap": float(average_precision_score(wrong, score)) if both else math.nan}
+    caught = np.flatnonzero(flagged & wrong)
+    named = learners.wrong_steps(study.arrays(), weights, study.design.n_steps)
+    row["named"] = (float(np.mean([named[d] == study.demos[d].mistake.at for d in caught])) if len(caught)
+                    else math.nan)
+    return row
+
+
+def study_rows(design: ProcedureStudyDesign, methods: Sequence[str]) -> list[dict[str, Any]]:
+    """One row per method on the study of ``design``."""
+    study = generate_procedure_study(design)
+    demos = study.arrays()
+    rows = []
+    for method in methods:
+        learner = make_method(method, design.n_steps, design.n_wrong, design.n_demos, design.seed)
+        started = time.perf_counter()
+        learner.fit(demos, groups=study.groups) if method.startswith("ileed") else learner.fit(demos)
+        row = {"n_steps": design.n_steps, "n_demos": design.n_demos, "k": design.n_wrong,
+               "mixture": mixture_name(design), "seed": design.seed, "method": method}
+        row.update(scores(study, method, learner))
+        row["fit_seconds"] = time.perf_counter() - started
+        rows.append(row)
+    return rows
+
+
+def _study_rows(args: tuple[ProcedureStudyDesign, tuple[str, ...]]) -> list[dict[str, Any]]:
+    return study_rows(*args)
+
+
+def run_procedure_detection(config: ProcedureStudyConfig, workers: int = 1) -> list[dict[str, Any]]:
+    """Every study of ``config`` and every method on it: the rows of ``results.csv`` (in study order)."""
+    jobs = [(design, config.methods) for design in config.studies()]
+    if workers <= 1:
+        return [row for job in jobs for row in _study_rows(job)]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return [row for rows in pool.map(_study_rows, jobs, chunksize=4) for row in rows]
+
+
+def _mean(values: Sequence[float]) -> float:
+    kept = [v for v in values if not math.isnan(v)]
+    return sum(kept) / len(kept) if kept else math.nan
+
+
+def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (n, D, k, mixture, method): the means over seeds of the metrics (NaNs left out)."""
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[c] for c in KEY_COLUMNS if c != "seed"), []).append(row)
+    metrics = ("precision", "recall", "f1", "exact", "auroc", "ap", "named", "fit_seconds")
+    return [{**dict(zip([c for c in KEY_COLUMNS if c != "seed"], key)), "studies": len(chosen),
+             **{m: _mean([r[m] for r in chosen]) for m in metrics}} for key, chosen in groups.items()]
+
+
+def summary_table(rows: Sequence[dict[str, Any]]) -> str:
+    """The summary as aligned text, one line per (shape, k, mixture, method)."""
+    head = f"{'n':>3} {'D':>3} {'k':>3} {'mixture':<8} {'method':<14} {'prec':>5} {'rec':>5} {'F1':>5} " \
+           f"{'exact':>5} {'AUROC':>5} {'AP':>5} {'named':>5}"
+    lines = [head]
+    for s in summarise(rows):
+        cells = " ".join("    -" if math.isnan(s[m]) else f"{s[m]:5.2f}"
+                         for m in ("precision", "recall", "f1", "exact", "auroc", "ap", "named"))
+        lines.append(f"{s['n_steps']:>3} {s['n_demos']:>3} {s['k']:>3} {s['mixture']:<8} {s['method']:<14} {cells}")
+    return "\n".join(lines)

@@ -1,0 +1,110 @@
+"""Detection on generated procedures: the surprise detector, the named wrong step, the study and its command."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import learners
+from tasks.procedures import ProcedureStudyDesign, generate_procedure_study
+from teabot.cli import main
+from teabot.experiments.procedure_detection import COLUMNS, ProcedureStudyConfig, run_procedure_detection
+
+
+def study(k: int = 8, mistakes: tuple[str, ...] = ("early", "swap"), seed: int = 11, n: int = 10, d: int = 24):
+    return generate_procedure_study(ProcedureStudyDesign(n_steps=n, n_demos=d, n_wrong=k, mistakes=mistakes,
+                                                         seed=seed, dispersion=0.3))
+
+
+def test_surprise_detector_flags_disagreeing_order_mistakes_and_names_their_step() -> None:
+    s = study()
+    learner = learners.SurpriseDetector(learners.PrecedenceFeatures(10), n_trusted=16, skip_idle_steps=True,
+                                        model_termination=True).fit(s.arrays())
+    flagged = learner.weights_ < 0.5
+    assert flagged.sum() == 8 and (flagged & s.wrong).sum() >= 6
+    caught = np.flatnonzero(flagged & s.wrong)
+    assert np.mean([learner.wrong_steps_[i] == s.demos[i].mistake.at for i in caught]) >= 0.8
+    assert all(learner.wrong_steps_[i] is None for i in np.flatnonzero(~flagged))
+    assert learner.predict_proba(s.arrays()[0][0]).shape == (11, 10)
+
+
+def test_surprise_detector_checks_its_options() -> None:
+    demos = study(k=0).arrays()
+    with pytest.raises(ValueError, match="rare must be in"):
+        learners.SurpriseDetector(learners.PrecedenceFeatures(10), rare=1.5).fit(demos)
+    with pytest.raises(ValueError, match="n_refits"):
+        learners.SurpriseDetector(learners.PrecedenceFeatures(10), n_refits=-1).fit(demos)
+    assert learners.SurpriseDetector(learners.PrecedenceFeatures(10), n_trusted=24).fit(demos).weights_.min() == 1
+
+
+def test_wrong_steps_for_any_weights_and_bad_weights() -> None:
+    s = study(k=4, mistakes=("double", "stop"))
+    named = learners.wrong_steps(s.arrays(), (~s.wrong).astype(float), 10)
+    for demo, step in zip(s.demos, named):
+        assert (step is None) == (demo.mistake is None)
+        if demo.mistake:
+            assert step == demo.mistake.at
+    with pytest.raises(ValueError, match="one entry per demonstration"):
+        learners.wrong_steps(s.arrays(), np.ones(3), 10)
+
+
+def test_longest_trusts_the_longest() -> None:
+    s = study(k=6, mistakes=("stop",))
+    learner = learners.LongestDemos(learners.PrecedenceFeatures(10), n_trusted=18).fit(s.arrays())
+    lengths = np.array([len(d.steps) for d in s.demos])
+    assert lengths[learner.weights_ == 1].min() >= lengths[learner.weights_ == 0].max()
+
+
+def test_library_study_rows_and_scores() -> None:
+    config = ProcedureStudyConfig(shapes=((6, 10),), k_shares=(0.0, 0.3), mixtures=("order",), seeds=1,
+                                  first_seed=900, methods=("default", "surprise", "longest"))
+    rows = run_procedure_detection(config)
+    assert len(rows) == 2 * 3 and all(set(row) == set(COLUMNS) for row in rows)
+    for row in rows:
+        assert row["k"] in (0, 3) and row["exact"] in (0, 1)
+        assert row["k"] == 0 or 0.0 <= row["auroc"] <= 1.0
+
+
+def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "procedures"
+    assert main(["experiment", "procedures", "--out", str(out), "--shapes", "6x10", "--k-shares", "0.3",
+                 "--mixtures", "order", "--methods", "default,surprise", "--seeds", "1", "--first-seed", "900"]) == 0
+    assert {p.name for p in out.iterdir()} == {"results.csv", "summary.csv", "versions.json"}
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert [row["method"] for row in rows] == ["default", "surprise"]
+    assert "surprise" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--shapes", "4x10"], "n_steps must be an integer in 5 ... 30"),
+    (["--shapes", "8by12"], "NxD pairs"),
+    (["--k-shares", "1.5"], "fraction of D"),
+    (["--methods", "oracle"], "unknown method 'oracle'"),
+    (["--mixtures", "cold"], "unknown mixture 'cold'"),
+])
+def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
+    out = tmp_path / "never"
+    assert main(["experiment", "procedures", "--out", str(out), *argv]) == 2
+    assert message in capsys.readouterr().err and not out.exists()
+
+
+def test_order_rules_need_final_states() -> None:
+    states, actions = study(k=0).arrays()[0]
+    with pytest.raises(ValueError, match="final state"):
+        learners.SurpriseDetector(learners.PrecedenceFeatures(10)).fit([(states[:-1], actions)])
+
+
+@pytest.mark.slow
+def test_surprise_detector_ahead_of_the_default_on_generated_procedures() -> None:
+    """Seeds 300-303, 12 steps x 24 demonstrations, k = 7 and 14, every mistake mixed: the surprise
+    detector's mean F1 and AUROC are above the default's (measured: see the commit message)."""
+    config = ProcedureStudyConfig(shapes=((12, 24),), k_shares=(0.3, 0.6), mixtures=("mixed",), seeds=4,
+                                  first_seed=300, methods=("default", "surprise"))
+    rows = run_procedure_detection(config)
+    mean = {m: {c: np.mean([r[c] for r in rows if r["method"] == m]) for c in ("f1", "auroc")}
+            for m in ("default", "surprise")}
+    assert mean["surprise"]["f1"] > mean["default"]["f1"] + 0.05
+    assert mean["surprise"]["auroc"] > mean["default"]["auroc"] + 0.05
