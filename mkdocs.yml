@@ -62,6 +62,7 @@ nav:
   - Learning:
       - Learning: learning.md
       - Detection and the field: detection.md
+      - Detection on generated procedures: procedures.md
       - "Fig. 8": fig8.md
       - Classic control: classic-control.md
       - Sweeps: sweeps.md
