@@ -120,7 +120,7 @@ def test_estimator_protocol(estimator, easy):
     assert copy.set_params(**params).get_params() == params  # the round trip
     fitted = copy.fit(demos, groups)
     assert fitted is copy and fitted.predict(demos[0][0]).shape == (len(demos[0][0]),)
-    assert fitted.weights_.shape == (D,) and fitted.fit_seconds_ >= 0
+    assert fitted.weights_.shape == (D,) and 0 < fitted.fit_seconds_ < 60  # measured, not a default 0
     with pytest.raises(NotFittedError):  # cloning gives an unfitted copy
         clone(fitted).predict_proba(demos[0][0])
 

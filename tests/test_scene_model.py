@@ -24,11 +24,12 @@ def env() -> TeaEnv:
 
 def test_scene_names_what_the_other_pieces_rely_on(env: TeaEnv) -> None:
     m = env.model
+    # mj_name2id answers -1 for a name the model lacks (m.body(name) would raise instead)
     for body in ("cup", "kettle", "milk_jug", "sugar_bowl", "teabag", "spoon", *props.SUGAR_CUBES, "yumi_body"):
-        assert m.body(body).id > 0
+        assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body) > 0, body  # 0 is the world
     for site in ("tcp_l", "tcp_r", props.CUP_CENTER, props.KETTLE_SPOUT, props.MILK_JUG_SPOUT,
                  props.KETTLE_SWITCH, props.SPOON_TIP, *(props.grasp_site(p) for p in props.GRASPABLE)):
-        assert m.site(site).id >= 0
+        assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site) >= 0, site
     for hand, hand_body in ((arm, robot.gripper_body_name(arm)) for arm in robot.ARMS):
         for prop in props.GRASPABLE:
             eq = m.equality(f"grasp_{hand}_{prop}")
