@@ -30,6 +30,21 @@ def test_learn_json_flags_the_adversarial_demonstrations(study_file: Path, capsy
     assert report["fit_seconds"] > 0 and isinstance(report["objective"], float)
 
 
+def test_learn_names_the_step_that_makes_each_flagged_demonstration_wrong(tmp_path: Path, capsys) -> None:
+    # cold water: the wrong step is pouring before the kettle is hot, wherever each one poured
+    path = tmp_path / "cold.jsonl"
+    demos = {d.id: d for d in generate_study(adversarial=6, kind="cold", seed=2)}
+    write_demos(path, demos.values())
+    assert main(["learn", str(path), "--trusted", "30", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["wrong_steps"]) == set(report["flagged"]) and report["flagged"]
+    for demo_id, step in report["wrong_steps"].items():
+        assert step["action"] == "add_water" == demos[demo_id].actions[step["index"]]
+    assert main(["learn", str(path), "--trusted", "30"]) == 0
+    flagged_lines = [line for line in capsys.readouterr().out.splitlines() if "* flagged" in line]
+    assert len(flagged_lines) == 6 and all("(add_water)" in line for line in flagged_lines)
+
+
 @pytest.mark.parametrize("learner", ["maxent", "bc"])
 def test_learn_baselines_flag_nothing(study_file: Path, capsys, learner: str) -> None:
     assert main(["learn", str(study_file), "--learner", learner, "--json"]) == 0

@@ -14,6 +14,7 @@ import argparse
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, shown
 from teabot.cli.choices import FEATURES, LEARNERS, SOLVERS
@@ -82,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
     weights = {demo.id: round(float(w), 6) for demo, w in zip(demos, learner.weights_)}
     flagged = distrusted(weights)
     reasons = {demo.id: why for demo, why in zip(demos, flag_reasons(learner)) if demo.id in flagged and why}
+    wrong_at = named_wrong_steps(demos, learner.weights_)
     report = {
         "learner": args.learner,
         "n_trusted": getattr(learner, "n_trusted_", float(len(demos))),
@@ -92,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         "objective": float(learner.objective_) if hasattr(learner, "objective_") else None,
         "fit_seconds": float(learner.fit_seconds_),
         "reasons": reasons,
+        "wrong_steps": {demo_id: step for demo_id, step in wrong_at.items() if demo_id in flagged},
     }
     if args.json:
         print(json.dumps(report))
@@ -100,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
     for demo in demos:
         w = weights[demo.id]
         why = f" ({'; '.join(reasons[demo.id])})" if demo.id in reasons else ""
+        if demo.id in report["wrong_steps"]:
+            why += f"; wrong at {describe_step(report['wrong_steps'][demo.id])}"
         print(f"{shown(demo.id):<{width}}  {shown(demo.participant):<4} weight {w:.3f}{'  * flagged' + why if w < TRUST_THRESHOLD else ''}")
     print(f"{args.learner}: trusted M = {report['n_trusted']:g} of {len(demos)}, flagged {len(flagged)}: "
           f"{', '.join(map(shown, flagged)) or 'none'}")
@@ -108,3 +113,20 @@ def run(args: argparse.Namespace) -> int:
     print(f"plan from the empty cup: {' -> '.join(plan) or '(nothing)'}  "
           f"({'makes' if report['plan_makes_tea'] else 'does NOT make'} correct tea)")
     return EXIT_OK
+
+
+def named_wrong_steps(demos: list, weights: Any) -> dict[str, dict[str, Any]]:
+    """Per demonstration, the step that makes it wrong under the rules the trusted ones keep
+    (:func:`learners.wrong_steps`): ``{"index": i, "action": name}``, ``action`` ``None`` when
+    the demonstration only ends wrong (``i`` is then its length)."""
+    from learners import wrong_steps
+    from tasks import ACTIONS
+    from teabot.run.learning import TRUST_THRESHOLD, demo_arrays
+
+    named = wrong_steps(demo_arrays(demos), weights, len(ACTIONS), threshold=TRUST_THRESHOLD)
+    return {demo.id: {"index": int(i), "action": demo.actions[i] if i < len(demo.actions) else None}
+            for demo, i in zip(demos, named) if i is not None}
+
+
+def describe_step(step: dict[str, Any]) -> str:
+    return f"step {step['index'] + 1} ({step['action']})" if step["action"] is not None else "its end (it stops short)"
