@@ -22,7 +22,7 @@ python3 -m venv "$venv"
 # --upgrade --upgrade-strategy eager: the newest release of every dependency the ranges allow,
 # not whatever an earlier install left in a kept venv.
 "$venv/bin/pip" install -q --upgrade --upgrade-strategy eager -e '.[test]'
-echo "canary: $("$venv/bin/teabot" --version)"
+echo "canary: $("$venv/bin/python" -c "from teabot.versions import version_line; print(version_line())")"
 "$venv/bin/python" -m pytest -m "not slow" -q -p no:cacheprovider
 nice "$venv/bin/python" scripts/bench_reliability.py --layouts "${CANARY_LAYOUTS:-5}" --jobs 2 --require-tea 100
 echo "canary: passed"
