@@ -107,12 +107,19 @@ def test_correct_actions_follow_the_task_rules() -> None:
         correct_actions((0, 1))
 
 
-def test_the_commands_offer_exactly_the_learning_glues_names() -> None:
-    """teabot.cli.choices keeps copies (so that --help does not load the learners): they must agree."""
-    from teabot.cli import choices
-    from teabot.run import learning
+def test_every_registered_name_builds_its_learner() -> None:
+    """teabot.learner_names holds the names without importing the learners (so that --help stays
+    instant): each must build, and the solvers must be R-MaxEnt's own."""
+    import learners.rmaxent
+    from teabot import learner_names
+    from teabot.experiments.contestants import contestant
 
-    assert (choices.LEARNERS, choices.SOLVERS, choices.FEATURES) == (learning.LEARNERS, learning.SOLVERS, learning.FEATURES)
+    assert learner_names.SOLVERS == learners.rmaxent.SOLVERS
+    for name in learner_names.LEARNERS:
+        for features in learner_names.FEATURES:
+            assert hasattr(make_learner(name, n_trusted=3, seed=0, features=features), "fit")
+    for name in learner_names.CONTESTANTS:
+        assert hasattr(contestant(name, n_demos=6)(2, 0), "fit")
 
 
 def test_learn_refuses_what_it_would_ignore(tmp_path, capsys) -> None:
@@ -162,3 +169,16 @@ def test_ids_with_control_characters_are_printed_escaped(tmp_path, capsys) -> No
     assert main(["demos", "--check", str(study)]) == 0
     printed = capsys.readouterr().out
     assert "\x1b" not in printed and "\x07" not in printed and "'evil\\n\\x1b[31mRED'" in printed
+
+
+def test_the_command_line_starts_without_the_learners() -> None:
+    """Building every subcommand's parser (what ``teabot --help`` and each command's start do)
+    loads no learner, scipy or scikit-learn: they cost about a second, which only the commands
+    that fit a learner pay."""
+    import subprocess
+    import sys
+
+    code = ("import sys, teabot.cli; teabot.cli.build_parser(); "
+            "print(sorted(m for m in ('learners', 'scipy', 'sklearn') if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert loaded == "[]"

@@ -13,10 +13,10 @@ from __future__ import annotations
 import argparse
 from typing import Any, Callable, Sequence
 
+from teabot.learner_names import CONTESTANTS
+
 # The most seeds a study sweeps: a limit so that a typo (--seeds 100000) is an error, not days of work.
 MAX_SEEDS = 1000
-CONTESTANTS: tuple[str, ...] = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto", "maxent",
-                                "maxent-paper", "bc", "ileed", "em", "segments", "itlm")
 
 
 def add_learners_argument(parser: argparse.ArgumentParser, default: Sequence[str]) -> None:

@@ -24,7 +24,6 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-import learners
 from tasks.procedures import MISTAKE_KINDS, ProcedureStudy, ProcedureStudyDesign, generate_procedure_study
 
 MIXTURES: dict[str, tuple[str, ...]] = {
@@ -35,20 +34,31 @@ MIXTURES: dict[str, tuple[str, ...]] = {
     "mixed": MISTAKE_KINDS,
 }
 _PRECEDENCE = dict(skip_idle_steps=True, model_termination=True)
-# Each method: (n_steps, M or "auto", seed) -> an unfitted learner.
-METHODS: dict[str, Callable[[int, Any, int], Any]] = {
-    "default": lambda n, m, seed: learners.RMaxEnt(learners.PrecedenceFeatures(n), n_trusted=m, detector="invariants",
-                                                   random_state=seed, **_PRECEDENCE),
-    "paper": lambda n, m, seed: learners.RMaxEnt(learners.TPGFeatures(n), n_trusted=m, detector="likelihood",
-                                                 random_state=seed),
-    "longest": lambda n, m, seed: learners.LongestDemos(learners.PrecedenceFeatures(n), n_trusted=m, **_PRECEDENCE),
-    "itlm": lambda n, m, seed: learners.TrimmedBC(learners.PrecedenceFeatures(n), n_trusted=m, **_PRECEDENCE),
-    "em": lambda n, m, seed: learners.ExpertAdversaryEM(learners.PrecedenceFeatures(n), n_trusted=m,
-                                                        random_state=seed, **_PRECEDENCE),
-    "ileed": lambda n, m, seed: learners.ILEED(learners.PrecedenceFeatures(n), random_state=seed, **_PRECEDENCE),
-    "surprise": lambda n, m, seed: learners.SurpriseDetector(learners.PrecedenceFeatures(n), n_trusted=m,
-                                                             **_PRECEDENCE),
-}
+# The methods, in the order the tables list them (their learners: :func:`new_learner`).
+METHOD_NAMES: tuple[str, ...] = ("default", "paper", "longest", "itlm", "em", "ileed", "surprise")
+
+
+def new_learner(method: str, n: int, m: Any, seed: int) -> Any:
+    """An unfitted learner of ``method`` for n steps, trusting M = ``m`` (or ``"auto"``). The
+    learners (scipy, scikit-learn) are imported here, not with this module: ``teabot --help``
+    reads this module's defaults and must stay instant."""
+    import learners
+
+    features = learners.PrecedenceFeatures(n)
+    build: dict[str, Callable[[], Any]] = {
+        "default": lambda: learners.RMaxEnt(features, n_trusted=m, detector="invariants", random_state=seed,
+                                            **_PRECEDENCE),
+        "paper": lambda: learners.RMaxEnt(learners.TPGFeatures(n), n_trusted=m, detector="likelihood",
+                                          random_state=seed),
+        "longest": lambda: learners.LongestDemos(features, n_trusted=m, **_PRECEDENCE),
+        "itlm": lambda: learners.TrimmedBC(features, n_trusted=m, **_PRECEDENCE),
+        "em": lambda: learners.ExpertAdversaryEM(features, n_trusted=m, random_state=seed, **_PRECEDENCE),
+        "ileed": lambda: learners.ILEED(features, random_state=seed, **_PRECEDENCE),
+        "surprise": lambda: learners.SurpriseDetector(features, n_trusted=m, **_PRECEDENCE),
+    }
+    return build[method]()
+
+
 # Methods that take no M: their "-auto" name is themselves.
 WITHOUT_M = ("ileed",)
 # The continuous score of a method (larger: more suspect), beyond 1 − weight.
@@ -65,7 +75,7 @@ COLUMNS = (*KEY_COLUMNS, "n_flagged", "precision", "recall", "f1", "exact", "aur
 
 
 def method_names() -> list[str]:
-    return [*METHODS, *(f"{m}-auto" for m in METHODS if m not in WITHOUT_M)]
+    return [*METHOD_NAMES, *(f"{m}-auto" for m in METHOD_NAMES if m not in WITHOUT_M)]
 
 
 @dataclass(frozen=True)
@@ -123,7 +133,7 @@ def mixture_name(design: ProcedureStudyDesign) -> str:
 def make_method(name: str, n_steps: int, k: int, n_demos: int, seed: int) -> Any:
     """A fresh learner: method ``name`` (``-auto``: M not given) for a study with k wrong of D."""
     base, _, auto = name.partition("-")
-    return METHODS[base](n_steps, "auto" if auto else max(n_demos - k, 1), seed)
+    return new_learner(base, n_steps, "auto" if auto else max(n_demos - k, 1), seed)
 
 
 def scores(study: ProcedureStudy, method: str, learner: Any) -> dict[str, float]:
@@ -144,7 +154,9 @@ def scores(study: ProcedureStudy, method: str, learner: Any) -> dict[str, float]
            "auroc": float(roc_auc_score(wrong, score)) if both else math.nan,
            "ap": float(average_precision_score(wrong, score)) if both else math.nan}
     caught = np.flatnonzero(flagged & wrong)
-    named = learners.wrong_steps(study.arrays(), weights, study.design.n_steps)
+    from learners import wrong_steps
+
+    named = wrong_steps(study.arrays(), weights, study.design.n_steps)
     row["named"] = (float(np.mean([named[d] == study.demos[d].mistake.at for d in caught])) if len(caught)
                     else math.nan)
     return row

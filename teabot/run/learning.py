@@ -14,11 +14,8 @@ import numpy as np
 
 import learners
 from tasks import ACTIONS, BITS, EMPTY_CUP, Demonstration, State, is_correct, is_terminal, transition
+from teabot.learner_names import FEATURES, LEARNERS, TAKES_M  # the one registry of names
 
-# R-MaxEnt, its baselines, then the robust-imitation peers (learners.ileed, .mixture, .segments, .trimmed).
-LEARNERS: tuple[str, ...] = ("rmaxent", "maxent", "bc", "ileed", "em", "segments", "itlm")
-# Learners given the number to trust, M (the others weigh demonstrations by themselves).
-TAKES_M: tuple[str, ...] = ("rmaxent", "em", "itlm")
 SOLVERS: tuple[str, ...] = learners.rmaxent.SOLVERS
 # An upper bound on a sensible plan: every action once, stirs in between, a few spare.
 MAX_PLAN_STEPS = 3 * len(ACTIONS)
@@ -46,7 +43,6 @@ def demo_arrays(demos: Sequence[Demonstration]) -> list[tuple[np.ndarray, np.nda
 #   graph, learned from the steps that change the state (hesitations are noise, not errors)
 #   and from where each demonstration stops (leaving an ingredient out shows only there);
 # "tpg" — the paper's per-action TPG features, every step counted (the faithful set-up).
-FEATURES: tuple[str, ...] = ("precedence", "tpg")
 # Every feature family the studies use, by name: (n_actions, seed) -> a fresh feature map.
 # "onehot" (state ⊗ one-hot action) and "rbf" (Gaussian bumps + state, ⊗ one-hot action) are
 # the classic-control study's (teabot.experiments.classic.study).

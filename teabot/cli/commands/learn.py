@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from teabot.cli import EXIT_OK, UsageError, bad_input, shown
-from teabot.cli.choices import FEATURES, LEARNERS, SOLVERS
+from teabot.learner_names import FEATURES, LEARNERS, SOLVERS
 
 
 

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 from tasks import KINDS, SOURCES, SPREADS
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed
-from teabot.cli.choices import LEARNERS
+from teabot.learner_names import LEARNERS
 
 if TYPE_CHECKING:
     from teabot.run.pipeline import RunConfig
