@@ -97,3 +97,24 @@ def test_an_interrupted_command_reports_and_loses_nothing(command: str, moment: 
 @pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM"])
 def test_interrupts_at_every_moment(command: str, moment: str, signal_name: str, tmp_path: Path) -> None:
     _check(command, moment, signal_name, tmp_path)
+
+
+@pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM"])
+def test_an_interrupt_inside_an_import_is_an_interrupt_not_a_bug(signal_name: str, monkeypatch, capsys) -> None:
+    """A signal that lands while a C extension initialises comes out of the import as
+    ``ImportError: initialization failed`` chained to the interrupt (seen with ``import mujoco``
+    2.0 s into ``teabot run``): 130 or 143 and one line, never exit 4 and a bug log."""
+    from teabot.cli import main
+    from teabot.cli.commands import render
+    from teabot.run.interrupts import Terminated
+
+    def import_interrupted(args):  # what pybind11 raises when its module init is interrupted
+        try:
+            raise Terminated() if signal_name == "SIGTERM" else KeyboardInterrupt()
+        except KeyboardInterrupt as interrupt:
+            raise ImportError("initialization failed") from interrupt
+
+    monkeypatch.setattr(render, "run", import_interrupted)
+    code = main(["render", "--out", "unused.png"])
+    err = capsys.readouterr().err
+    assert code == EXIT_BY_SIGNAL[signal_name] and err == f"teabot render: interrupted ({signal_name})\n"

@@ -30,7 +30,7 @@ import traceback
 from pathlib import Path
 from typing import Any, Sequence
 
-from teabot.run.interrupts import interruption, sigterm_as_interrupt
+from teabot.run.interrupts import interrupt_within, interruption, sigterm_as_interrupt
 from teabot.usage import (  # re-exported: the commands' exit codes and bad input live below the CLI
     EXIT_BUG, EXIT_CODES, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_IO, EXIT_OK, EXIT_TERMINATED, EXIT_USAGE,
     UsageError, bad_input, comma_list, output_path, seed_value,
@@ -143,6 +143,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"{prefix}: I/O error: {io_failure(exc)}\n")
         return EXIT_IO
     except Exception as exc:  # noqa: BLE001 - anything else is a bug: one line, the traceback kept
+        wrapped = interrupt_within(exc)
+        if wrapped is not None:  # a signal that landed inside an import is an interrupt, not a bug
+            signal_name = interruption(wrapped)
+            sys.stderr.write(f"{prefix}: interrupted ({signal_name})\n")
+            return EXIT_TERMINATED if signal_name == "SIGTERM" else EXIT_INTERRUPTED
         if args.debug:
             traceback.print_exc()
             where = "traceback above"

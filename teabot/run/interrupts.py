@@ -24,6 +24,20 @@ def interruption(exc: BaseException) -> str:
     return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
 
 
+def interrupt_within(exc: BaseException) -> KeyboardInterrupt | None:
+    """The interrupt an exception wraps, if any: a Ctrl-C that lands while a C extension
+    initialises (``import mujoco``) comes out as ``ImportError: initialization failed`` with the
+    ``KeyboardInterrupt`` as its cause or context. ``None`` when no interrupt is in the chain."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return current
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return None
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
     raise Terminated()
 
