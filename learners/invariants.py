@@ -89,7 +89,7 @@ class RuleTable:
         before = stacked.states > 0.5
         after = stacked.next_states > 0.5
         coords = sorted({e for e in effects if e >= 0})
-        preconditions = [j for j in coords if not _undone_by_an_action(stacked, before, after, j, n_actions)]
+        preconditions = [j for j in coords if not undone_by_an_action(stacked, before, after, j, n_actions)]
         rules: list[tuple[str, int, int]] = []
         applies: list[np.ndarray] = []
         broken: list[np.ndarray] = []
@@ -118,7 +118,7 @@ class RuleTable:
                    effects=tuple(effects))
 
 
-def _undone_by_an_action(stacked: StackedDemos, before: np.ndarray, after: np.ndarray, j: int,
+def undone_by_an_action(stacked: StackedDemos, before: np.ndarray, after: np.ndarray, j: int,
                          n_actions: int) -> bool:
     """Whether some action clears coordinate j (1 → 0) in at least half of its steps taken with j
     set: part of the task's dynamics (an ingredient undoes the stirring), unlike a rare drift of

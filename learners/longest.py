@@ -9,7 +9,6 @@ done twice. ``scores_`` = −T_d (larger is more suspect), ``weights_`` 0/1, ``n
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any, Hashable, Sequence
 
@@ -17,7 +16,7 @@ import numpy as np
 
 from learners.demos import Demo, stack_demos
 from learners.rmaxent import check_n_trusted
-from learners.trusted import TrustedMaxEnt
+from learners.trusted import TrustedMaxEnt, keep_lowest, n_to_keep
 
 
 class LongestDemos(TrustedMaxEnt):
@@ -41,8 +40,7 @@ class LongestDemos(TrustedMaxEnt):
         if n_trusted is None:
             trusted = lengths >= np.median(lengths)
         else:
-            trusted = np.zeros(len(lengths), bool)
-            trusted[np.lexsort((np.arange(len(lengths)), -lengths))[:max(1, int(math.floor(n_trusted)))]] = True
+            trusted = keep_lowest(-lengths, n_to_keep(n_trusted))
         self.weights_ = trusted.astype(float)
         self.scores_ = -lengths
         self.n_trusted_ = float(trusted.sum())

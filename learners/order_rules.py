@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from learners.demos import StackedDemos
-from learners.invariants import _undone_by_an_action
+from learners.invariants import undone_by_an_action
 from learners.tpg import discover_effects
 
 
@@ -57,7 +57,7 @@ class OrderRules:
         before, after = stacked.states > 0.5, stacked.next_states > 0.5
         final = after[ends]
         coords = sorted({e for e in effects if e >= 0})
-        kept_coords = [j for j in coords if not _undone_by_an_action(stacked, before, after, j, n_actions)]
+        kept_coords = [j for j in coords if not undone_by_an_action(stacked, before, after, j, n_actions)]
         rules: list[tuple[str, int, int]] = []
         columns: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         for j in coords:

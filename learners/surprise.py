@@ -32,7 +32,7 @@ import numpy as np
 from learners.demos import Demo, stack_demos
 from learners.order_rules import OrderRules, first_wrong_steps
 from learners.rmaxent import check_n_trusted
-from learners.trusted import TrustedMaxEnt
+from learners.trusted import TrustedMaxEnt, keep_lowest, n_to_keep
 
 
 # The score is the worst broken rule's surprise; the summed surprise, scaled by this, breaks ties.
@@ -71,13 +71,12 @@ class SurpriseDetector(TrustedMaxEnt):
         trusted = np.ones(n_demos)
         for _ in range(self.n_refits + 1):
             surprise = table.surprise(trusted)
-            scores = surprise.max(axis=1, initial=0.0) + TIE_BREAK * surprise.sum(axis=1)
+            worst = surprise.max(axis=1, initial=0.0)
+            scores = worst + TIE_BREAK * surprise.sum(axis=1)
             if n_trusted is None:
-                new = (surprise.max(axis=1, initial=0.0) < -math.log(self.rare)).astype(float)
+                new = (worst < -math.log(self.rare)).astype(float)
             else:
-                order = np.lexsort((np.arange(n_demos), np.round(scores, 9)))
-                new = np.zeros(n_demos)
-                new[order[:max(1, int(math.floor(n_trusted)))]] = 1.0
+                new = keep_lowest(scores, n_to_keep(n_trusted)).astype(float)
             if np.array_equal(new, trusted):
                 break
             trusted = new

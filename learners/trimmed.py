@@ -28,6 +28,7 @@ from learners.estimator import DemoEstimator
 from learners.rmaxent import check_n_trusted, count_within_tolerance
 from learners.stepwise import StepProblem, check_alpha
 from learners.threads import single_blas_thread
+from learners.trusted import keep_lowest, n_to_keep
 
 
 class TrimmedBC(DemoEstimator):
@@ -69,7 +70,7 @@ class TrimmedBC(DemoEstimator):
                 trusted, lam, loss, _ = self._trim(steps, math.ceil(n_demos / 2), alpha)
                 n_keep = count_within_tolerance(-loss, math.ceil(n_demos / 2), self.auto_tolerance)
             else:
-                n_keep = max(1, int(math.floor(n_trusted)))
+                n_keep = n_to_keep(n_trusted)
             trusted, lam, loss, n_iter = self._trim(steps, n_keep, alpha)
         self.coef_ = lam
         self.weights_ = trusted.astype(float)
@@ -86,9 +87,7 @@ class TrimmedBC(DemoEstimator):
         trusted = np.ones(steps.stacked.n_demos, bool)
         lam, loss = self._fit_trusted(steps, trusted, alpha, None)
         for iteration in range(1, self.max_iter + 1):
-            order = np.lexsort((np.arange(len(loss)), np.round(loss, 9)))  # least loss first, ties by index
-            new = np.zeros_like(trusted)
-            new[order[:n_keep]] = True
+            new = keep_lowest(loss, n_keep)  # least loss first, ties by index
             if np.array_equal(new, trusted):
                 break
             trusted = new

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 import numpy as np
@@ -9,6 +10,20 @@ import numpy as np
 from learners.demos import Demo
 from learners.estimator import DemoEstimator
 from learners.rmaxent import MaxEnt
+
+
+def keep_lowest(scores: np.ndarray, n_keep: int) -> np.ndarray:
+    """The mask of the ``n_keep`` lowest ``scores``, ties to the lower index (rounded to 9
+    decimals first, so that float noise does not reorder equal scores)."""
+    order = np.lexsort((np.arange(len(scores)), np.round(scores, 9)))
+    keep = np.zeros(len(scores), bool)
+    keep[order[:n_keep]] = True
+    return keep
+
+
+def n_to_keep(n_trusted: float) -> int:
+    """How many a detector given M trusts: ⌊M⌋, at least one."""
+    return max(1, int(math.floor(n_trusted)))
 
 
 class TrustedMaxEnt(DemoEstimator):

@@ -67,7 +67,7 @@ def run_pipeline(seed: int) -> dict[str, Any]:
         result = run_tea(RunConfig(seed=seed, adversarial=12, trusted=24, record=False, out=None), echo=None)
     finally:
         TeaEnv.__init__ = original_init  # type: ignore[method-assign]
-    report = {k: v for k, v in result.report.items() if k not in ("timings", "recording")}
+    report = {k: v for k, v in result.report.items() if k not in ("timings", "recording", "versions")}  # versions: top level
     return {"report": report, "sim_hash": sim_hash(envs[-1])}
 
 

@@ -118,6 +118,13 @@ def recording_failed(command: str, status: Any, report: Path | None) -> int:
     return EXIT_IO
 
 
+def interrupted(prefix: str, interrupt: KeyboardInterrupt) -> int:
+    """Say in one line which signal stopped the command; its exit code (130 SIGINT, 143 SIGTERM)."""
+    signal_name = interruption(interrupt)
+    sys.stderr.write(f"{prefix}: interrupted ({signal_name})\n")
+    return EXIT_TERMINATED if signal_name == "SIGTERM" else EXIT_INTERRUPTED
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless by default: the recorder and render draw offscreen
     parser = build_parser()
@@ -134,9 +141,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"{prefix}: error: {exc}\n")
         return EXIT_USAGE
     except KeyboardInterrupt as exc:
-        signal_name = interruption(exc)
-        sys.stderr.write(f"{prefix}: interrupted ({signal_name})\n")
-        return EXIT_TERMINATED if signal_name == "SIGTERM" else EXIT_INTERRUPTED
+        return interrupted(prefix, exc)
     except OSError as exc:
         if args.debug:
             traceback.print_exc()
@@ -145,9 +150,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - anything else is a bug: one line, the traceback kept
         wrapped = interrupt_within(exc)
         if wrapped is not None:  # a signal that landed inside an import is an interrupt, not a bug
-            signal_name = interruption(wrapped)
-            sys.stderr.write(f"{prefix}: interrupted ({signal_name})\n")
-            return EXIT_TERMINATED if signal_name == "SIGTERM" else EXIT_INTERRUPTED
+            return interrupted(prefix, wrapped)
         if args.debug:
             traceback.print_exc()
             where = "traceback above"

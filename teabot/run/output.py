@@ -145,13 +145,18 @@ def _write_versions(_rows: Any, path: Path) -> None:
     path.write_text(json.dumps(versions(), indent=2) + "\n")
 
 
-def write_report(out: Path, report: Mapping[str, Any]) -> Path:
-    """Write ``out/report.json``: ``report`` and the versions it was made with
-    (:func:`teabot.versions.versions`: mujoco, mink, rerun-sdk, ...). Returns the file's path."""
+def with_versions(report: Mapping[str, Any]) -> dict[str, Any]:
+    """``report`` and the versions it was made with (:func:`teabot.versions.versions`: mujoco,
+    mink, rerun-sdk, ...) as its ``versions``."""
     from teabot.versions import versions
 
+    return {**report, "versions": versions()}
+
+
+def write_report(out: Path, report: Mapping[str, Any]) -> Path:
+    """Write ``out/report.json``: :func:`with_versions` of ``report``. Returns the file's path."""
     path = out / "report.json"
-    write_json_atomically(path, {**report, "versions": versions()})
+    write_json_atomically(path, with_versions(report))
     return path
 
 

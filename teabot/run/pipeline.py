@@ -120,11 +120,11 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
     except BaseException:  # a bug: no room kept for a report that will not be written
         progress.release()
         raise
-    report = build_report(config, demos, learned, episode, recorder, clock)
+    from teabot.run.output import with_versions, write_report
+
+    report = with_versions(build_report(config, demos, learned, episode, recorder, clock))  # as report.json holds it
     progress.release()
     if config.out is not None:
-        from teabot.run.output import write_report
-
         write_report(config.out, report)
     summarise(episode, clock.seconds, config, recorder, say)
     return RunResult(config, demos, learned, episode, report, clock.seconds,

@@ -24,7 +24,6 @@ from teabot.world.scene import build_scene
 from teabot.state.stirring import StirTracker
 
 
-
 class Actor(Protocol):
     """Whoever performs the task actions in a scene (``teabot.primitives.Robot``, which binds itself
     to it): the world knows it only by this, and needs nothing of the primitives."""

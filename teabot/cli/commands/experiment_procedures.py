@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from teabot.cli import EXIT_OK, bad_input, output_path
+from teabot.cli import EXIT_OK, bad_input, comma_list, output_path
 
 SUMMARY_FILE, RESULTS_FILE = "summary.csv", "results.csv"
 
@@ -15,13 +15,6 @@ def _pairs(text: str) -> tuple[tuple[int, int], ...]:
         return tuple((int(n), int(d)) for n, d in (part.split("x") for part in text.split(",") if part.strip()))
     except ValueError:
         raise ValueError(f"--shapes are NxD pairs such as 8x12,20x40, got {text!r}") from None
-
-
-def _list(text: str, kind: type, option: str) -> tuple:
-    try:
-        return tuple(kind(part) for part in text.split(",") if part.strip())
-    except ValueError:
-        raise ValueError(f"{option}: cannot read {text!r} as comma-separated {kind.__name__} values") from None
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,9 +42,10 @@ def run(args: argparse.Namespace) -> int:
     from teabot.run.output import check_writable_folder, csv_writer, write_results
 
     with bad_input():
-        config = ProcedureStudyConfig(shapes=_pairs(args.shapes), k_shares=_list(args.k_shares, float, "--k-shares"),
-                                      mixtures=_list(args.mixtures, str, "--mixtures"),
-                                      methods=_list(args.methods, str, "--methods"), seeds=args.seeds,
+        config = ProcedureStudyConfig(shapes=_pairs(args.shapes),
+                                      k_shares=comma_list(args.k_shares, float, "--k-shares"),
+                                      mixtures=comma_list(args.mixtures, str, "--mixtures"),
+                                      methods=comma_list(args.methods, str, "--methods"), seeds=args.seeds,
                                       first_seed=args.first_seed)
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
