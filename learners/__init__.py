@@ -18,6 +18,7 @@ from learners.planning import plan
 from learners.rmaxent import MaxEnt, RMaxEnt
 from learners.segments import SegmentFilter
 from learners.surprise import SurpriseDetector, wrong_steps
+from learners.task_graph import LearnedTaskGraph, broken_edges, edge_scores, learn_task_graph
 from learners.termination import TerminationFeatures
 from learners.tpg import PrecedenceGraph, build_precedence_graph
 from learners.trimmed import TrimmedBC
@@ -28,6 +29,7 @@ __all__ = [
     "DemoEstimator",
     "ExpertAdversaryEM",
     "ILEED",
+    "LearnedTaskGraph",
     "LongestDemos",
     "MaxEnt",
     "PrecedenceFeatures",
@@ -39,8 +41,11 @@ __all__ = [
     "TerminationFeatures",
     "TPGFeatures",
     "TrimmedBC",
+    "broken_edges",
     "build_precedence_graph",
     "drop_idle_steps",
+    "edge_scores",
+    "learn_task_graph",
     "plan",
     "wrong_steps",
 ]

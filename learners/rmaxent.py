@@ -30,13 +30,14 @@ from learners.demos import (Demo, StackedDemos, check_states, drop_idle_stacked,
                             stack_demos)
 from learners.estimator import DemoEstimator
 from learners.invariants import RuleTable, detect
+from learners.support import detect_by_support
 from learners.loglinear import LogLinearProblem
 from learners.termination import TerminationFeatures, with_stop_stacked, with_stop_steps
 from learners.threads import single_blas_thread
 from learners.solvers import Builder, Solution, fit_lambda, random_starts, solve_alternating, solve_sqp
 
 SOLVERS = ("fast", "sqp")
-DETECTORS = ("invariants", "likelihood")
+DETECTORS = ("invariants", "likelihood", "support")
 
 
 class _LogLinearPolicy(DemoEstimator):
@@ -178,13 +179,18 @@ class RMaxEnt(_LogLinearPolicy):
       demonstrations that miss the goal the majority reaches, then (with M given) the
       simplest set of order rules that separates the rest. Needs binary states and each
       demonstration's final state. λ is then the convex λ-step of Fig. 2 at those weights.
+    * ``"support"`` — a mistake made alike by many (the invariants) or made differently by each
+      (backward elimination by leave-one-out surprise), whichever the data show
+      (:mod:`learners.support`); the same needs as ``"invariants"``. Without M it flags only a
+      demonstration that misses what nearly all others reach, and lists apart (``unsure_``)
+      those that break a rule all others keep.
 
     Parameters
     ----------
     features:
         A feature map (:mod:`learners.features`, :mod:`learners.basis`); it is copied, not fitted in place.
     detector:
-        ``"invariants"`` or ``"likelihood"`` (see above).
+        ``"invariants"``, ``"likelihood"`` or ``"support"`` (see above).
     n_trusted:
         M, the number of demonstrations trusted (a real in (0, D]; a fractional M gives one
         fractional weight), or ``"auto"``. With the invariants detector, ``"auto"`` trusts
@@ -222,9 +228,12 @@ class RMaxEnt(_LogLinearPolicy):
     Attributes after ``fit``: ``weights_`` (D,), ``coef_`` (λ), ``objective_`` (Λ at the
     solution), ``n_iter_`` (alternations, SLSQP or Newton iterations), ``n_trusted_`` (M used),
     ``demo_loglik_`` (ℓ_d), ``features_`` (the fitted map), ``fit_seconds_``; with the
-    invariants detector also ``rules_`` (the :class:`learners.invariants.RuleTable`'s rules,
+    invariants and support detectors also ``rules_`` (the :class:`learners.invariants.RuleTable`'s rules,
     ``("end", -1, j)`` or ``("after", a, j)``) and ``reasons_`` (per demonstration, the
-    indices into ``rules_`` that it breaks and that explain its exclusion; empty when trusted).
+    indices into ``rules_`` that it breaks and that explain its exclusion; empty when trusted);
+    with the support detector ``scores_`` (S_d, larger is more suspect), ``unsure_`` (the
+    demonstrations kept but listed apart: with ``"auto"``, those breaking a rule every other
+    trusted one keeps) and ``reading_`` (which reading decided, :mod:`learners.support`).
     """
 
     def __init__(self, features: Any, n_trusted: float | str = "auto", detector: str = "likelihood",
@@ -258,15 +267,16 @@ class RMaxEnt(_LogLinearPolicy):
         if self.n_restarts < 0 or self.n_swap_tries < 0:
             raise ValueError(f"n_restarts and n_swap_tries must be >= 0, got {self.n_restarts}, {self.n_swap_tries}")
         as_given = stack_demos(demos, self.features.n_actions)
-        if self.detector == "invariants":
-            # the rules are read off the demonstrations as given (hesitations and all)
-            table = RuleTable.from_stacked(as_given, self.features.n_actions)
         demos, stacked = self._prepare(demos, as_given)
         n_demos = stacked.n_demos
         n_trusted = check_n_trusted(self.n_trusted, n_demos)
         build = self._builder(demos, stacked)
-        if self.detector == "invariants":
-            detection = detect(table, n_trusted)
+        if self.detector in ("invariants", "support"):
+            # the rules are read off the demonstrations as given (hesitations and all)
+            table = RuleTable.from_stacked(as_given, self.features.n_actions)
+            support = (detect_by_support(as_given, self.features.n_actions, n_trusted)
+                       if self.detector == "support" else None)
+            detection = detect(table, n_trusted) if support is None else support.detection
             w = detection.weights
             problem, feature_map = build(w)
             lam, n_iter = fit_lambda(problem, w, float(w.sum()), self.alpha)
@@ -275,6 +285,8 @@ class RMaxEnt(_LogLinearPolicy):
             self._store(solution, float(w.sum()), started)
             self.rules_ = table.rules
             self.reasons_ = detection.reasons
+            if support is not None:
+                self.scores_, self.unsure_, self.reading_ = support.scores, support.unsure, support.reading
             return
         rng = np.random.default_rng(self.random_state)
         if n_trusted is None:

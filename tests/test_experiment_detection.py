@@ -22,7 +22,11 @@ def test_small_sweep_writes_results_plot_and_table(tmp_path: Path, capsys) -> No
     assert (out / "detection.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     ours = [r for r in rows if r["learner"] == "rmaxent"]
     assert all(r["exact"] == "1" and r["plan_ok"] == "1" for r in ours)
-    assert all(r["exact"] == "1" for r in rows if r["learner"] == "rmaxent-auto" and r["kind"] == "missing")
+    # without M, a missing ingredient is flagged where the wrong ones disagree; where a whole participant
+    # makes it alike, auto lists them as unsure instead (a minority's habit, on the symbols alone)
+    assert all(r["exact"] == "1" for r in rows
+               if r["learner"] == "rmaxent-auto" and r["kind"] == "missing" and r["spread"] == "random")
+    assert all(r["precision"] in ("1.0", "nan") and r["plan_ok"] == "1" for r in rows if r["learner"] == "rmaxent-auto")
     assert all(r["f1"] == "nan" for r in rows if r["k"] == "0")
     assert all(r["exact"] == "0" for r in rows if r["learner"] == "maxent" and r["k"] != "0")
     printed = capsys.readouterr().out

@@ -142,8 +142,15 @@ def test_agreeing_wrong_demonstrations_are_caught(kind: str) -> None:
         learner = default_learner(demos, len(demos) - k)
         assert flags(learner.weights_) == wrong_ids(demos), (seed, k)
         assert plan_makes_tea(plan_tea(learner))
-        if kind == "missing":  # the goal needs no M
-            assert flags(default_learner(demos, "auto").weights_) == wrong_ids(demos)
+        # Without M a mistake a minority makes alike is, on the symbols alone, a habit: auto flags
+        # no correct one, and lists the wrong ones that it does not flag apart (unsure, weight ½).
+        auto = default_learner(demos, "auto")
+        doubted = {d for d, w in enumerate(auto.weights_) if w < 1.0}
+        assert flags(auto.weights_) <= wrong_ids(demos)
+        assert set(auto.unsure_) == doubted - flags(auto.weights_)
+        if kind == "missing":
+            assert wrong_ids(demos) <= doubted
+        assert plan_makes_tea(plan_tea(auto))
 
 
 def test_a_benign_extra_stir_is_kept_and_the_wrong_demonstration_flagged() -> None:
@@ -234,7 +241,7 @@ def test_the_reasons_name_the_broken_rule() -> None:
 def test_the_faithful_set_up_stays_available() -> None:
     demos = generate_study(adversarial=6, seed=350)
     paper = make_learner("rmaxent", n_trusted=30, features="tpg")
-    assert paper.detector == "likelihood" and make_learner("rmaxent").detector == "invariants"
+    assert paper.detector == "likelihood" and make_learner("rmaxent").detector == "support"
     fit_learner(paper, demos)
     assert paper.weights_.sum() == pytest.approx(30)
     assert not hasattr(paper, "reasons_")

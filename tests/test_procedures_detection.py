@@ -1,4 +1,5 @@
-"""Detection on generated procedures: the surprise detector, the named wrong step, the study and its command."""
+"""Detection on generated procedures: the support and surprise detectors, the named wrong step, the
+learned task graph, the study and its command."""
 
 from __future__ import annotations
 
@@ -62,16 +63,19 @@ def test_library_study_rows_and_scores() -> None:
     config = ProcedureStudyConfig(shapes=((6, 10),), k_shares=(0.0, 0.3), mixtures=("order",), seeds=1,
                                   first_seed=900, methods=("default", "surprise", "longest"))
     rows = run_procedure_detection(config)
-    assert len(rows) == 2 * 3 and all(set(row) == set(COLUMNS) for row in rows)
+    assert len(rows) == 2 * 2 * 3 and all(set(row) == set(COLUMNS) for row in rows)  # people × k × methods
+    assert {row["people"] for row in rows} == {"few", "each"}
     for row in rows:
         assert row["k"] in (0, 3) and row["exact"] in (0, 1)
         assert row["k"] == 0 or 0.0 <= row["auroc"] <= 1.0
+        assert 0.0 <= row["edge_f1"] <= 1.0
 
 
 def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     out = tmp_path / "procedures"
     assert main(["experiment", "procedures", "--out", str(out), "--shapes", "6x10", "--k-shares", "0.3",
-                 "--mixtures", "order", "--methods", "default,surprise", "--seeds", "1", "--first-seed", "900"]) == 0
+                 "--mixtures", "order", "--methods", "default,surprise", "--seeds", "1", "--first-seed", "900",
+                 "--people", "each"]) == 0
     assert {p.name for p in out.iterdir()} == {"results.csv", "summary.csv", "versions.json"}
     rows = list(csv.DictReader((out / "results.csv").open()))
     assert [row["method"] for row in rows] == ["default", "surprise"]
@@ -84,6 +88,7 @@ def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     (["--k-shares", "1.5"], "fraction of D"),
     (["--methods", "oracle"], "unknown method 'oracle'"),
     (["--mixtures", "cold"], "unknown mixture 'cold'"),
+    (["--people", "some"], "unknown people 'some'"),
 ])
 def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
     out = tmp_path / "never"
@@ -98,13 +103,14 @@ def test_order_rules_need_final_states() -> None:
 
 
 @pytest.mark.slow
-def test_surprise_detector_ahead_of_the_default_on_generated_procedures() -> None:
-    """Seeds 300-303, 12 steps x 24 demonstrations, k = 7 and 14, every mistake mixed: the surprise
-    detector's mean F1 and AUROC are above the default's (measured: see the commit message)."""
+def test_the_default_is_ahead_of_the_invariants_and_the_longest_on_generated_procedures() -> None:
+    """Seeds 300-303, 12 steps x 24 demonstrations, k = 7 and 14, every mistake mixed: the default's
+    (support) mean F1 and AUROC are above the invariants' and the M-longest baseline's."""
     config = ProcedureStudyConfig(shapes=((12, 24),), k_shares=(0.3, 0.6), mixtures=("mixed",), seeds=4,
-                                  first_seed=300, methods=("default", "surprise"))
+                                  first_seed=300, methods=("default", "invariants", "longest"), people=("few",))
     rows = run_procedure_detection(config)
     mean = {m: {c: np.mean([r[c] for r in rows if r["method"] == m]) for c in ("f1", "auroc")}
-            for m in ("default", "surprise")}
-    assert mean["surprise"]["f1"] > mean["default"]["f1"] + 0.05
-    assert mean["surprise"]["auroc"] > mean["default"]["auroc"] + 0.05
+            for m in ("default", "invariants", "longest")}
+    for baseline in ("invariants", "longest"):
+        assert mean["default"]["f1"] > mean[baseline]["f1"] + 0.05, (baseline, mean)
+        assert mean["default"]["auroc"] > mean[baseline]["auroc"] + 0.05, (baseline, mean)

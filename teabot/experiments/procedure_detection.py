@@ -10,7 +10,14 @@ every method is fitted on it with M = D − k given (``-auto``: not given). Scor
   scikit-learn's metrics;
 * ``named`` — of the flagged wrong demonstrations, the share whose step named as wrong
   (:func:`learners.wrong_steps`, the rules of that method's trusted demonstrations) is the one at
-  which the generator's mistake first shows (:attr:`tasks.procedures.Mistake.at`).
+  which the generator's mistake first shows (:attr:`tasks.procedures.Mistake.at`);
+* ``edge_precision``, ``edge_recall``, ``edge_f1`` — the task graph that method's trusted
+  demonstrations agree on (:func:`learners.learn_task_graph`, transitively reduced) against the
+  generator's (its Hasse diagram).
+
+``people``: ``few`` — a participant per six demonstrations, each with a habit of their own that
+their trials vary around (the steps' order agrees within a participant); ``each`` — every
+demonstration by its own participant (the order varies widely between people).
 
 :func:`run_procedure_detection` is the library function; ``teabot experiment procedures`` its command.
 """
@@ -35,7 +42,7 @@ MIXTURES: dict[str, tuple[str, ...]] = {
 }
 _PRECEDENCE = dict(skip_idle_steps=True, model_termination=True)
 # The methods, in the order the tables list them (their learners: :func:`new_learner`).
-METHOD_NAMES: tuple[str, ...] = ("default", "paper", "longest", "itlm", "em", "ileed", "surprise")
+METHOD_NAMES: tuple[str, ...] = ("default", "invariants", "paper", "longest", "itlm", "em", "ileed", "surprise")
 
 
 def new_learner(method: str, n: int, m: Any, seed: int) -> Any:
@@ -46,8 +53,10 @@ def new_learner(method: str, n: int, m: Any, seed: int) -> Any:
 
     features = learners.PrecedenceFeatures(n)
     build: dict[str, Callable[[], Any]] = {
-        "default": lambda: learners.RMaxEnt(features, n_trusted=m, detector="invariants", random_state=seed,
+        "default": lambda: learners.RMaxEnt(features, n_trusted=m, detector="support", random_state=seed,
                                             **_PRECEDENCE),
+        "invariants": lambda: learners.RMaxEnt(features, n_trusted=m, detector="invariants", random_state=seed,
+                                               **_PRECEDENCE),
         "paper": lambda: learners.RMaxEnt(learners.TPGFeatures(n), n_trusted=m, detector="likelihood",
                                           random_state=seed),
         "longest": lambda: learners.LongestDemos(features, n_trusted=m, **_PRECEDENCE),
@@ -66,12 +75,15 @@ SCORES: dict[str, Callable[[Any], np.ndarray]] = {
     "itlm": lambda learner: learner.demo_loss_,
     "longest": lambda learner: learner.scores_,
     "surprise": lambda learner: learner.scores_,
+    "default": lambda learner: learner.scores_,
 }
-DEFAULT_METHODS = ("default", "default-auto", "paper", "longest", "itlm", "em", "ileed", "surprise", "surprise-auto")
+DEFAULT_METHODS = ("default", "default-auto", "invariants", "paper", "longest", "itlm", "em", "ileed", "surprise", "surprise-auto")
 DEFAULT_SHAPES = ((8, 12), (12, 24), (20, 40))
+PEOPLE = ("few", "each")
 DEFAULT_K_SHARES = (0.0, 0.25, 0.45, 0.6)
-KEY_COLUMNS = ("n_steps", "n_demos", "k", "mixture", "seed", "method")
-COLUMNS = (*KEY_COLUMNS, "n_flagged", "precision", "recall", "f1", "exact", "auroc", "ap", "named", "fit_seconds")
+KEY_COLUMNS = ("people", "n_steps", "n_demos", "k", "mixture", "seed", "method")
+METRICS = ("precision", "recall", "f1", "exact", "auroc", "ap", "named", "edge_precision", "edge_recall", "edge_f1")
+COLUMNS = (*KEY_COLUMNS, "n_flagged", *METRICS, "fit_seconds")
 
 
 def method_names() -> list[str]:
@@ -81,7 +93,8 @@ def method_names() -> list[str]:
 @dataclass(frozen=True)
 class ProcedureStudyConfig:
     """``shapes`` (n, D) pairs, ``k_shares`` (k = round(share · D); 0 ≤ share ≤ 1), ``mixtures``
-    (names of :data:`MIXTURES`), ``seeds`` studies per cell from ``first_seed``, ``methods``."""
+    (names of :data:`MIXTURES`), ``people`` (of :data:`PEOPLE`), ``seeds`` studies per cell from
+    ``first_seed``, ``methods``."""
 
     shapes: tuple[tuple[int, int], ...] = DEFAULT_SHAPES
     k_shares: tuple[float, ...] = DEFAULT_K_SHARES
@@ -89,9 +102,10 @@ class ProcedureStudyConfig:
     seeds: int = 8
     first_seed: int = 0
     methods: tuple[str, ...] = DEFAULT_METHODS
+    people: tuple[str, ...] = PEOPLE
 
     def __post_init__(self) -> None:
-        for field_name in ("shapes", "k_shares", "mixtures", "methods"):
+        for field_name in ("shapes", "k_shares", "mixtures", "methods", "people"):
             object.__setattr__(self, field_name, tuple(getattr(self, field_name)))
             if not getattr(self, field_name):
                 raise ValueError(f"nothing to run: {field_name} is empty")
@@ -102,6 +116,9 @@ class ProcedureStudyConfig:
         for share in self.k_shares:
             if not 0.0 <= share <= 1.0:
                 raise ValueError(f"a k share is a fraction of D in [0, 1], got {share}")
+        for people in self.people:
+            if people not in PEOPLE:
+                raise ValueError(f"unknown people {people!r}; known: {', '.join(PEOPLE)}")
         for mixture in self.mixtures:
             if mixture not in MIXTURES:
                 raise ValueError(f"unknown mixture {mixture!r}; known: {', '.join(MIXTURES)}")
@@ -113,15 +130,22 @@ class ProcedureStudyConfig:
             ProcedureStudyDesign(n_steps=n_steps, n_demos=n_demos)
 
     def studies(self) -> list[ProcedureStudyDesign]:
-        """Every study, shape by shape, k by k, mixture by mixture, seed by seed (k = 0 once per shape and seed)."""
+        """Every study, people by people, shape by shape, k by k, mixture by mixture, seed by seed
+        (k = 0 once per shape and seed)."""
         designs = []
-        for n_steps, n_demos in self.shapes:
-            for k in sorted({round(share * n_demos) for share in self.k_shares}):
-                for mixture in (self.mixtures if k else self.mixtures[:1]):
-                    for seed in range(self.first_seed, self.first_seed + self.seeds):
-                        designs.append(ProcedureStudyDesign(n_steps=n_steps, n_demos=n_demos, n_wrong=k,
-                                                            mistakes=MIXTURES[mixture], seed=seed))
+        for people in self.people:
+            for n_steps, n_demos in self.shapes:
+                for k in sorted({round(share * n_demos) for share in self.k_shares}):
+                    for mixture in (self.mixtures if k else self.mixtures[:1]):
+                        for seed in range(self.first_seed, self.first_seed + self.seeds):
+                            designs.append(ProcedureStudyDesign(
+                                n_steps=n_steps, n_demos=n_demos, n_wrong=k, mistakes=MIXTURES[mixture], seed=seed,
+                                participants=n_demos if people == "each" else None))
         return designs
+
+
+def people_name(design: ProcedureStudyDesign) -> str:
+    return "each" if design.participants == design.n_demos else "few"
 
 
 def mixture_name(design: ProcedureStudyDesign) -> str:
@@ -159,7 +183,22 @@ def scores(study: ProcedureStudy, method: str, learner: Any) -> dict[str, float]
     named = wrong_steps(study.arrays(), weights, study.design.n_steps)
     row["named"] = (float(np.mean([named[d] == study.demos[d].mistake.at for d in caught])) if len(caught)
                     else math.nan)
+    row.update({f"edge_{name}": value for name, value in edge_scores_of(study, weights).items()})
     return row
+
+
+def edge_scores_of(study: ProcedureStudy, weights: np.ndarray) -> dict[str, float]:
+    """Precision, recall, F1 of the trusted demonstrations' task graph against the generator's."""
+    from learners import edge_scores, learn_task_graph
+    from learners.task_graph import transitive_reduction
+
+    n = study.design.n_steps
+    true = transitive_reduction([(b, s) for s in range(n) for b in study.graph.needs[s]], n)
+    try:
+        learned = learn_task_graph(study.arrays(), n, weights).edges
+    except ValueError:  # nobody trusted: no graph
+        return {"precision": math.nan, "recall": math.nan, "f1": math.nan}
+    return edge_scores(learned, true)
 
 
 def study_rows(design: ProcedureStudyDesign, methods: Sequence[str]) -> list[dict[str, Any]]:
@@ -171,7 +210,8 @@ def study_rows(design: ProcedureStudyDesign, methods: Sequence[str]) -> list[dic
         learner = make_method(method, design.n_steps, design.n_wrong, design.n_demos, design.seed)
         started = time.perf_counter()
         learner.fit(demos, groups=study.groups) if method.startswith("ileed") else learner.fit(demos)
-        row = {"n_steps": design.n_steps, "n_demos": design.n_demos, "k": design.n_wrong,
+        row = {"people": people_name(design), "n_steps": design.n_steps, "n_demos": design.n_demos,
+               "k": design.n_wrong,
                "mixture": mixture_name(design), "seed": design.seed, "method": method}
         row.update(scores(study, method, learner))
         row["fit_seconds"] = time.perf_counter() - started
@@ -204,18 +244,19 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     groups: dict[tuple, list[dict]] = {}
     for row in rows:
         groups.setdefault(tuple(row[c] for c in KEY_COLUMNS if c != "seed"), []).append(row)
-    metrics = ("precision", "recall", "f1", "exact", "auroc", "ap", "named", "fit_seconds")
+    metrics = (*METRICS, "fit_seconds")
     return [{**dict(zip([c for c in KEY_COLUMNS if c != "seed"], key)), "studies": len(chosen),
              **{m: _mean([r[m] for r in chosen]) for m in metrics}} for key, chosen in groups.items()]
 
 
 def summary_table(rows: Sequence[dict[str, Any]]) -> str:
-    """The summary as aligned text, one line per (shape, k, mixture, method)."""
-    head = f"{'n':>3} {'D':>3} {'k':>3} {'mixture':<8} {'method':<14} {'prec':>5} {'rec':>5} {'F1':>5} " \
-           f"{'exact':>5} {'AUROC':>5} {'AP':>5} {'named':>5}"
+    """The summary as aligned text, one line per (people, shape, k, mixture, method)."""
+    head = f"{'people':<6} {'n':>3} {'D':>3} {'k':>3} {'mixture':<8} {'method':<14} {'prec':>5} {'rec':>5} " \
+           f"{'F1':>5} {'exact':>5} {'AUROC':>5} {'AP':>5} {'named':>5} {'edgeF1':>6}"
     lines = [head]
     for s in summarise(rows):
         cells = " ".join("    -" if math.isnan(s[m]) else f"{s[m]:5.2f}"
-                         for m in ("precision", "recall", "f1", "exact", "auroc", "ap", "named"))
-        lines.append(f"{s['n_steps']:>3} {s['n_demos']:>3} {s['k']:>3} {s['mixture']:<8} {s['method']:<14} {cells}")
+                         for m in ("precision", "recall", "f1", "exact", "auroc", "ap", "named", "edge_f1"))
+        lines.append(f"{s['people']:<6} {s['n_steps']:>3} {s['n_demos']:>3} {s['k']:>3} {s['mixture']:<8} "
+                     f"{s['method']:<14} {cells}")
     return "\n".join(lines)

@@ -88,8 +88,8 @@ def make_learner(name: str, n_trusted: float | str = "auto", solver: str = "fast
         options.setdefault("model_termination", features == "precedence")
     if name == "rmaxent":
         options["solver"] = solver
-        # the default detects by the invariants of the majority; the paper's set-up by Fig. 2's likelihood
-        options.setdefault("detector", "invariants" if features == "precedence" else "likelihood")
+        # the default detects by support (a mistake made alike or each its own); the paper's set-up by Fig. 2's likelihood
+        options.setdefault("detector", "support" if features == "precedence" else "likelihood")
     return build_learner(name, len(ACTIONS), lambda: make_features(features), n_trusted=n_trusted, seed=seed,
                          **options)
 

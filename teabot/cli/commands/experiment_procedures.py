@@ -18,7 +18,7 @@ def _pairs(text: str) -> tuple[tuple[int, int], ...]:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from teabot.experiments.procedure_detection import DEFAULT_K_SHARES, DEFAULT_METHODS, DEFAULT_SHAPES, MIXTURES
+    from teabot.experiments.procedure_detection import DEFAULT_K_SHARES, DEFAULT_METHODS, DEFAULT_SHAPES, MIXTURES, PEOPLE
 
     parser = sub.add_parser("procedures", help="detection on generated procedures, beside the baselines",
                             description="Detection on generated procedures (partial orders, habits, mistakes "
@@ -30,6 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="comma-separated shares of D that are wrong (default %(default)s)")
     parser.add_argument("--mixtures", default=",".join(MIXTURES), help="comma-separated mistake mixtures (default %(default)s)")
     parser.add_argument("--methods", default=",".join(DEFAULT_METHODS), help="comma-separated methods (default %(default)s)")
+    parser.add_argument("--people", default=",".join(PEOPLE),
+                        help="few (a participant per six demonstrations, each with a habit) and/or each (every "
+                             "demonstration its own participant) (default %(default)s)")
     parser.add_argument("--seeds", type=int, default=8, help="studies per cell (default 8)")
     parser.add_argument("--first-seed", type=int, default=0, help="seeds FIRST ... FIRST + N - 1 (default 0)")
     parser.add_argument("--workers", type=int, default=1, help="processes (default 1)")
@@ -45,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
         config = ProcedureStudyConfig(shapes=_pairs(args.shapes),
                                       k_shares=comma_list(args.k_shares, float, "--k-shares"),
                                       mixtures=comma_list(args.mixtures, str, "--mixtures"),
-                                      methods=comma_list(args.methods, str, "--methods"), seeds=args.seeds,
+                                      methods=comma_list(args.methods, str, "--methods"),
+                                      people=comma_list(args.people, str, "--people"), seeds=args.seeds,
                                       first_seed=args.first_seed)
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")

@@ -1,0 +1,195 @@
+"""Detection by support: a mistake made alike by many, or made differently by each.
+
+Two readings of the same demonstrations, both with M (the number to trust) given:
+
+* **Alike** — the invariants of the majority (:func:`learners.invariants.detect`): the goal the
+  majority reaches, then the fewest order rules whose breakers are exactly the D − M to exclude.
+* **Each its own** — by support (:mod:`learners.order_rules`): score each demonstration by how
+  surprising its steps are under the *other* trusted ones (leave-one-out, so a mistake cannot
+  vouch for itself),
+
+      S_d(T) = max( max_r [d breaks r] · s_dr ,  Σ_{goal rules r} [d breaks r] · s_dr ),
+      s_dr = −log p_{−d}(r | T)    (+ 0.01 Σ_r s_dr to break ties),
+
+  the worst rule and not the sum, since a correct demonstration in a rare legal order breaks
+  many habits, each a little; but the goal rules summed, since a demonstration that stops early
+  leaves several steps undone that other wrong ones may leave undone too. Two searches for the
+  M to trust: backward elimination (drop the most surprising, re-estimate on the rest, until M
+  remain) and re-fitting (trust the M least surprising, re-estimate, a few rounds).
+
+Which one: *alike* when its explanation is exact and short — every excluded demonstration
+breaks one of its rules, nobody else breaks any, they number at most
+min(4, max(1, ⌊(D − M)/3⌋)), and it leaves at most two trusted demonstrations that break a rule
+all the other trusted keep: a few rules singling out exactly the D − M, and a clean rest, is what
+a shared mistake looks like; a habit with D − M breakers leaves the real mistakes in. Otherwise
+the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), of the three.
+
+**Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
+when it ends without a coordinate that at least 1 − ``AUTO_RARE`` of the trusted others end
+with (re-estimated as flags fall); it is *unsure* (listed, weight ½) when it breaks a rule every
+other trusted demonstration keeps, or ends without a coordinate that a majority but fewer reach:
+on the symbols alone an order only it takes is a habit as often as a mistake, and a step that a
+minority leaves out alike may be optional.
+
+Nothing here knows what a coordinate or an action means.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from learners.demos import StackedDemos
+from learners.invariants import Detection, RuleTable, detect, missed_goal
+from learners.order_rules import OrderRules
+
+# Ties in S_d are broken by the summed surprise, scaled by this.
+TIE_BREAK = 1e-2
+# A shared mistake's explanation: at most this many rules, each explaining this many exclusions,
+# leaving at most this many lone breakers among the trusted.
+MAX_SHARED_RULES = 4
+EXCLUSIONS_PER_RULE = 3
+MAX_LONE_BREAKERS = 2
+# A rule speaks of a lone breaker only where it applies to at least this many others.
+MIN_OTHERS = 3
+# Without M: flag a demonstration that misses a coordinate that all but this share of the others
+# reach; the unsure keep this weight (not flagged, a trust threshold of 0.5 being "below 0.5").
+AUTO_RARE = 0.2
+UNSURE_WEIGHT = 0.5
+
+
+@dataclass(frozen=True)
+class SupportDetection:
+    """``detection`` (weights Σ = M and reasons, indices into the :class:`RuleTable`'s rules),
+    ``scores`` (D,) S_d under the trusted set (larger: more suspect), ``unsure`` (indices of the
+    demonstrations kept but listed apart), ``reading`` (``"alike"``, ``"eliminate"``, ``"refit"``
+    or ``"auto"``)."""
+
+    detection: Detection
+    scores: np.ndarray
+    unsure: tuple[int, ...]
+    reading: str
+
+
+def goal_rules(rules: OrderRules) -> np.ndarray:
+    """(R,) bool: which rules are goal rules ("j set at the end")."""
+    return np.array([rule[0] == "end" for rule in rules.rules], dtype=bool)
+
+
+def support_scores(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:
+    """(D,): S_d(T) above, every demonstration scored against the trusted others."""
+    surprise = rules.surprise(trusted.astype(float))
+    worst = surprise.max(axis=1, initial=0.0)
+    goal_sum = (surprise * goal_rules(rules)).sum(axis=1)
+    return np.maximum(worst, goal_sum) + TIE_BREAK * surprise.sum(axis=1)
+
+
+def self_surprise(rules: OrderRules, trusted: np.ndarray) -> float:
+    """J(T) = Σ_{d ∈ T} S_d(T): how surprising the trusted set is to itself."""
+    return float(support_scores(rules, trusted)[trusted].sum())
+
+
+def eliminate(rules: OrderRules, n_keep: int) -> np.ndarray:
+    """(D,) bool: ``n_keep`` trusted after backward elimination (the most surprising out, one at a
+    time, re-estimating in between; ties: the lower index goes)."""
+    trusted = np.ones(len(rules.applies), dtype=bool)
+    while trusted.sum() > n_keep:
+        scores = support_scores(rules, trusted)
+        candidates = np.flatnonzero(trusted)
+        trusted[candidates[np.argmax(scores[candidates])]] = False
+    return trusted
+
+
+def refit(rules: OrderRules, n_keep: int, rounds: int = 4) -> np.ndarray:
+    """(D,) bool: from everyone, the ``n_keep`` least surprising under the trusted, re-estimated
+    ``rounds`` times or until the set stays (ties: the lower index stays)."""
+    trusted = np.ones(len(rules.applies), dtype=bool)
+    for _ in range(rounds):
+        scores = support_scores(rules, trusted)
+        new = np.zeros(len(trusted), dtype=bool)
+        new[np.lexsort((np.arange(len(scores)), scores))[:n_keep]] = True
+        if np.array_equal(new, trusted):
+            break
+        trusted = new
+    return trusted
+
+
+# The searches of the "each its own" reading, by name: (rules, n_keep) -> (D,) bool trusted.
+SEARCHES: dict[str, Callable[[OrderRules, int], np.ndarray]] = {"eliminate": eliminate, "refit": refit}
+
+
+def lone_breakers(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:
+    """(D,) bool: the trusted demonstrations that break a rule every other trusted one keeps
+    (where it applies to at least :data:`MIN_OTHERS` others)."""
+    broken, applies = rules.broken & trusted[:, None], rules.applies & trusted[:, None]
+    alone = broken & (broken.sum(axis=0) - broken == 0) & (applies.sum(axis=0) - applies >= MIN_OTHERS)
+    return alone.any(axis=1)
+
+
+def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection) -> bool:
+    """Whether the invariants' exclusions are explained exactly and shortly (see the module docstring)."""
+    excluded = np.flatnonzero(detection.weights < 1.0)
+    if not len(excluded) or not all(detection.reasons[d] for d in excluded):
+        return False
+    used = sorted({r for d in excluded for r in detection.reasons[d]})
+    if len(used) > min(MAX_SHARED_RULES, max(1, len(excluded) // EXCLUSIONS_PER_RULE)):
+        return False
+    if set(np.flatnonzero(table.broken[:, used].any(axis=1)).tolist()) != set(excluded.tolist()):
+        return False
+    return int(lone_breakers(rules, detection.weights >= 1.0).sum()) <= MAX_LONE_BREAKERS
+
+
+def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ...]:
+    """Per demonstration not in ``trusted``, the table's rules it breaks that every trusted one keeps."""
+    kept = ~(table.broken & trusted[:, None]).any(axis=0)
+    return tuple(() if trusted[d] else tuple(np.flatnonzero(table.broken[d] & kept).tolist())
+                 for d in range(len(trusted)))
+
+
+def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
+    """The ``auto`` reading (see the module docstring): weight 0 for the flagged, ``UNSURE_WEIGHT``
+    for the unsure, 1 for the rest."""
+    trusted = np.ones(len(rules.applies), dtype=bool)
+    is_goal, bar = goal_rules(rules), -math.log(AUTO_RARE)
+    for _ in range(len(trusted)):
+        surprise = rules.surprise(trusted.astype(float))
+        flagged = (surprise * is_goal).max(axis=1, initial=0.0) >= bar
+        if np.array_equal(~flagged, trusted):
+            break
+        trusted = ~flagged
+    if not trusted.any():  # nobody reaches what the others do: nothing to say
+        trusted[:] = True
+    misses_majority = missed_goal(table).any(axis=1)
+    unsure = trusted & (lone_breakers(rules, trusted) | misses_majority)
+    weights = np.where(unsure, UNSURE_WEIGHT, trusted.astype(float))
+    detection = Detection(weights, _reasons(table, trusted & ~unsure))
+    return SupportDetection(detection, support_scores(rules, trusted), tuple(np.flatnonzero(unsure).tolist()), "auto")
+
+
+def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | None) -> SupportDetection:
+    """Weights (Σ = M; one fractional where M is), reasons, scores and the unsure (see the module
+    docstring); ``n_trusted=None`` for the ``auto`` reading."""
+    table = RuleTable.from_stacked(stacked, n_actions)
+    rules = OrderRules.from_stacked(stacked, n_actions)
+    if n_trusted is None:
+        return detect_without_m(table, rules)
+    alike = detect(table, n_trusted)
+    trusted_alike = alike.weights >= 1.0
+    if is_shared_mistake(table, rules, alike):
+        return SupportDetection(alike, support_scores(rules, trusted_alike), (), "alike")
+    n_demos = stacked.n_demos
+    to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
+    readings = {"alike": trusted_alike, **{name: search(rules, n_demos - to_exclude) for name, search in SEARCHES.items()}}
+    reading = min(readings, key=lambda name: self_surprise(rules, readings[name]))  # ties: the earlier
+    trusted = readings[reading]
+    scores = support_scores(rules, trusted)
+    if reading == "alike":
+        return SupportDetection(alike, scores, (), reading)
+    weights = trusted.astype(float)
+    excluded = np.flatnonzero(~trusted)
+    if len(excluded):  # the least suspect of the excluded takes the fractional part of M, if any
+        weights[excluded[np.argmin(scores[excluded])]] = to_exclude - (n_demos - n_trusted)
+    return SupportDetection(Detection(weights, _reasons(table, trusted)), scores, (), reading)
