@@ -45,6 +45,53 @@ def test_learn_names_the_step_that_makes_each_flagged_demonstration_wrong(tmp_pa
     assert len(flagged_lines) == 6 and all("(add_water)" in line for line in flagged_lines)
 
 
+def test_learn_draws_the_trusted_task_graph_with_the_edges_the_flagged_broke(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "cold.jsonl"
+    write_demos(path, generate_study(adversarial=6, kind="cold", seed=2))
+    for name in ("task.dot", "task.svg", "task.png"):
+        assert main(["learn", str(path), "--trusted", "30", "--json", "--graph", str(tmp_path / name)]) == 0
+        report = json.loads(capsys.readouterr().out)
+        assert (tmp_path / name).stat().st_size > 0
+    # cold water: the kettle before the water is an edge of the correct ones, and every flagged one broke it
+    assert ["switch_kettle", "add_water"] in report["task_graph"]["edges"]
+    assert {"switch_kettle", "add_water", "add_milk", "add_teabag"} <= set(report["task_graph"]["required"])
+    assert set(report["broken_edges"]) == set(report["flagged"])
+    assert all(["switch_kettle", "add_water"] in pairs for pairs in report["broken_edges"].values())
+    dot = (tmp_path / "task.dot").read_text()
+    assert dot.startswith("digraph task") and "broken by" in dot and "add_water" in dot
+    assert (tmp_path / "task.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "task.svg").read_text().lstrip().startswith("<?xml")
+    assert not list(tmp_path.glob(".*partial*"))
+
+
+@pytest.mark.parametrize("graph, message", [
+    ("task.pdf", "by the suffix"),
+    ("missing/task.dot", "does not exist"),
+    (".", "is a folder"),
+])
+def test_learn_bad_graph_file_exits_2_with_nothing_written(tmp_path: Path, capsys, graph: str, message: str) -> None:
+    path = tmp_path / "study.jsonl"
+    write_demos(path, generate_study(adversarial=3, seed=2))
+    before = set(tmp_path.iterdir())
+    assert main(["learn", str(path), "--graph", str(tmp_path / graph)]) == 2
+    assert message in capsys.readouterr().err and set(tmp_path.iterdir()) == before
+
+
+def test_learn_lists_the_unsure_apart_without_m(tmp_path: Path, capsys) -> None:
+    # a whole participant forgets the milk every time: without M, on the symbols alone, a habit
+    path = tmp_path / "alike.jsonl"
+    demos = generate_study(adversarial=12, kind="missing", spread="systematic", seed=310, hesitation=0.1)
+    write_demos(path, demos)
+    assert main(["learn", str(path), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    wrong = {d.id for d in demos if d.label == "adversarial"}
+    assert wrong <= set(report["unsure"]) | set(report["flagged"]) and set(report["flagged"]) <= wrong
+    assert all(report["weights"][i] == 0.5 for i in report["unsure"]) and report["plan_makes_tea"]
+    assert main(["learn", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "? unsure" in out and "unsure (kept, listed apart" in out
+
+
 @pytest.mark.parametrize("learner", ["maxent", "bc"])
 def test_learn_baselines_flag_nothing(study_file: Path, capsys, learner: str) -> None:
     assert main(["learn", str(study_file), "--learner", learner, "--json"]) == 0

@@ -186,6 +186,22 @@ def test_the_learner_bars_are_labelled_and_coloured_and_the_table_lists_the_demo
         assert float(cells[4]) == pytest.approx(report["weights"][demo], abs=5e-4)
 
 
+def test_the_task_the_trusted_agree_on_is_in_the_graph_view_with_the_edges_the_flagged_broke(
+    run: tuple[Path, dict[str, Any]],
+) -> None:
+    path, report = run
+    nodes = entity_values(path, "/learner/task_graph", "GraphNodes:node_ids")[0][1]
+    edges = {(e["first"], e["second"]) for e in entity_values(path, "/learner/task_graph", "GraphEdges:edges")[0][1]}
+    assert set(nodes) <= set(ACTIONS) and {"switch_kettle", "add_water", "stir"} <= set(nodes)
+    assert ("switch_kettle", "add_water") in edges and ("add_water", "stir") in edges
+    assert all(a in nodes and b in nodes for a, b in edges)
+    broken = {(e["first"], e["second"]) for e in entity_values(path, "/learner/broken_edges", "GraphEdges:edges")[0][1]}
+    assert broken and broken <= edges
+    table = entity_values(path, "/learner/broken_edges/who", "TextDocument:text")[0][1][0]
+    who = {demo.strip() for line in table.splitlines()[2:] for demo in line.strip("|").split("|")[1].split(",")}
+    assert who == set(report["flagged"])  # each flagged one leaves an ingredient out before the stir
+
+
 def test_the_recording_is_named_and_carries_the_run_metadata(run: tuple[Path, dict[str, Any]]) -> None:
     properties = recording_properties(run[0])
     assert properties["name"] == "run seed 0 rmaxent"

@@ -19,6 +19,9 @@ def default_blueprint(learner: bool = True) -> rrb.Blueprint:
             rrb.TextDocumentView(name="Plan", origin="decisions/plan"),
             rrb.Spatial2DView(name="Demonstration weights", origin="learner/weight_bars"),
             rrb.TextDocumentView(name="Demonstrations", origin="learner/summary"),
+            rrb.GraphView(name="Task the trusted agree on", origin="learner/task_graph"),
+            rrb.GraphView(name="Edges the flagged broke", origin="learner/broken_edges"),
+            rrb.TextDocumentView(name="Who broke which edge", origin="learner/broken_edges/who"),
         ]
     details = [
         rrb.TimeSeriesView(name="Liquid in the cup (%)", origin="state/cup_liquid"),

@@ -8,14 +8,18 @@
   below the trust threshold) carries a dark mark under its bar and ``⚑`` in its label;
   ``learner/trust_threshold`` is the threshold as a line across the bars;
 - ``learner/summary``: a markdown table of the demonstrations: bar, id, participant,
-  actions, weight, flagged, label.
+  actions, weight, flagged, label;
+- ``learner/task_graph``: the task the trusted demonstrations agree on, for Rerun's graph view
+  (nodes: the actions, green when required, in layers; directed edges: "a needs b"), and
+  ``learner/broken_edges``: the edges the flagged demonstrations broke, in red, with a table of who
+  broke which (``learner/broken_edges/who``).
 
 Everything is static: the weights are the learner's verdict before the episode starts.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -24,6 +28,8 @@ from teabot.recording.remote import RemoteStream, rr
 BAR_HEIGHT = 10.0  # drawing units per unit of weight (a bar is 0.8 wide): the bars read as bars
 LABEL_RGBA = {"correct": 0x43A047FF, "adversarial": 0xE53935FF}
 UNKNOWN_RGBA, FLAG_RGBA, THRESHOLD_RGBA = 0x9E9E9EFF, 0x212121FF, 0xFDD835FF
+REQUIRED_RGBA, OPTIONAL_RGBA, BROKEN_RGBA = 0x43A047FF, 0x9E9E9EFF, 0xE53935FF
+GRAPH_SPACING = 120.0  # graph-view units between layers and between the nodes of a layer
 
 
 def log_learner(
@@ -79,3 +85,32 @@ def demonstration_table(ids: Sequence[str], weights: np.ndarray, flagged: np.nda
     ]
     header = ["| bar | demonstration | participant | actions | weight | flagged | label |", "|---|---|---|---|---|---|---|"]
     return "\n".join([*header, *rows])
+
+
+def log_task_graph(stream: RemoteStream, graph: Any, names: Sequence[str],
+                   broken: Mapping[str, Sequence[tuple[int, int]]]) -> None:
+    """Log the learned task graph and the edges the flagged broke (see the module docstring)."""
+    from teabot.task_graph import broken_by, nodes_of, positions
+
+    placed = positions(graph)
+    nodes = nodes_of(graph)
+    required = set(graph.required)
+    stream.log("learner/task_graph", rr.GraphNodes(
+        [names[n] for n in nodes], labels=[names[n] for n in nodes], show_labels=True,
+        positions=[(GRAPH_SPACING * placed[n][0], GRAPH_SPACING * placed[n][1]) for n in nodes],
+        colors=[REQUIRED_RGBA if n in required else OPTIONAL_RGBA for n in nodes]), static=True)
+    stream.log("learner/task_graph", rr.GraphEdges([(names[b], names[a]) for b, a in graph.edges],
+                                                   graph_type=rr.GraphType.Directed), static=True)
+    who = broken_by(broken)
+    if not who:
+        return
+    ends = sorted({n for edge in who for n in edge})
+    stream.log("learner/broken_edges", rr.GraphNodes(
+        [names[n] for n in ends], labels=[names[n] for n in ends], show_labels=True,
+        positions=[(GRAPH_SPACING * placed[n][0], GRAPH_SPACING * placed[n][1]) for n in ends],
+        colors=[BROKEN_RGBA] * len(ends)), static=True)
+    stream.log("learner/broken_edges", rr.GraphEdges([(names[b], names[a]) for b, a in who],
+                                                     graph_type=rr.GraphType.Directed), static=True)
+    rows = "\n".join(f"| {names[b]} → {names[a]} | {', '.join(demos)} |" for (b, a), demos in who.items())
+    stream.log("learner/broken_edges/who", rr.TextDocument(
+        "| edge of the task | broken by |\n|---|---|\n" + rows, media_type=rr.MediaType.MARKDOWN), static=True)

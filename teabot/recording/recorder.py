@@ -52,7 +52,7 @@ from teabot.recording.contacts import ContactLanes
 from teabot.recording.decisions import DecisionLog
 from teabot.recording.geometry import log_geometry, xyzw
 from teabot.recording.identity import send_identity
-from teabot.recording.learner_view import log_learner
+from teabot.recording.learner_view import log_learner, log_task_graph
 from teabot.recording.motion_lanes import MotionLanes
 from teabot.recording.pacing import CameraPacer
 from teabot.recording.remote import RemoteStream, WriterFault, rr
@@ -314,6 +314,12 @@ class Recorder:
         """The learner's weight of each demonstration and a table of them
         (:func:`.learner_view.log_learner`; ``columns``: its participants, actions, threshold)."""
         log_learner(self.stream, ids, weights, flagged, labels, **columns)
+
+    @_timed
+    def log_task_graph(self, graph: Any, names: Sequence[str], broken: Mapping[str, Sequence[tuple[int, int]]]) -> None:
+        """The task the trusted demonstrations agree on, and the edges the flagged broke, in the
+        graph view (:func:`.learner_view.log_task_graph`)."""
+        log_task_graph(self.stream, graph, names, broken)
 
     @_timed
     def log_plan(self, plan: Sequence[str], makes_tea: bool, start: Sequence[int]) -> None:

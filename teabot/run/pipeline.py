@@ -269,13 +269,17 @@ def recording_properties(config: RunConfig) -> dict[str, Any]:
 
 def log_learned(recorder: Any, learned: Learned, demos: list[Any]) -> Callable[[tuple[int, ...]], str]:
     """Tell the recorder the weights, the demonstrations and the plan; the policy that logs its decisions."""
-    from tasks import EMPTY_CUP
-    from teabot.run.learning import TRUST_THRESHOLD
+    from tasks import ACTIONS, EMPTY_CUP
+    from teabot.run.learning import TRUST_THRESHOLD, demo_arrays
+    from teabot.task_graph import trusted_task_graph
 
     recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged,
                          [d.label for d in demos], participants=[d.participant for d in demos],
                          actions=[list(d.actions) for d in demos], threshold=TRUST_THRESHOLD)
     recorder.log_plan(learned.plan, learned.plan_makes_tea, EMPTY_CUP)
+    graph, broken = trusted_task_graph(demo_arrays(demos), list(learned.weights.values()), len(ACTIONS),
+                                       TRUST_THRESHOLD, list(learned.weights))
+    recorder.log_task_graph(graph, ACTIONS, broken)
     return recorder.deciding(learned.policy, learned.probabilities)
 
 
