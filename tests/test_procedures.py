@@ -70,6 +70,17 @@ def test_wrong_demonstrations_disagree_and_order_mistakes_keep_the_length() -> N
         assert (demo.steps == same_trial.steps) == (demo.mistake is None)
 
 
+def test_compound_mistakes_are_two_mistakes_in_one_demonstration() -> None:
+    design = ProcedureStudyDesign(n_steps=12, n_demos=20, n_wrong=10, mistakes=("compound",), seed=5)
+    study = generate_procedure_study(design)
+    right = generate_procedure_study(ProcedureStudyDesign(**{**design.__dict__, "n_wrong": 0})).demos
+    for demo, same_trial in zip(study.demos, right):
+        if demo.mistake is None:
+            continue
+        assert demo.mistake.kind == "compound" and study.graph.first_violation(demo.steps) == demo.mistake.at
+        assert len(demo.mistake.involves) >= 2 and demo.steps != same_trial.steps
+
+
 @pytest.mark.parametrize("kind", MISTAKE_KINDS)
 def test_every_kind_of_mistake_is_made(kind: str) -> None:
     study = generate_procedure_study(ProcedureStudyDesign(n_steps=10, n_demos=12, n_wrong=6, mistakes=(kind,), seed=1))

@@ -7,11 +7,12 @@ far, and a study (:func:`generate_procedure_study`) gives demonstrations in the 
 
 from tasks.procedures.graph import MAX_STEPS, MIN_STEPS, TaskGraph, find_cycle, random_task_graph, topological_order
 from tasks.procedures.habits import Habit, make_habit
-from tasks.procedures.mistakes import LENGTH_KEEPING, MISTAKE_KINDS, Mistake, make_mistake
+from tasks.procedures.mistakes import KNOWN_KINDS, LENGTH_KEEPING, MISTAKE_KINDS, Mistake, make_mistake
 from tasks.procedures.study import (ProcedureDemo, ProcedureStudy, ProcedureStudyDesign, done_so_far,
                                     generate_procedure_study)
 
 __all__ = [
+    "KNOWN_KINDS",
     "LENGTH_KEEPING",
     "MAX_STEPS",
     "MIN_STEPS",

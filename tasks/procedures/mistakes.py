@@ -6,7 +6,9 @@ Each kind turns a correct sequence of steps into a wrong one:
 * ``early`` — a step moved to just before a step it needs (the sequence keeps its length);
 * ``swap`` — a step and one it needs, directly or not, exchanged (the length kept);
 * ``double`` — a step that is not repeatable done a second time, later;
-* ``stop`` — the demonstration stops while a required step is still to do.
+* ``stop`` — the demonstration stops while a required step is still to do;
+* ``compound`` — two of ``skip``, ``early``, ``swap``, ``double``, one after the other: a
+  demonstration wrong in more than one way (not in :data:`MISTAKE_KINDS`, the single mistakes).
 
 Wrong demonstrations of one study disagree: a mistake's *signature* (the step left out, the
 pair put out of order — ``early`` and ``swap`` share the pairs —, the step doubled, where it
@@ -25,6 +27,9 @@ import numpy as np
 from tasks.procedures.graph import TaskGraph
 
 MISTAKE_KINDS: tuple[str, ...] = ("skip", "skip-several", "early", "swap", "double", "stop")
+# Two single mistakes in one demonstration, drawn from these.
+COMPOUND_PARTS: tuple[str, ...] = ("skip", "early", "swap", "double")
+KNOWN_KINDS: tuple[str, ...] = (*MISTAKE_KINDS, "compound")
 # Kinds after which the demonstration has as many steps as a correct one could.
 LENGTH_KEEPING: tuple[str, ...] = ("early", "swap")
 
@@ -42,10 +47,10 @@ class Mistake:
 
 
 def check_kinds(kinds: Sequence[str]) -> tuple[str, ...]:
-    """``kinds`` as a tuple, each one of :data:`MISTAKE_KINDS`, else ``ValueError`` naming it."""
+    """``kinds`` as a tuple, each one of :data:`KNOWN_KINDS`, else ``ValueError`` naming it."""
     for kind in kinds:
-        if kind not in MISTAKE_KINDS:
-            raise ValueError(f"unknown mistake kind {kind!r}; known: {', '.join(MISTAKE_KINDS)}")
+        if kind not in KNOWN_KINDS:
+            raise ValueError(f"unknown mistake kind {kind!r}; known: {', '.join(KNOWN_KINDS)}")
     return tuple(kinds)
 
 
@@ -111,6 +116,8 @@ def make_mistake(kind: str, graph: TaskGraph, steps: Sequence[int], rng: np.rand
     """``steps`` made wrong by a mistake of ``kind`` that no demonstration made yet (its signature is
     not in ``used``, which is updated), or one already made when every one was; ``None`` when the
     sequence admits no such mistake (nothing to double, nothing after which to stop)."""
+    if kind == "compound":
+        return _compound(graph, steps, rng, used)
     candidates = _candidates(kind, graph, list(steps), rng)
     order = rng.permutation(len(candidates))
     fresh = [candidates[i] for i in order if not _same_signature(candidates[i][0], used)]
@@ -122,4 +129,25 @@ def make_mistake(kind: str, graph: TaskGraph, steps: Sequence[int], rng: np.rand
             continue
         used.add(signature)
         return wrong, Mistake(kind=kind, at=at, step=wrong[at] if at < len(wrong) else None, involves=involves)
+    return None
+
+
+def _compound(graph: TaskGraph, steps: Sequence[int], rng: np.random.Generator,
+              used: set[Hashable]) -> tuple[list[int], Mistake] | None:
+    """Two different single mistakes of :data:`COMPOUND_PARTS`, the second made in the result of
+    the first; ``at`` is where the result first goes wrong, ``involves`` both mistakes' steps."""
+    for first_kind, second_kind in (tuple(pair) for pair in rng.permutation(
+            [(a, b) for a in COMPOUND_PARTS for b in COMPOUND_PARTS if a != b])):
+        first = make_mistake(str(first_kind), graph, steps, rng, used)
+        if first is None:
+            continue
+        second = make_mistake(str(second_kind), graph, first[0], rng, used)
+        if second is None:
+            continue
+        wrong = second[0]
+        at = graph.first_violation(wrong)
+        if at is None:
+            continue
+        involves = tuple(sorted(set(first[1].involves) | set(second[1].involves)))
+        return wrong, Mistake(kind="compound", at=at, step=wrong[at] if at < len(wrong) else None, involves=involves)
     return None

@@ -39,6 +39,7 @@ MIXTURES: dict[str, tuple[str, ...]] = {
     "double": ("double",),
     "stop": ("stop",),
     "mixed": MISTAKE_KINDS,
+    "compound": ("compound",),  # two mistakes in each wrong demonstration
 }
 _PRECEDENCE = dict(skip_idle_steps=True, model_termination=True)
 # The methods, in the order the tables list them (their learners: :func:`new_learner`).
