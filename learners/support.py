@@ -19,8 +19,8 @@ Two readings of the same demonstrations, both with M (the number to trust) given
 
 Which one: *alike* when its explanation is exact and short — every excluded demonstration
 breaks one of its rules, nobody else breaks any, they number at most
-min(4, max(1, ⌊(D − M)/3⌋)), and it leaves at most two trusted demonstrations that break a rule
-all the other trusted keep: a few rules singling out exactly the D − M, and a clean rest, is what
+min(4, max(1, ⌊(D − M)/3⌋)), and it leaves at most max(2, ⌊(D − M)/8⌋) trusted demonstrations
+that break a rule all the other trusted keep: a few rules singling out exactly the D − M, and a clean rest, is what
 a shared mistake looks like; a habit with D − M breakers leaves the real mistakes in. Otherwise
 the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), of the three.
 
@@ -49,10 +49,11 @@ from learners.order_rules import OrderRules
 # Ties in S_d are broken by the summed surprise, scaled by this.
 TIE_BREAK = 1e-2
 # A shared mistake's explanation: at most this many rules, each explaining this many exclusions,
-# leaving at most this many lone breakers among the trusted.
+# leaving at most this many lone breakers among the trusted, or one per this many exclusions.
 MAX_SHARED_RULES = 4
 EXCLUSIONS_PER_RULE = 3
 MAX_LONE_BREAKERS = 2
+EXCLUSIONS_PER_LONE_BREAKER = 8
 # A rule speaks of a lone breaker only where it applies to at least this many others.
 MIN_OTHERS = 3
 # Without M: flag a demonstration that misses a coordinate that all but this share of the others
@@ -139,7 +140,8 @@ def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection)
         return False
     if set(np.flatnonzero(table.broken[:, used].any(axis=1)).tolist()) != set(excluded.tolist()):
         return False
-    return int(lone_breakers(rules, detection.weights >= 1.0).sum()) <= MAX_LONE_BREAKERS
+    allowed = max(MAX_LONE_BREAKERS, len(excluded) // EXCLUSIONS_PER_LONE_BREAKER)
+    return int(lone_breakers(rules, detection.weights >= 1.0).sum()) <= allowed
 
 
 def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ...]:
