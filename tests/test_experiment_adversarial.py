@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 import pytest
 
+from study_checks import exits_2_with_nothing_written, read_rows as _read
 from teabot.cli import main
-from teabot.experiments.adversarial import COLUMNS, N_DEMOS, Sweep, iter_rows
-
-
-def _read(path: Path) -> list[dict]:
-    with path.open() as handle:
-        return list(csv.DictReader(handle))
+from teabot.experiments.adversarial import COLUMNS, N_DEMOS, AdversarialStudy, run_adversarial
+from teabot.experiments.study_engine import SweepOptions, iter_rows
 
 
 def test_coarse_sweep_writes_results_and_plot(tmp_path: Path, capsys) -> None:
@@ -32,7 +28,7 @@ def test_coarse_sweep_writes_results_and_plot(tmp_path: Path, capsys) -> None:
 
 
 def test_rmaxent_flags_the_adversaries_and_stays_accurate_below_half() -> None:
-    sweep = Sweep(seeds=1, k_step=6, hesitations=(0.1,), spreads=("random", "systematic"), learners=("rmaxent",))
+    sweep = AdversarialStudy(seeds=1, k_step=6, hesitations=(0.1,), spreads=("random", "systematic"), learners=("rmaxent",))
     for row in iter_rows(sweep):
         if 0 < row["n_adversarial"] < N_DEMOS / 2:
             assert row["plan_ok"] == 1 and row["accuracy"] == 1.0, row
@@ -50,16 +46,22 @@ def test_rmaxent_flags_the_adversaries_and_stays_accurate_below_half() -> None:
     (["--learners", "gail"], "unknown learner"),
 ])
 def test_bad_arguments_exit_2_before_any_work(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    out = tmp_path / "never"
-    assert main(["experiment", "adversarial", "--out", str(out), *argv]) == 2
-    assert message in capsys.readouterr().err
-    assert not out.exists()
+    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "adversarial", *argv], message)
 
 
 def test_out_that_is_a_file_exits_2(tmp_path: Path) -> None:
     target = tmp_path / "file"
     target.write_text("x")
     assert main(["experiment", "adversarial", "--out", str(target)]) == 2
+
+
+def test_the_study_is_a_library_function(tmp_path: Path) -> None:
+    """From Python, without argparse: the rows come back and the files are written (as the command's)."""
+    study = AdversarialStudy(seeds=1, k_step=36, hesitations=(0.1,), spreads=("random",), learners=("rmaxent",))
+    results = run_adversarial(study, SweepOptions(out=tmp_path / "lib", workers=1))
+    assert [(row["n_adversarial"], row["learner"]) for row in results.rows] == [(0, "rmaxent"), (36, "rmaxent")]
+    assert [path.name for path in results.written] == ["results.csv", "timings.csv", "adversarial.png", "versions.json"]
+    assert [row["n_adversarial"] for row in _read(tmp_path / "lib" / "results.csv")] == ["0", "36"]
 
 
 @pytest.mark.slow

@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import pytest
 
+from study_checks import exits_2_with_nothing_written, read_rows
 from teabot.cli import main
-from teabot.experiments.detection import COLUMNS, detection_scores
+from teabot.experiments.detection import COLUMNS, DetectionStudy
+from teabot.experiments.study_engine import flag_scores as detection_scores
 
 
 def test_small_sweep_writes_results_plot_and_table(tmp_path: Path, capsys) -> None:
     out = tmp_path / "det"
     assert main(["experiment", "detection", "--out", str(out), "--seeds", "2", "--first-seed", "500",
                  "--k", "0,3,12,40", "--learners", "rmaxent,rmaxent-auto,rmaxent-paper,maxent"]) == 0
-    with (out / "results.csv").open() as handle:
-        rows = list(csv.DictReader(handle))
+    rows = read_rows(out / "results.csv")
     assert list(rows[0]) == list(COLUMNS)
     assert len(rows) == 2 * 2 * 2 * 3 * 4  # kinds × spreads × seeds × k ≤ 36 × learners
     assert (out / "detection.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -52,7 +52,16 @@ def test_scores_of_the_flags() -> None:
     (["--participants", "0"], "--participants must be >= 1"),
 ])
 def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    out = tmp_path / "never"
-    assert main(["experiment", "detection", "--out", str(out), *argv]) == 2
-    assert message in capsys.readouterr().err
-    assert not out.exists()
+    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "detection", *argv], message)
+
+
+def test_cells_are_every_condition_and_learner_in_the_order_of_the_results() -> None:
+    from teabot.experiments.study_engine import cells
+
+    study = DetectionStudy(seeds=2, first_seed=7, kinds=("cold",), spreads=("random",), ks=(0, 3, 99),
+                           learners=("rmaxent", "maxent"))
+    keys = [cell.key for cell in cells(study)]
+    assert keys == [("fit", "cold", "random", 0.1, seed, k, name) for seed in (7, 8) for k in (0, 3)
+                    for name in ("rmaxent", "maxent")]
+    assert study.design("cold", "random", 0.1, 7, 3) == dict(participants=3, trials=12, adversarial=3, kind="cold",
+                                                             spread="random", seed=7, hesitation=0.1)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +9,7 @@ import pytest
 
 import learners
 from tasks.procedures import ProcedureStudyDesign, generate_procedure_study
+from study_checks import exits_2_with_nothing_written, read_rows
 from teabot.cli import main
 from teabot.experiments.procedure_detection import COLUMNS, ProcedureStudyConfig, run_procedure_detection
 
@@ -73,7 +73,7 @@ def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     assert main(["experiment", "procedures", "--out", str(out), "--shapes", "6x10", "--k-shares", "0.3",
                  "--mixtures", "order", "--methods", "default,surprise", "--seeds", "1", "--first-seed", "900"]) == 0
     assert {p.name for p in out.iterdir()} == {"results.csv", "summary.csv", "versions.json"}
-    rows = list(csv.DictReader((out / "results.csv").open()))
+    rows = read_rows(out / "results.csv")
     assert [row["method"] for row in rows] == ["default", "surprise"]
     assert "surprise" in capsys.readouterr().out
 
@@ -86,9 +86,7 @@ def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     (["--mixtures", "cold"], "unknown mixture 'cold'"),
 ])
 def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    out = tmp_path / "never"
-    assert main(["experiment", "procedures", "--out", str(out), *argv]) == 2
-    assert message in capsys.readouterr().err and not out.exists()
+    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "procedures", *argv], message)
 
 
 def test_order_rules_need_final_states() -> None:

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 
 from teabot.cli import main
-from teabot.experiments import adversarial
+from teabot.experiments import study_engine
 from teabot.experiments.cells import Cell, Engine, EngineError, run_cells
 from teabot.experiments.journal import NAME, Journal
-from teabot.experiments.progress import Progress
+from teabot.experiments.progress import ProgressBar
 
 # Four cells: both spreads x k in {0, 36} x one learner (two of them per study would double the cost).
 SMALL = ["experiment", "adversarial", "--seeds", "1", "--k-step", "36", "--hesitation", "0.1",
@@ -69,8 +69,8 @@ def test_a_killed_sweep_resumes_redoing_nothing_and_ends_with_the_same_file(
 
     assert _sweep(out, "--workers", "1") == 2  # without --resume the unfinished journal is kept, not replaced
     fitted = []
-    real_fit = adversarial.fit_cell
-    monkeypatch.setattr(adversarial, "fit_cell", lambda args: fitted.append(args[1:6]) or real_fit(args))
+    real_fit = study_engine.fit_cell
+    monkeypatch.setattr(study_engine, "fit_cell", lambda args: fitted.append(args[1:6]) or real_fit(args))
     assert _sweep(out, "--workers", "1", "--resume") == 0
     assert len(fitted) == 2 and all(("fit", *cell) not in appended for cell in fitted)
     assert (out / "results.csv").read_bytes() == serial_bytes
@@ -146,7 +146,7 @@ def test_results_come_back_in_cell_order_whatever_order_they_finish() -> None:
 
 def test_progress_is_a_line_every_few_percent_when_not_a_terminal() -> None:
     stream = io.StringIO()
-    progress = Progress(100, "sweep", stream=stream)
+    progress = ProgressBar(100, "sweep", stream=stream)
     progress.skip(10)
     for _ in range(90):
         progress.update()

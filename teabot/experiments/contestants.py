@@ -10,20 +10,12 @@ every step counted), ``maxent`` / ``maxent-paper`` (w ≡ 1), ``bc`` (the MLP), 
 
 from __future__ import annotations
 
-import argparse
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 from teabot.learner_names import CONTESTANTS
 
 # The most seeds a study sweeps: a limit so that a typo (--seeds 100000) is an error, not days of work.
 MAX_SEEDS = 1000
-
-
-def add_learners_argument(parser: argparse.ArgumentParser, default: Sequence[str]) -> None:
-    """A study's ``--learners``: comma-separated contestants or plug-ins."""
-    parser.add_argument("--learners", default=",".join(default),
-                        help=f"comma-separated learners: {', '.join(CONTESTANTS)} or module:callable plug-ins "
-                             f"(docs/learners.md; default {','.join(default)})")
 
 
 def check_contestant(name: str) -> None:

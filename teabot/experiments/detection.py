@@ -1,10 +1,11 @@
-"""``teabot experiment detection``: does each learner flag exactly the wrong demonstrations?
+"""Does each learner flag exactly the wrong demonstrations? (``teabot experiment detection``)
 
 For every kind of mistake (``missing``: an ingredient left out; ``cold``: water poured
 before the kettle boiled), spread (``random`` or ``systematic``), hesitation rate, seed and
 number k of wrong demonstrations, a study of ``--participants`` × ``--trials`` is generated
 (:func:`tasks.generate_study`) and every learner is fitted on it. A demonstration is
-flagged when its weight is below :data:`teabot.run.learning.TRUST_THRESHOLD`; scored against the labels:
+flagged when its weight is below :data:`teabot.run.learning.TRUST_THRESHOLD`; scored against the labels
+(:func:`teabot.experiments.study_engine.flag_scores`):
 
 * ``precision``, ``recall``, ``f1`` of the flags (precision is empty when nothing is
   flagged, recall and F1 when there is nothing to find);
@@ -21,22 +22,22 @@ M = D − k) and ``rmaxent-paper-auto``, the peers ``ileed``, ``em``, ``segments
 and any plug-in ``module:callable``; ``maxent`` and ``bc`` trust everyone.
 Writes ``results.csv``, ``timings.csv`` (each cell's ``fit_seconds``) and ``detection.png`` into
 ``--out`` once the sweep has finished, and prints exact-detection rates and mean F1 per condition.
-Cells, engines, journal and ``--source sim`` as in :mod:`teabot.experiments.adversarial`.
+Cells, engines, journal and ``--source sim``: :mod:`teabot.experiments.study_engine`. From Python::
+
+    run_detection(DetectionStudy(seeds=2, ks=(0, 3, 12)), SweepOptions(out=Path("runs/det")))
+
+``teabot experiment detection`` (:mod:`teabot.cli.commands.experiment_detection`) is its command.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, ClassVar, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.usage import EXIT_OK, bad_input, comma_list, output_path
-from teabot.experiments.contestants import MAX_SEEDS, add_learners_argument, check_contestant, contestant
-from teabot.experiments.cells import Cell
-from teabot.experiments.sweep_cli import add_engine_arguments, add_source_arguments, run_tea_sweep
+from teabot.experiments.contestants import MAX_SEEDS, check_contestant
+from teabot.experiments.study_engine import StudyResults, SweepOptions, TeaStudy, flag_scores, run_tea_study
 
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
 DEFAULT_KS = (0, 1, 3, 6, 9, 12, 15, 17, 24)
@@ -44,32 +45,21 @@ KEY_COLUMNS = ("kind", "spread", "participants", "trials", "hesitation", "seed",
 COLUMNS = (*KEY_COLUMNS, "n_trusted", "precision", "recall", "f1", "exact", "auc", "plan_ok")
 SIM_COLUMNS = (*COLUMNS, "tea_made")
 TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
-
-
-def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("detection", help="how exactly each learner flags the wrong demonstrations",
-                            description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True, type=output_path, help="output directory (created if missing)")
-    parser.add_argument("--seeds", type=int, default=8, help="studies per condition (default 8)")
-    parser.add_argument("--first-seed", type=int, default=0, help="seeds FIRST ... FIRST + N - 1 (default 0)")
-    parser.add_argument("--kinds", default=",".join(KINDS), help="comma-separated mistakes (default missing,cold)")
-    parser.add_argument("--spreads", default=",".join(SPREADS), help="comma-separated spreads (default random,systematic)")
-    parser.add_argument("--hesitation", default="0.1", help="comma-separated hesitation rates (default 0.1)")
-    parser.add_argument("--k", default=",".join(map(str, DEFAULT_KS)),
-                        help=f"comma-separated numbers of wrong demonstrations (default {','.join(map(str, DEFAULT_KS))}: "
-                             "k = D is left out by default, with no correct demonstration there is nothing to "
-                             "detect; values above D are left out)")
-    parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
-    parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
-    add_learners_argument(parser, DEFAULT_LEARNERS)
-    add_source_arguments(parser)
-    add_engine_arguments(parser)
-    parser.set_defaults(func=run)
+# The figure's rows (with the robot in the loop the engine adds ``tea_made``).
+METRICS = (("f1", "F1"), ("exact", "exact detection"), ("plan_ok", "plan makes tea"))
 
 
 @dataclass(frozen=True)
-class DetectionSweep:
+class DetectionStudy(TeaStudy):
     """Every (kind, spread, hesitation, seed, k) study and every learner on it."""
+
+    name: ClassVar[str] = "detection"
+    columns: ClassVar[tuple[str, ...]] = COLUMNS
+    sim_columns: ClassVar[tuple[str, ...]] = SIM_COLUMNS
+    timing_columns: ClassVar[tuple[str, ...]] = TIMING_COLUMNS
+    k_column: ClassVar[str] = "k"
+    condition_columns: ClassVar[tuple[str, ...]] = ("kind", "spread")
+    metrics: ClassVar[tuple[tuple[str, str], ...]] = METRICS
 
     seeds: int = 8
     first_seed: int = 0
@@ -107,75 +97,38 @@ class DetectionSweep:
     def studied_ks(self) -> list[int]:
         return sorted({k for k in self.ks if k <= self.n_demos})
 
-    @property
-    def n_fits(self) -> int:
-        return (len(self.kinds) * len(self.spreads) * len(self.hesitations) * self.seeds * len(self.studied_ks)
-                * len(self.learners))
+    def conditions(self) -> list[tuple[Any, ...]]:
+        """(kind, spread, hesitation, seed, k), in the order of ``results.csv``."""
+        return [(kind, spread, hesitation, seed, k) for kind in self.kinds for spread in self.spreads
+                for hesitation in self.hesitations for seed in range(self.first_seed, self.first_seed + self.seeds)
+                for k in self.studied_ks]
 
+    def design(self, kind: str, spread: str, hesitation: float, seed: int, k: int) -> dict[str, Any]:  # type: ignore[override]
+        return dict(participants=self.participants, trials=self.trials, adversarial=k, kind=kind, spread=spread,
+                    seed=seed, hesitation=hesitation)
 
-def detection_scores(weights: Sequence[float], labels: Sequence[str | None]) -> dict[str, float]:
-    """Precision, recall, F1 and exactness of the flags (weight below the threshold) against the labels."""
-    import numpy as np
+    def score(self, condition: tuple[Any, ...], learner_name: str, learner: Any,
+              demos: Sequence[Any]) -> dict[str, Any]:
+        """Its flags (:func:`teabot.experiments.study_engine.flag_scores`) and its plan."""
+        from teabot.run.learning import plan_makes_tea, plan_tea
 
-    from teabot.run.learning import TRUST_THRESHOLD
+        kind, spread, hesitation, seed, k = condition
+        row = {"kind": kind, "spread": spread, "participants": self.participants, "trials": self.trials,
+               "hesitation": hesitation, "seed": seed, "k": k, "learner": learner_name,
+               "n_trusted": float(getattr(learner, "n_trusted_", len(demos)))}
+        row.update(flag_scores(learner.weights_, [d.label for d in demos]))
+        row["plan_ok"] = int(plan_makes_tea(plan_tea(learner)))
+        row["fit_seconds"] = float(learner.fit_seconds_)
+        return row
 
-    wrong = np.array([label == "adversarial" for label in labels])
-    flagged = np.asarray(weights) < TRUST_THRESHOLD
-    hits = int(np.sum(flagged & wrong))
-    precision = hits / flagged.sum() if flagged.any() else math.nan
-    recall = hits / wrong.sum() if wrong.any() else math.nan
-    if not wrong.any():
-        f1 = math.nan
-    elif hits == 0:
-        f1 = 0.0
-    else:
-        f1 = 2 * precision * recall / (precision + recall)
-    auc = math.nan
-    if 0 < wrong.sum() < len(wrong):
-        from sklearn.metrics import roc_auc_score
+    def title(self, rows: Sequence[dict[str, Any]]) -> str:
+        seeds = len({row["seed"] for row in rows})
+        return (f"{seeds} seeds per point, {rows[0]['participants']} participants × {rows[0]['trials']} trials; "
+                "M = D − k given except '-auto' (and the learners that weigh by themselves: ileed, segments, "
+                "maxent, bc); shaded: ± 1 sd over seeds")
 
-        auc = float(roc_auc_score(wrong, 1.0 - np.asarray(weights, dtype=float)))
-    return {"precision": precision, "recall": recall, "f1": f1, "exact": int(np.array_equal(flagged, wrong)),
-            "auc": auc}
-
-
-def cells(sweep: DetectionSweep, cache: Path | None = None) -> list[Cell]:
-    """One cell per (kind, spread, hesitation, seed, k, learner), in that order (that of ``results.csv``)."""
-    return [Cell(("fit", kind, spread, hesitation, seed, k, name),
-                 (sweep, kind, spread, hesitation, seed, k, name, None if cache is None else str(cache)))
-            for kind in sweep.kinds for spread in sweep.spreads for hesitation in sweep.hesitations
-            for seed in range(sweep.first_seed, sweep.first_seed + sweep.seeds) for k in sweep.studied_ks
-            for name in sweep.learners]
-
-
-def study_design(sweep: DetectionSweep, kind: str, spread: str, hesitation: float, seed: int, k: int) -> dict:
-    """The arguments of :func:`tasks.plan_study` / :func:`tasks.generate_study` for one study."""
-    return dict(participants=sweep.participants, trials=sweep.trials, adversarial=k, kind=kind, spread=spread,
-                seed=seed, hesitation=hesitation)
-
-
-def fit_cell(args: tuple) -> list[dict[str, Any]]:
-    """A cell: fit one learner on one study and score its flags and plan (with the robot: its policy table)."""
-    from teabot.experiments.robot_loop import policy_cell, study_demonstrations
-    from teabot.run.learning import fit_learner, plan_makes_tea, plan_tea
-
-    sweep, kind, spread, hesitation, seed, k, name, cache = args
-    design = study_design(sweep, kind, spread, hesitation, seed, k)
-    demos = study_demonstrations(design, cache)
-    learner = fit_learner(contestant(name, sweep.n_demos)(k, seed), demos)
-    row = {"kind": kind, "spread": spread, "participants": sweep.participants, "trials": sweep.trials,
-           "hesitation": hesitation, "seed": seed, "k": k, "learner": name,
-           "n_trusted": float(getattr(learner, "n_trusted_", len(demos)))}
-    row.update(detection_scores(learner.weights_, [d.label for d in demos]))
-    row["plan_ok"] = int(plan_makes_tea(plan_tea(learner)))
-    row["fit_seconds"] = float(learner.fit_seconds_)
-    return policy_cell(row, learner, cache)
-
-
-def iter_rows(sweep: DetectionSweep) -> Iterator[dict[str, Any]]:
-    """One row per (kind, spread, hesitation, seed, k, learner), in that order (symbolic, in this process)."""
-    for cell in cells(sweep):
-        yield from fit_cell(cell.args)
+    def summary(self, rows: Sequence[dict[str, Any]]) -> str:
+        return summary(rows)
 
 
 def _mean(rows: Sequence[dict], column: str) -> float:
@@ -185,52 +138,6 @@ def _mean(rows: Sequence[dict], column: str) -> float:
 
 def _select(rows: Sequence[dict], **where: Any) -> list[dict]:
     return [row for row in rows if all(row[key] == value for key, value in where.items())]
-
-
-def plot(rows: Sequence[dict], path: Path) -> None:
-    """Per (kind, spread): F1, exact detection and plan success against k, the mean over seeds
-    with ± one standard deviation shaded; one style per learner, one legend."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from teabot.experiments.styles import plot_mean_band, wrapped
-
-    conditions = list(dict.fromkeys((row["kind"], row["spread"]) for row in rows))
-    learners = list(dict.fromkeys(row["learner"] for row in rows))
-    n_demos = rows[0]["participants"] * rows[0]["trials"]
-    seeds = len({row["seed"] for row in rows})
-    metrics = (("f1", "F1"), ("exact", "exact detection"), ("plan_ok", "plan makes tea"))
-    if "tea_made" in rows[0]:  # --source sim: what the robot's physics said of each plan
-        metrics += (("tea_made", "robot made tea"),)
-    fig, axes = plt.subplots(len(metrics), len(conditions), figsize=(3.6 * len(conditions), 2.6 * len(metrics) + 0.8),
-                             sharex=True, sharey=True, squeeze=False)
-    for j, (kind, spread) in enumerate(conditions):
-        for i, (metric, label) in enumerate(metrics):
-            ax = axes[i][j]
-            for n, learner in enumerate(learners):
-                chosen = _select(rows, kind=kind, spread=spread, learner=learner)
-                ks = sorted({row["k"] for row in chosen})
-                plot_mean_band(ax, ks, [[row[metric] for row in _select(chosen, k=k)] for k in ks], n, learner,
-                               dodge=0.2)
-            ax.axvline(n_demos / 2, color="grey", linestyle=":", linewidth=1)
-            ax.set_ylim(-0.05, 1.05)
-            ax.grid(alpha=0.3)
-            if i == 0:
-                ax.set_title(f"{kind}, {spread}", fontsize=10)
-            if i == len(metrics) - 1:
-                ax.set_xlabel(f"wrong demonstrations k (of {n_demos})")
-            if j == 0:
-                ax.set_ylabel(label)
-    handles, names = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, names, loc="lower center", ncol=min(len(learners), 6), fontsize=8, frameon=False)
-    fig.suptitle(wrapped(f"{seeds} seeds per point, {rows[0]['participants']} participants × {rows[0]['trials']} "
-                         "trials; M = D − k given except '-auto' (and the learners that weigh by themselves: ileed, "
-                         "segments, maxent, bc); shaded: ± 1 sd over seeds", 40 * len(conditions)), fontsize=9)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
-    fig.savefig(path, dpi=110, format="png")
-    plt.close(fig)
 
 
 def summary(rows: Sequence[dict]) -> str:
@@ -254,16 +161,6 @@ def summary(rows: Sequence[dict]) -> str:
     return "\n".join(lines)
 
 
-def run(args: argparse.Namespace) -> int:
-    with bad_input():
-        sweep = DetectionSweep(seeds=args.seeds, first_seed=args.first_seed,
-                               kinds=comma_list(args.kinds, str, "--kinds"),
-                               spreads=comma_list(args.spreads, str, "--spreads"),
-                               hesitations=comma_list(args.hesitation, float, "--hesitation"),
-                               ks=comma_list(args.k, int, "--k"), participants=args.participants,
-                               trials=args.trials, learners=comma_list(args.learners, str, "--learners"))
-    rows, written = run_tea_sweep(args, "detection", sweep, cells, fit_cell, study_design,
-                                  (COLUMNS, SIM_COLUMNS, TIMING_COLUMNS), plot)
-    print(summary(rows))
-    print(f"wrote {', '.join(map(str, written))}")
-    return EXIT_OK
+def run_detection(study: DetectionStudy, options: SweepOptions) -> StudyResults:
+    """The study on ``options`` (:func:`teabot.experiments.study_engine.run_tea_study`): its rows and files."""
+    return run_tea_study(study, options)

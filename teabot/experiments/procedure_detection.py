@@ -25,6 +25,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from tasks.procedures import MISTAKE_KINDS, ProcedureStudy, ProcedureStudyDesign, generate_procedure_study
+from teabot.experiments.cells import Cell, Engine, flatten, run_cells
 
 MIXTURES: dict[str, tuple[str, ...]] = {
     "skip": ("skip", "skip-several"),
@@ -183,15 +184,18 @@ def _study_rows(args: tuple[ProcedureStudyDesign, tuple[str, ...]]) -> list[dict
     return study_rows(*args)
 
 
-def run_procedure_detection(config: ProcedureStudyConfig, workers: int = 1) -> list[dict[str, Any]]:
-    """Every study of ``config`` and every method on it: the rows of ``results.csv`` (in study order)."""
-    jobs = [(design, config.methods) for design in config.studies()]
-    if workers <= 1:
-        return [row for job in jobs for row in _study_rows(job)]
-    from concurrent.futures import ProcessPoolExecutor
+def cells(config: ProcedureStudyConfig) -> list[Cell]:
+    """One :class:`teabot.experiments.cells.Cell` per study of ``config`` (all its methods), in study order."""
+    return [Cell(("study", d.n_steps, d.n_demos, d.n_wrong, mixture_name(d), d.seed), (d, config.methods))
+            for d in config.studies()]
 
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return [row for rows in pool.map(_study_rows, jobs, chunksize=4) for row in rows]
+
+def run_procedure_detection(config: ProcedureStudyConfig, workers: int = 1) -> list[dict[str, Any]]:
+    """Every study of ``config`` and every method on it: the rows of ``results.csv`` (in study order).
+    The studies are cells on the engine the tea studies use (:class:`teabot.experiments.cells.Engine`:
+    ``workers`` 1 is this process, more a local process pool); there is no journal (no resume)."""
+    engine = Engine("pool" if workers > 1 else "serial", workers)
+    return flatten(run_cells(_study_rows, cells(config), engine))
 
 
 def _mean(values: Sequence[float]) -> float:

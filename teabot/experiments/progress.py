@@ -21,7 +21,7 @@ def _clock(seconds: float) -> str:
     return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
-class Progress:
+class ProgressBar:
     """Counts finished cells of ``total``; ``skip(n)`` counts cells that were already done."""
 
     def __init__(self, total: int, desc: str, stream: IO[str] | None = None, unit: str = "cells") -> None:
@@ -74,7 +74,7 @@ class Progress:
             self._bar.close()
             self._bar = None
 
-    def __enter__(self) -> "Progress":
+    def __enter__(self) -> "ProgressBar":
         return self
 
     def __exit__(self, *exc: Any) -> None:

@@ -93,7 +93,7 @@ def _write_text(path: Path, text: str) -> None:
 def perform_demonstrations(plans: Iterable[Sequence[Any]], cache: Path, engine: Engine, desc: str) -> int:
     """Perform every trial of ``plans`` that the cache lacks, each cached as soon as it is done (so a
     killed sweep keeps them); returns how many were performed."""
-    from teabot.experiments.progress import Progress
+    from teabot.experiments.progress import ProgressBar
 
     version = code_version()
     todo: dict[str, Any] = {}
@@ -107,7 +107,7 @@ def perform_demonstrations(plans: Iterable[Sequence[Any]], cache: Path, engine: 
     def cache_it(key: tuple, result: dict[str, Any]) -> None:
         _write_text(demo_path(cache, result["digest"]), result["line"] + "\n")
 
-    with Progress(len(cells), f"{desc}: robot demonstrations", unit="demos") as progress:
+    with ProgressBar(len(cells), f"{desc}: robot demonstrations", unit="demos") as progress:
         run_cells(perform_trial, cells, engine, progress=progress, on_result=cache_it)
     return len(cells)
 
@@ -207,7 +207,7 @@ def closed_loop_outcomes(requests: Iterable[tuple[int, str]], cache: Path, engin
                          max_attempts: int = 3) -> dict[tuple[int, str], dict[str, Any]]:
     """The closed-loop episode of every ``(scene, policy table)``: from the cache where an episode
     agrees with the table, else run (in waves, see the module docstring)."""
-    from teabot.experiments.progress import Progress
+    from teabot.experiments.progress import ProgressBar
 
     version = code_version()
     wanted = sorted(set(requests))
@@ -239,5 +239,5 @@ def closed_loop_outcomes(requests: Iterable[tuple[int, str]], cache: Path, engin
             _write_text(_episode_folder(cache, version, key[1]) / f"{name}.json", json.dumps(result))
             known[key[1]].append(result)
 
-        with Progress(len(cells), f"{desc}: robot episodes, wave {wave}", unit="episodes") as progress:
+        with ProgressBar(len(cells), f"{desc}: robot episodes, wave {wave}", unit="episodes") as progress:
             run_cells(run_episode, cells, engine, progress=progress, on_result=cache_it)

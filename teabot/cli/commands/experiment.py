@@ -1,7 +1,7 @@
 """``teabot experiment {adversarial,detection,procedures,classic}``: the studies, one module each.
 
-Each study module in :mod:`teabot.experiments` exposes ``register(subparsers)`` like the
-top-level commands do.
+Each study's command module here exposes ``register(subparsers)`` like the top-level commands
+do; the studies themselves are library functions in :mod:`teabot.experiments`.
 """
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ import argparse
 from teabot.cli import register_modules
 
 STUDY_MODULES: tuple[str, ...] = (
-    "teabot.experiments.adversarial",
-    "teabot.experiments.detection",
+    "teabot.cli.commands.experiment_adversarial",
+    "teabot.cli.commands.experiment_detection",
     "teabot.cli.commands.experiment_procedures",
-    "teabot.experiments.classic.command",
+    "teabot.cli.commands.experiment_classic",
 )
 
 

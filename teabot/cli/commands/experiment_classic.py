@@ -5,15 +5,15 @@ learner; each cell's ``fit_seconds`` in ``timings.csv``), ``returns.png`` (Fig. 
 returns as reference lines) and ``fit_times.png`` (Fig. 3(c)) into ``--out``, and prints
 the mean return per learner. The files appear only when the whole sweep has finished; the
 cells run on :mod:`teabot.experiments.cells` (``--workers``, ``--ray``), journaled (``--resume``).
+Its argparse only; the study is :func:`teabot.experiments.classic.sweep.run_classic`.
 """
 
 from __future__ import annotations
 
 import argparse
 
+from teabot.cli.sweep_options import add_engine_arguments, sweep_options
 from teabot.usage import EXIT_OK, UsageError, bad_input, output_path
-from teabot.experiments.sweep_cli import add_engine_arguments, engine_of, finish, open_journal, run_sweep
-from teabot.run.output import check_writable_folder, csv_writer, write_results
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -48,30 +48,17 @@ def _parse_counts(text: str | None) -> tuple[int, ...]:
         raise UsageError(f"--adversarial must be comma-separated integers, got {text!r}") from None
 
 
-
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    from teabot.experiments.cells import flatten
-    from teabot.experiments.classic.plots import plot_fit_times, plot_returns
-    from teabot.experiments.classic.study import COLUMNS, TIMING_COLUMNS, ClassicStudy, cells, fit_cell, summary
+    from teabot.experiments.classic.study import ClassicStudy, summary
+    from teabot.experiments.classic.sweep import run_classic
 
     options = {} if args.alpha is None else {"alpha": args.alpha}
-    files = ("results.csv", "timings.csv", "returns.png", "fit_times.png")
     with bad_input():
         study = ClassicStudy(env=args.env, seeds=args.seeds, features=args.features,
                              n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes,
                              learners=tuple(name.strip() for name in args.learners.split(",") if name.strip()),
                              **options)
-        engine = engine_of(args)
-        check_writable_folder(args.out, files=files)
-        journal = open_journal(args, "classic", dataclasses.asdict(study))
-    rows = flatten(run_sweep(fit_cell, cells(study), engine, journal, f"classic {study.env}"))
-
-    writers = {"results.csv": csv_writer(COLUMNS, only=True), "timings.csv": csv_writer(TIMING_COLUMNS, only=True),
-               "returns.png": plot_returns, "fit_times.png": plot_fit_times}
-    written = write_results(args.out, rows, writers)
-    finish(journal)
-    print(summary(rows))
-    print(f"wrote {', '.join(map(str, written))}")
+    results = run_classic(study, sweep_options(args))
+    print(summary(results.rows))
+    print(f"wrote {', '.join(map(str, results.written))}")
     return EXIT_OK
