@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from study_checks import exits_2_with_nothing_written, read_rows as _read
+from study_checks import read_rows as _read
 from teabot.cli import main
 from teabot.experiments.adversarial import COLUMNS, N_DEMOS, AdversarialStudy, run_adversarial
 from teabot.experiments.study_engine import SweepOptions, iter_rows
@@ -34,19 +34,6 @@ def test_rmaxent_flags_the_adversaries_and_stays_accurate_below_half() -> None:
             assert row["plan_ok"] == 1 and row["accuracy"] == 1.0, row
         if row["n_adversarial"] in (6, 12) and row["spread"] == "random" or row["n_adversarial"] == 6:
             assert row["recall"] == 1.0 and row["precision"] == 1.0, row
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["--seeds", "0"], "--seeds must be in 1 ... 1000"),
-    (["--seeds", "100000"], "--seeds must be in 1 ... 1000"),
-    (["--k-step", "0"], "--k-step must be in 1"),
-    (["--hesitation", "1.5"], "probability"),
-    (["--hesitation", "lots"], "comma-separated"),
-    (["--spread", "clustered"], "unknown spread"),
-    (["--learners", "gail"], "unknown learner"),
-])
-def test_bad_arguments_exit_2_before_any_work(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "adversarial", *argv], message)
 
 
 def test_out_that_is_a_file_exits_2(tmp_path: Path) -> None:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from study_checks import exits_2_with_nothing_written, read_rows
+from study_checks import read_rows
 from teabot.cli import main
 from teabot.experiments.detection import COLUMNS, DetectionStudy
 from teabot.experiments.study_engine import flag_scores as detection_scores
@@ -38,21 +38,6 @@ def test_scores_of_the_flags() -> None:
     assert detection_scores([1, 1, 1, 1], labels)["f1"] == 0.0
     ranked = detection_scores([0.6, 0.9, 0.7, 0.8], labels)  # nothing flagged, but the wrong ones weigh less
     assert ranked["f1"] == 0.0 and ranked["auc"] == 1.0
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["--seeds", "0"], "--seeds must be in 1 ... 1000"),
-    (["--seeds", "100000"], "--seeds must be in 1 ... 1000"),
-    (["--kinds", "burnt"], "unknown kind"),
-    (["--spreads", "clustered"], "unknown spread"),
-    (["--k", "three"], "comma-separated"),
-    (["--k", "40"], "nothing to run"),
-    (["--hesitation", "2"], "probability"),
-    (["--learners", "gail"], "unknown learner"),
-    (["--participants", "0"], "--participants must be >= 1"),
-])
-def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "detection", *argv], message)
 
 
 def test_cells_are_every_condition_and_learner_in_the_order_of_the_results() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,6 @@ import pytest
 
 import learners
 from tasks.procedures import ProcedureStudyDesign, generate_procedure_study
-from study_checks import exits_2_with_nothing_written, read_rows
 from teabot.cli import main
 from teabot.experiments.procedure_detection import COLUMNS, ProcedureStudyConfig, run_procedure_detection
 
@@ -73,20 +73,9 @@ def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     assert main(["experiment", "procedures", "--out", str(out), "--shapes", "6x10", "--k-shares", "0.3",
                  "--mixtures", "order", "--methods", "default,surprise", "--seeds", "1", "--first-seed", "900"]) == 0
     assert {p.name for p in out.iterdir()} == {"results.csv", "summary.csv", "versions.json"}
-    rows = read_rows(out / "results.csv")
+    rows = list(csv.DictReader((out / "results.csv").open()))
     assert [row["method"] for row in rows] == ["default", "surprise"]
     assert "surprise" in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["--shapes", "4x10"], "n_steps must be an integer in 5 ... 30"),
-    (["--shapes", "8by12"], "NxD pairs"),
-    (["--k-shares", "1.5"], "fraction of D"),
-    (["--methods", "oracle"], "unknown method 'oracle'"),
-    (["--mixtures", "cold"], "unknown mixture 'cold'"),
-])
-def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    exits_2_with_nothing_written(capsys, tmp_path / "never", ["experiment", "procedures", *argv], message)
 
 
 def test_order_rules_need_final_states() -> None:

@@ -1,16 +1,18 @@
 """The options every study command shares: ``--workers``, ``--ray``, ``--resume``; ``--source``,
-``--cache``; ``--learners``; and :func:`sweep_options`, which turns them into the library's
-:class:`teabot.experiments.study_engine.SweepOptions`."""
+``--cache``; ``--learners``; :func:`sweep_options`, which turns them into the library's
+:class:`teabot.experiments.study_engine.SweepOptions`; and :func:`run_and_report`, what a study
+command does once its study is built."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Callable, Sequence
 
 from teabot.experiments.cells import default_workers
-from teabot.experiments.study_engine import SweepOptions
+from teabot.experiments.study_engine import StudyResults, SweepOptions
 from teabot.learner_names import CONTESTANTS
+from teabot.usage import EXIT_OK
 
 
 def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,7 +46,23 @@ def add_learners_argument(parser: argparse.ArgumentParser, default: Sequence[str
                              f"(docs/learners.md; default {','.join(default)})")
 
 
+def add_tea_study_arguments(parser: argparse.ArgumentParser, learners: Sequence[str]) -> None:
+    """What every tea study takes after its own options: ``--learners``, the source and the engine options."""
+    add_learners_argument(parser, learners)
+    add_source_arguments(parser)
+    add_engine_arguments(parser)
+
+
 def sweep_options(args: argparse.Namespace) -> SweepOptions:
     """The library's options from the parsed ``--out``, engine and (where the command has them) source options."""
     return SweepOptions(out=args.out, source=getattr(args, "source", "symbolic"), cache=getattr(args, "cache", None),
                         workers=args.workers, ray=args.ray, resume=args.resume)
+
+
+def run_and_report(run: Callable[[Any, SweepOptions], StudyResults], study: Any, args: argparse.Namespace,
+                   summary: Callable[[list[dict[str, Any]]], str]) -> int:
+    """``run(study, options)``, then its table and the files it wrote on stdout; :data:`EXIT_OK`."""
+    results = run(study, sweep_options(args))
+    print(summary(results.rows))
+    print(f"wrote {', '.join(map(str, results.written))}")
+    return EXIT_OK

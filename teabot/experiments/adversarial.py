@@ -41,7 +41,8 @@ from typing import Any, ClassVar, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.experiments.contestants import MAX_SEEDS, check_contestant
-from teabot.experiments.study_engine import StudyResults, SweepOptions, TeaStudy, flag_scores, run_tea_study
+from teabot.experiments.study_engine import (StudyLayout, StudyResults, SweepOptions, TeaStudy, flag_scores,
+                                             run_tea_study)
 
 PARTICIPANTS, TRIALS = 3, 12
 N_DEMOS = PARTICIPANTS * TRIALS
@@ -56,19 +57,16 @@ TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
 METRICS = (("accuracy", "accuracy"), ("expected_accuracy", "P(correct action)"), ("recall", "recall"),
            ("plan_ok", "plan makes tea"))
 
+# The files and the figure: a grid of METRICS (rows) x (spread, hesitation) (columns), in per cent.
+LAYOUT = StudyLayout("adversarial", COLUMNS, SIM_COLUMNS, TIMING_COLUMNS, k_column="n_adversarial",
+                     condition_columns=("spread", "hesitation"), metrics=METRICS, scale=100.0)
+
 
 @dataclass(frozen=True)
 class AdversarialStudy(TeaStudy):
     """What to run: every (spread, hesitation, seed, k) study and every learner on it."""
 
-    name: ClassVar[str] = "adversarial"
-    columns: ClassVar[tuple[str, ...]] = COLUMNS
-    sim_columns: ClassVar[tuple[str, ...]] = SIM_COLUMNS
-    timing_columns: ClassVar[tuple[str, ...]] = TIMING_COLUMNS
-    k_column: ClassVar[str] = "n_adversarial"
-    condition_columns: ClassVar[tuple[str, ...]] = ("spread", "hesitation")
-    metrics: ClassVar[tuple[tuple[str, str], ...]] = METRICS
-    scale: ClassVar[float] = 100.0
+    layout: ClassVar[StudyLayout] = LAYOUT
 
     seeds: int = 3
     k_step: int = 1

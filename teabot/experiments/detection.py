@@ -37,7 +37,8 @@ from typing import Any, ClassVar, Sequence
 
 from tasks.adversaries import KINDS, SPREADS
 from teabot.experiments.contestants import MAX_SEEDS, check_contestant
-from teabot.experiments.study_engine import StudyResults, SweepOptions, TeaStudy, flag_scores, run_tea_study
+from teabot.experiments.study_engine import (StudyLayout, StudyResults, SweepOptions, TeaStudy, flag_scores,
+                                             run_tea_study)
 
 DEFAULT_LEARNERS = ("rmaxent", "rmaxent-auto", "rmaxent-paper", "rmaxent-paper-auto")
 DEFAULT_KS = (0, 1, 3, 6, 9, 12, 15, 17, 24)
@@ -48,18 +49,16 @@ TIMING_COLUMNS = (*KEY_COLUMNS, "fit_seconds")
 # The figure's rows (with the robot in the loop the engine adds ``tea_made``).
 METRICS = (("f1", "F1"), ("exact", "exact detection"), ("plan_ok", "plan makes tea"))
 
+# The files and the figure: a grid of METRICS (rows) x (kind, spread) (columns).
+LAYOUT = StudyLayout("detection", COLUMNS, SIM_COLUMNS, TIMING_COLUMNS, k_column="k",
+                     condition_columns=("kind", "spread"), metrics=METRICS)
+
 
 @dataclass(frozen=True)
 class DetectionStudy(TeaStudy):
     """Every (kind, spread, hesitation, seed, k) study and every learner on it."""
 
-    name: ClassVar[str] = "detection"
-    columns: ClassVar[tuple[str, ...]] = COLUMNS
-    sim_columns: ClassVar[tuple[str, ...]] = SIM_COLUMNS
-    timing_columns: ClassVar[tuple[str, ...]] = TIMING_COLUMNS
-    k_column: ClassVar[str] = "k"
-    condition_columns: ClassVar[tuple[str, ...]] = ("kind", "spread")
-    metrics: ClassVar[tuple[tuple[str, str], ...]] = METRICS
+    layout: ClassVar[StudyLayout] = LAYOUT
 
     seeds: int = 8
     first_seed: int = 0

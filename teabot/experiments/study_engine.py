@@ -78,22 +78,28 @@ class StudyResults:
     written: list[Path]
 
 
+@dataclass(frozen=True)
+class StudyLayout:
+    """What a study's files and figure look like: ``name`` (the journal's experiment, the figure's
+    file name), ``columns`` (``results.csv``; with the robot ``sim_columns``), ``timing_columns``
+    (``timings.csv``), ``k_column`` (the figure's x-axis), ``condition_columns`` (the figure's columns:
+    one per distinct value), ``metrics`` (the figure's rows: (column, label)), ``scale`` (100: per cent)."""
+
+    name: str
+    columns: tuple[str, ...]
+    sim_columns: tuple[str, ...]
+    timing_columns: tuple[str, ...]
+    k_column: str
+    condition_columns: tuple[str, ...]
+    metrics: tuple[tuple[str, str], ...]
+    scale: float = 1.0
+
+
 class TeaStudy:
     """What a tea study says of itself; the engine's functions do the rest (see the module docstring).
+    Its fields are the sweep's parameters; ``layout`` (a class attribute) its files and figure."""
 
-    Class attributes: ``name`` (the journal's experiment, the figure's file name), ``columns``
-    (``results.csv``; with the robot ``sim_columns``), ``timing_columns`` (``timings.csv``), ``k_column``
-    (the x-axis), ``condition_columns`` (the figure's columns: one panel per distinct value), ``metrics``
-    (the figure's rows: (column, label)) and ``scale`` (100 for per cent)."""
-
-    name: ClassVar[str]
-    columns: ClassVar[tuple[str, ...]]
-    sim_columns: ClassVar[tuple[str, ...]]
-    timing_columns: ClassVar[tuple[str, ...]]
-    k_column: ClassVar[str]
-    condition_columns: ClassVar[tuple[str, ...]]
-    metrics: ClassVar[tuple[tuple[str, str], ...]]
-    scale: ClassVar[float] = 1.0
+    layout: ClassVar[StudyLayout]
     learners: tuple[str, ...]
 
     @property
@@ -185,7 +191,8 @@ def run_tea_study(study: TeaStudy, options: SweepOptions) -> StudyResults:
     from teabot.run.output import check_writable_folder, csv_writer, write_results
     from teabot.usage import bad_input
 
-    figure = f"{study.name}.png"
+    layout = study.layout
+    figure = f"{layout.name}.png"
     sim = options.sim
     with bad_input():
         if options.source not in SOURCES:
@@ -201,25 +208,25 @@ def run_tea_study(study: TeaStudy, options: SweepOptions) -> StudyResults:
             from teabot.experiments.robot_loop import code_version
 
             params["code"] = code_version()  # a resumed sweep's demonstrations must be the same physics
-        journal = options.journal(study.name, params)
+        journal = options.journal(layout.name, params)
     cache = options.cache_folder() if sim else None
     if sim:
         from tasks import plan_study
         from teabot.experiments.robot_loop import perform_demonstrations
 
         designs = dict.fromkeys(tuple(study.design(*condition).items()) for condition in study.conditions())
-        performed = perform_demonstrations((plan_study(**dict(d)) for d in designs), cache, engine, study.name)
-        sys.stderr.write(f"{study.name}: {performed} robot demonstrations performed, the rest from {cache}\n")
-    rows = flatten(run_journaled(fit_cell, cells(study, cache), engine, journal, study.name))
+        performed = perform_demonstrations((plan_study(**dict(d)) for d in designs), cache, engine, layout.name)
+        sys.stderr.write(f"{layout.name}: {performed} robot demonstrations performed, the rest from {cache}\n")
+    rows = flatten(run_journaled(fit_cell, cells(study, cache), engine, journal, layout.name))
     if sim:
         from teabot.experiments.robot_loop import closed_loop_outcomes
 
-        outcomes = closed_loop_outcomes(((row["seed"], row["policy"]) for row in rows), cache, engine, study.name)
+        outcomes = closed_loop_outcomes(((row["seed"], row["policy"]) for row in rows), cache, engine, layout.name)
         for row in rows:
             row["tea_made"] = outcomes[(row["seed"], row["policy"])]["tea_made"]
 
-    writers = {"results.csv": csv_writer(study.sim_columns if sim else study.columns, only=True),  # no timings
-               "timings.csv": csv_writer(study.timing_columns, only=True),
+    writers = {"results.csv": csv_writer(layout.sim_columns if sim else layout.columns, only=True),  # no timings
+               "timings.csv": csv_writer(layout.timing_columns, only=True),
                figure: lambda rows_, path: plot_grid(study, rows_, path)}
     written = write_results(options.out, rows, writers)
     journal.remove()
@@ -237,7 +244,7 @@ def run_journaled(function: Callable[[Any], Any], cells: Sequence[Cell], engine:
 
 def plot_grid(study: TeaStudy, rows: Sequence[dict[str, Any]], path: Path) -> None:
     """The study's figure: one row of panels per metric (``tea_made`` too when the robot was in the
-    loop), one column per condition (each distinct value of ``study.condition_columns``), each
+    loop), one column per condition (each distinct value of ``layout.condition_columns``), each
     panel the metric against k for every learner — the mean over seeds, ± 1 sd shaded, one style
     per learner; one legend below the grid, the dotted line at k = D/2."""
     import matplotlib
@@ -247,16 +254,17 @@ def plot_grid(study: TeaStudy, rows: Sequence[dict[str, Any]], path: Path) -> No
 
     from teabot.experiments.styles import plot_mean_band, wrapped
 
-    k, scale = study.k_column, study.scale
-    conditions = list(dict.fromkeys(tuple(row[c] for c in study.condition_columns) for row in rows))
+    layout = study.layout
+    k, scale = layout.k_column, layout.scale
+    conditions = list(dict.fromkeys(tuple(row[c] for c in layout.condition_columns) for row in rows))
     learners = list(dict.fromkeys(row["learner"] for row in rows))
-    metrics = study.metrics + ((("tea_made", "robot made tea"),) if "tea_made" in rows[0] else ())
+    metrics = layout.metrics + ((("tea_made", "robot made tea"),) if "tea_made" in rows[0] else ())
     n_demos = study.n_demos
     width = 2.3 * len(conditions) + 0.7
     fig, axes = plt.subplots(len(metrics), len(conditions), figsize=(width, 1.9 * len(metrics) + 1.6),
                              sharex=True, sharey=True, squeeze=False, layout="constrained")
     for j, condition in enumerate(conditions):
-        in_condition = [row for row in rows if tuple(row[c] for c in study.condition_columns) == condition]
+        in_condition = [row for row in rows if tuple(row[c] for c in layout.condition_columns) == condition]
         for i, (metric, label) in enumerate(metrics):
             ax = axes[i][j]
             for n, learner in enumerate(learners):
@@ -269,7 +277,7 @@ def plot_grid(study: TeaStudy, rows: Sequence[dict[str, Any]], path: Path) -> No
             ax.grid(alpha=0.3)
             ax.tick_params(labelsize=8)
             if i == 0:
-                ax.set_title(", ".join(_shown(c, v) for c, v in zip(study.condition_columns, condition)), fontsize=9)
+                ax.set_title(", ".join(_shown(c, v) for c, v in zip(layout.condition_columns, condition)), fontsize=9)
             if i == len(metrics) - 1:
                 ax.set_xlabel(f"wrong demonstrations k (of {n_demos})", fontsize=8)
             if j == 0:

@@ -8,9 +8,9 @@ from __future__ import annotations
 import argparse
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli.sweep_options import add_engine_arguments, add_learners_argument, add_source_arguments, sweep_options
+from teabot.cli.sweep_options import add_tea_study_arguments, run_and_report
 from teabot.experiments.adversarial import HESITATIONS, LEARNERS, N_DEMOS, AdversarialStudy, run_adversarial
-from teabot.usage import EXIT_OK, bad_input, comma_list, output_path
+from teabot.usage import bad_input, comma_list, output_path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,9 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="comma-separated spreads (default random,systematic)")
     parser.add_argument("--kind", choices=KINDS, default="missing",
                         help="missing: ingredients left out (the paper's, default); cold: water poured before it boiled")
-    add_learners_argument(parser, LEARNERS)
-    add_source_arguments(parser)
-    add_engine_arguments(parser)
+    add_tea_study_arguments(parser, LEARNERS)
     parser.set_defaults(func=run)
 
 
@@ -39,7 +37,4 @@ def run(args: argparse.Namespace) -> int:
                                  hesitations=comma_list(args.hesitation, float, "--hesitation"),
                                  spreads=comma_list(args.spread, str, "--spread"), kind=args.kind,
                                  learners=comma_list(args.learners, str, "--learners"))
-    results = run_adversarial(study, sweep_options(args))
-    print(study.summary(results.rows))
-    print(f"wrote {', '.join(map(str, results.written))}")
-    return EXIT_OK
+    return run_and_report(run_adversarial, study, args, study.summary)

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from teabot.cli.sweep_options import add_engine_arguments, sweep_options
-from teabot.usage import EXIT_OK, UsageError, bad_input, output_path
+from teabot.cli.sweep_options import add_engine_arguments, run_and_report
+from teabot.usage import UsageError, bad_input, output_path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -58,7 +58,4 @@ def run(args: argparse.Namespace) -> int:
                              n_adversarial=_parse_counts(args.adversarial), n_eval_episodes=args.episodes,
                              learners=tuple(name.strip() for name in args.learners.split(",") if name.strip()),
                              **options)
-    results = run_classic(study, sweep_options(args))
-    print(summary(results.rows))
-    print(f"wrote {', '.join(map(str, results.written))}")
-    return EXIT_OK
+    return run_and_report(run_classic, study, args, summary)

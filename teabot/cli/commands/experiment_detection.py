@@ -8,9 +8,9 @@ from __future__ import annotations
 import argparse
 
 from tasks.adversaries import KINDS, SPREADS
-from teabot.cli.sweep_options import add_engine_arguments, add_learners_argument, add_source_arguments, sweep_options
+from teabot.cli.sweep_options import add_tea_study_arguments, run_and_report
 from teabot.experiments.detection import DEFAULT_KS, DEFAULT_LEARNERS, DetectionStudy, run_detection
-from teabot.usage import EXIT_OK, bad_input, comma_list, output_path
+from teabot.usage import bad_input, comma_list, output_path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,9 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "detect; values above D are left out)")
     parser.add_argument("--participants", type=int, default=3, help="participants per study (default 3)")
     parser.add_argument("--trials", type=int, default=12, help="trials per participant (default 12)")
-    add_learners_argument(parser, DEFAULT_LEARNERS)
-    add_source_arguments(parser)
-    add_engine_arguments(parser)
+    add_tea_study_arguments(parser, DEFAULT_LEARNERS)
     parser.set_defaults(func=run)
 
 
@@ -42,7 +40,4 @@ def run(args: argparse.Namespace) -> int:
                                hesitations=comma_list(args.hesitation, float, "--hesitation"),
                                ks=comma_list(args.k, int, "--k"), participants=args.participants,
                                trials=args.trials, learners=comma_list(args.learners, str, "--learners"))
-    results = run_detection(study, sweep_options(args))
-    print(study.summary(results.rows))
-    print(f"wrote {', '.join(map(str, results.written))}")
-    return EXIT_OK
+    return run_and_report(run_detection, study, args, study.summary)
