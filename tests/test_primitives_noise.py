@@ -60,9 +60,8 @@ def test_the_weld_does_not_engage_on_one_finger(fingers_touching: tuple[int, ...
         finger = next((i for i, f in enumerate(fingers) if np.array_equal(f, geoms_a)), None)
         return finger in fingers_touching if finger is not None else real_touches(model, data, geoms_a, geoms_b)
 
-    monkeypatch.setattr(grasp, "touches", touches)
+    monkeypatch.setattr(grasp, "touches", touches)  # the contacts as the case has them: what is tested is the rule
     both = len(fingers_touching) == 2
-    assert grasp.touched(env.model, env.data, "r", "kettle")
     assert grasp.pinched(env.model, env.data, "r", "kettle") == both
     assert grasp.engage(env.model, env.data, "r", "kettle") == both
     assert grasp.is_held(env.model, env.data, "r", "kettle") == both

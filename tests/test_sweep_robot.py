@@ -88,18 +88,30 @@ def _table(order: list[str]) -> str:
 
 def test_episodes_are_shared_exactly_by_the_policies_that_would_produce_them(tmp_path: Path,
                                                                              monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(robot_loop, "run_episode", _fake_episode)
+    ran: list[tuple[int, str]] = []
+
+    def episode(args: tuple) -> dict:
+        ran.append(args[:2])
+        return _fake_episode(args)
+
+    monkeypatch.setattr(robot_loop, "run_episode", episode)
     order = ["switch_kettle", "add_water", "add_teabag", "add_milk", "add_sugar", "stir"]
     plan_a = _table(order)
     plan_a_elsewhere = plan_a[:-1] + ("5" if plan_a[-1] != "5" else "4")  # differs only in a state never visited
     plan_b = _table(order[:3] + ["add_sugar", "add_milk", "stir"])
     requests = [(0, plan_a), (0, plan_a_elsewhere), (0, plan_b), (1, plan_a)]
     outcomes = robot_loop.closed_loop_outcomes(requests, tmp_path, Engine(), "test")
-    for scene, table in requests:  # what running each one alone gives
-        alone = _fake_episode((scene, table, 3))
-        assert outcomes[(scene, table)] == alone
-    episodes = list((tmp_path / "episodes").rglob("*.json"))
-    assert len(episodes) == 3  # plan_a and its twin share one episode per scene
+    # Each policy's episode is its own: the actions it asked for, in its order (add_milk tried twice:
+    # the stand-in fails it once), on its own scene; plan_a and its twin share one, nothing else does.
+    asked = {request: [ACTIONS[action] for _, action in outcomes[request]["queries"]] for request in requests}
+    milk_twice = ["switch_kettle", "add_water", "add_teabag", "add_milk", "add_milk", "add_sugar", "stir"]
+    assert asked[(0, plan_a)] == asked[(0, plan_a_elsewhere)] == asked[(1, plan_a)] == milk_twice
+    assert asked[(0, plan_b)] == ["switch_kettle", "add_water", "add_teabag", "add_sugar", "add_milk", "add_milk",
+                                  "stir"]
+    assert [outcomes[request]["scene"] for request in requests] == [0, 0, 0, 1]
+    assert all(outcomes[request]["tea_made"] == 1 for request in requests)
+    assert len(ran) == 3 and {scene for scene, _ in ran} == {0, 1} and (0, plan_b) in ran
+    assert len(list((tmp_path / "episodes").rglob("*.json"))) == 3
 
 
 @pytest.mark.slow
