@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -28,6 +28,15 @@ from dm_env import specs
 
 from teabot.robot.model import ARMS, ArmIndex, finger_joint_names
 from teabot.world.props import GRASPABLE
+
+
+class ObservedEnv(Protocol):
+    """What an observation is read from (``teabot.TeaEnv`` is one)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+
+    def state(self) -> tuple[int, ...]: ...
 
 # The props whose poses the control level observes (free bodies a hand moves or that hold the tea).
 PROP_BODIES: tuple[str, ...] = ("cup", *GRASPABLE, "sugar_bowl")
@@ -89,8 +98,8 @@ class Observer:
             out["camera"] = specs.BoundedArray((*o.image_size, 3), np.uint8, 0, 255, name="camera")
         return out
 
-    def observe(self, env: Any, render: Any = None) -> OrderedDict[str, np.ndarray]:
-        """The observation now. ``env`` is a ``TeaEnv``; ``render(camera, (H, W))`` gives the
+    def observe(self, env: ObservedEnv, render: Any = None) -> OrderedDict[str, np.ndarray]:
+        """The observation now. ``env`` is a ``TeaEnv`` (an :class:`ObservedEnv`); ``render(camera, (H, W))`` gives the
         image (the dm_control physics' renderer)."""
         o, data = self.options, env.data
         out: OrderedDict[str, np.ndarray] = OrderedDict()

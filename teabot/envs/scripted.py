@@ -13,21 +13,32 @@ commands drive the robot along the same motion (the grasp welds follow the same 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Protocol, Sequence
 
 import numpy as np
 
-from teabot.envs.observe import ObservationOptions, Observer
+from teabot.envs.observe import ObservationOptions, ObservedEnv, Observer
 from teabot.run.execution import ActionListener, execute_action
 
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
+
 CONTROL_OBSERVATION = ObservationOptions(proprioception=True, poses=True)
+
+
+class TickingEnv(ObservedEnv, Protocol):
+    """An environment that calls its observers every control tick (``teabot.TeaEnv`` is one)."""
+
+    def add_observer(self, callback: Callable[..., None]) -> None: ...
+
+    def remove_observer(self, callback: Callable[..., None]) -> None: ...
 
 
 class TickRecorder:
     """Keeps, at every control tick of a ``TeaEnv``, ``data.ctrl`` (clipped to the control
     ranges, as MuJoCo applies it) and optionally the observation after the tick."""
 
-    def __init__(self, env: Any, observer: Observer | None = None) -> None:
+    def __init__(self, env: TickingEnv, observer: Observer | None = None) -> None:
         self.env = env
         self.observer = observer
         self._low, self._high = env.model.actuator_ctrlrange[:, 0], env.model.actuator_ctrlrange[:, 1]
@@ -37,7 +48,7 @@ class TickRecorder:
             self.observations.append(observer.observe(env))  # before the first tick
         env.add_observer(self)
 
-    def __call__(self, env: Any) -> None:
+    def __call__(self, env: TickingEnv) -> None:
         self.commands.append(np.clip(env.data.ctrl, self._low, self._high))
         if self.observer is not None:
             self.observations.append(self.observer.observe(env))
@@ -66,7 +77,7 @@ class ScriptedEpisode:
 
 
 def script_episode(actions: Sequence[str], seed: int, noise: float | None = None, *, observe: bool = False,
-                   env: Any = None, listener: ActionListener | None = None) -> ScriptedEpisode:
+                   env: TeaEnv | None = None, listener: ActionListener | None = None) -> ScriptedEpisode:
     """Perform ``actions`` with the robot in ``env`` (default a fresh ``TeaEnv(seed=seed)``) and
     record every tick's command (and, with ``observe``, the control level's observation)."""
     if env is None:

@@ -29,6 +29,7 @@ import numpy as np
 
 from teabot import robot
 from teabot.recording.buffers import SIDES, TIMELINE, send_scalars
+from teabot.recording.recordable import RecordableEnv
 from teabot.recording.remote import Call, RemoteStream, rr
 
 TRAIL_EVERY = 2  # pose samples per trail point (12.5 Hz at the recorder's 25 Hz)
@@ -41,7 +42,7 @@ MOVED = 1e-4  # m: an IK target closer than this to the last one logged is not l
 class MotionLanes:
     """Samples the TCPs, the IK targets and the servo targets of both arms (see the module docstring)."""
 
-    def __init__(self, model: mujoco.MjModel, env: Any, stream: RemoteStream) -> None:
+    def __init__(self, model: mujoco.MjModel, env: RecordableEnv, stream: RemoteStream) -> None:
         self.env = env
         self.arms = [arm for arm in robot.ARMS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE,
                                                                     robot.tcp_site_name(arm)) >= 0]

@@ -39,9 +39,8 @@ import os
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Concatenate, Mapping, ParamSpec, Protocol, Sequence, TypeVar
+from typing import Any, Callable, Concatenate, Mapping, ParamSpec, Sequence, TypeVar
 
-import mujoco
 import numpy as np
 
 from tasks.task import ACTIONS, BITS
@@ -55,36 +54,13 @@ from teabot.recording.identity import send_identity
 from teabot.recording.learner_view import log_learner
 from teabot.recording.motion_lanes import MotionLanes
 from teabot.recording.pacing import CameraPacer
+from teabot.recording.recordable import RecordableEnv
 from teabot.recording.remote import RemoteStream, WriterFault, rr
 from teabot.recording.task_lanes import TaskLanes
 
 IDLE = "idle"  # the action lane between two actions
 BIT_OFF_RGBA, BIT_ON_RGBA = 0x9E9E9EFF, 0x43A047FF  # grey, green
 ACTION_RGBA = (0xE53935FF, 0x1E88E5FF, 0xFDD835FF, 0xFFFFFFFF, 0x8D6E63FF, 0x8E24AAFF, 0x616161FF)  # by ACTIONS
-
-
-class RecordableEnv(Protocol):
-    """What the recorder reads from an environment (``teabot.TeaEnv`` provides it)."""
-
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    kettle: Any  # the heating model; ``kettle.temperature_`` is its water's temperature (°C)
-    readout: Any  # the cup's readout and the stirring tracker (teabot.state), for :mod:`.task_lanes`
-    stir: Any
-
-    @property
-    def sim_time(self) -> float: ...
-
-    @property
-    def actor(self) -> Any: ...  # the robot acting in the scene: its ``motion`` feeds the IK lanes
-
-    def add_observer(self, callback: Any) -> None: ...
-
-    def remove_observer(self, callback: Any) -> None: ...
-
-    def state(self) -> tuple[int, ...]: ...
-
-    def water_temperature(self) -> float | None: ...
 
 
 Params = ParamSpec("Params")

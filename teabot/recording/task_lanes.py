@@ -16,11 +16,11 @@ The bits say *whether*; these lanes say *how far*:
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
+from teabot.recording.recordable import RecordableEnv
 from teabot.recording.remote import RemoteStream, rr
 
 ON_RGBA, OFF_RGBA = 0x43A047FF, 0x9E9E9EFF
@@ -29,7 +29,7 @@ ON_RGBA, OFF_RGBA = 0x43A047FF, 0x9E9E9EFF
 class TaskLanes:
     """Samples the cup's liquids, the kettle and the stirring tracker of a ``TeaEnv``."""
 
-    def __init__(self, env: Any, stream: RemoteStream) -> None:
+    def __init__(self, env: RecordableEnv, stream: RemoteStream) -> None:
         self.env = env
         readout = env.readout
         self.n_water, self.n_milk = max(len(readout.water), 1), max(len(readout.milk), 1)

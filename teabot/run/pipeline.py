@@ -20,10 +20,14 @@ import time
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 from teabot.run.config import ConfigError, RunConfig  # noqa: F401 - re-exported: run_tea's API names them here
 from teabot.run.interrupts import interruption
+
+if TYPE_CHECKING:
+    from teabot.recording.recordable import RecordableEnv
+    from teabot.recording.recorder import Recorder
 
 Echo = Callable[[str], None]  # where the progress lines go (``print`` by default, ``None``: nowhere)
 _print = functools.partial(print, flush=True)
@@ -246,7 +250,7 @@ def execute(
     return episode, recorder
 
 
-def open_recorder(config: RunConfig, env: Any) -> Any:
+def open_recorder(config: RunConfig, env: RecordableEnv) -> Recorder | None:
     """The Rerun recorder of the episode, when ``config.record`` and there is an ``out`` folder."""
     if not config.record or config.out is None:
         return None

@@ -13,12 +13,15 @@ import os
 from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed, seed_value
 from teabot.run.interrupts import interruption
 from teabot.run.output import SpaceReserve, check_writable_folder, clear_previous_run, write_report
+
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -114,7 +117,7 @@ class Episode:
     interrupted: str | None = None  # the signal that stopped it
     finished: bool = False
 
-    def run(self, env: Any, actions: list[str], out: Path | None) -> int:
+    def run(self, env: TeaEnv, actions: list[str], out: Path | None) -> int:
         """Execute ``actions`` in ``env`` (recorded into ``out``); 0 when every action was ok, else 1."""
         from teabot.recording import Recorder
         from teabot.run.execution import execute_action
@@ -141,7 +144,7 @@ class Episode:
     def ok(self) -> bool:
         return self.finished and all(step["ok"] for step in self.executed)
 
-    def report(self, env: Any, out: Path) -> dict[str, Any]:
+    def report(self, env: TeaEnv, out: Path) -> dict[str, Any]:
         """``report.json``: every outcome, the final state, the recording (whole or ``.partial``)."""
         if self.recorder is not None:
             recording: dict[str, Any] | None = self.recorder.status(self.interrupted).to_dict()
