@@ -12,7 +12,7 @@ import pytest
 import rerun
 
 from teabot.recording.reader import entity_values, recording_summary
-from teabot.recording.remote import RemoteStream, WriterReply, escape_entity_path_part, resolve, rr
+from teabot.recording.remote import RemoteStream, WriterReply, escape_entity_path_part, resolve, rerun_call
 
 
 def arrow(archetype: object, component: str) -> list:
@@ -21,22 +21,22 @@ def arrow(archetype: object, component: str) -> list:
 
 def test_a_description_makes_what_rerun_makes() -> None:
     points = np.arange(12.0).reshape(4, 3)
-    described = rr.Points3D.columns(positions=points).partition([1, 3])
+    described = rerun_call.Points3D.columns(positions=points).partition([1, 3])
     described = pickle.loads(pickle.dumps(described))  # as it travels to the writer
     made = resolve(described, rerun)
     direct = rerun.Points3D.columns(positions=points).partition([1, 3])
     assert [c.as_arrow_array().to_pylist() for c in made] == [c.as_arrow_array().to_pylist() for c in direct]
-    text = resolve(rr.TextLog("hi", level=rr.TextLogLevel.WARN), rerun)
+    text = resolve(rerun_call.TextLog("hi", level=rerun_call.TextLogLevel.WARN), rerun)
     assert arrow(text, "text") == ["hi"] and arrow(text, "level") == ["WARN"]
-    assert resolve([rr.ViewCoordinates.RUB, {"k": 1}], rerun) == [rerun.ViewCoordinates.RUB, {"k": 1}]
+    assert resolve([rerun_call.ViewCoordinates.RUB, {"k": 1}], rerun) == [rerun.ViewCoordinates.RUB, {"k": 1}]
 
 
 def test_a_description_is_not_mistaken_for_a_protocol() -> None:
     """Pickle and copy ask objects for dunders; a description must answer like any object."""
     with pytest.raises(AttributeError):
-        rr.Points3D.__getnewargs_ex__
+        rerun_call.Points3D.__getnewargs_ex__
     with pytest.raises(AttributeError):
-        rr.Points3D(positions=[[0, 0, 0]]).__reduce_ex_custom__
+        rerun_call.Points3D(positions=[[0, 0, 0]]).__reduce_ex_custom__
 
 
 @pytest.mark.parametrize("name", ["cup", "yumi_link_1_r", "milk.jug-2", "a b/c", "tab\there", "x:y[0]", "café",
@@ -59,7 +59,7 @@ def test_the_writer_makes_the_calls_in_order(tmp_path: Path) -> None:
     stream = RemoteStream("test", path, learner=False)
     for i in range(600):  # more than a batch
         stream.set_time("sim_time", duration=0.1 * i)
-        stream.log("count", rr.Scalars(float(i)))
+        stream.log("count", rerun_call.Scalars(float(i)))
     stream.send_recording_name("counting")
     reply = stream.close()
     assert reply.error is None and reply.bug is None
@@ -71,9 +71,9 @@ def test_the_writer_makes_the_calls_in_order(tmp_path: Path) -> None:
 def test_a_call_the_writer_cannot_make_is_a_bug_not_a_disk_error(tmp_path: Path) -> None:
     path = tmp_path / "bug.rrd"
     stream = RemoteStream("test", path, learner=False)
-    stream.log("before", rr.Scalars(1.0))
-    stream.log("bad", rr.NoSuchArchetype(1))
-    stream.log("after", rr.Scalars(2.0))
+    stream.log("before", rerun_call.Scalars(1.0))
+    stream.log("bad", rerun_call.NoSuchArchetype(1))
+    stream.log("after", rerun_call.Scalars(2.0))
     reply = stream.close()
     assert reply.error is None and "AttributeError" in reply.bug and "NoSuchArchetype" in reply.bug
     held = recording_summary(path)
@@ -87,7 +87,7 @@ def test_a_recorder_whose_writer_fails_a_call_raises_and_keeps_the_partial_file(
 
     env = TeaEnv(seed=0)
     recorder = Recorder(tmp_path / "x.rrd", env, camera_hz=0)
-    recorder.stream.log("bad", rr.NoSuchArchetype())
+    recorder.stream.log("bad", rerun_call.NoSuchArchetype())
     with pytest.raises(WriterFault, match="the recording's writer failed on a call"):
         recorder.close()
     assert not recorder.complete and (tmp_path / "x.rrd.partial").is_file()
@@ -102,7 +102,7 @@ def test_what_a_library_prints_in_the_writer_does_not_spoil_its_reply(tmp_path: 
         importing, f"print('a banner'); os.write(1, b'from C'); {importing}")
     monkeypatch.setattr(remote, "WRITER_COMMAND", (sys.executable, "-P", "-c", chatty))
     stream = RemoteStream("test", tmp_path / "chatty.rrd", learner=False)
-    stream.log("x", rr.Scalars(1.0))
+    stream.log("x", rerun_call.Scalars(1.0))
     assert stream.close() == WriterReply(None, None)
 
 
@@ -113,22 +113,22 @@ def test_the_writer_imports_the_runs_own_teabot_wherever_it_starts(tmp_path: Pat
     (impostor / "__init__.py").write_text("raise ImportError('the wrong teabot')\n")
     monkeypatch.chdir(tmp_path)
     stream = RemoteStream("test", tmp_path / "here.rrd", learner=False)
-    stream.log("x", rr.Scalars(1.0))
+    stream.log("x", rerun_call.Scalars(1.0))
     assert stream.close() == WriterReply(None, None)
 
 
 def test_a_call_that_does_not_pickle_is_a_bug_and_the_stream_still_closes(tmp_path: Path) -> None:
     stream = RemoteStream("test", tmp_path / "lambda.rrd", learner=False)
-    stream.log("before", rr.Scalars(1.0))
+    stream.log("before", rerun_call.Scalars(1.0))
     stream.send()
-    stream.log("bad", rr.Scalars(lambda: 1.0))  # a lambda does not pickle
+    stream.log("bad", rerun_call.Scalars(lambda: 1.0))  # a lambda does not pickle
     stream.send()
     reply = stream.close()
     assert reply.error is None and "pickle" in reply.bug.lower()
     assert stream.close() is reply and stream.process.returncode == 0  # closed once, the writer gone
     assert "/before" in recording_summary(tmp_path / "lambda.rrd")
     with pytest.raises(RuntimeError, match="closed"):
-        stream.log("late", rr.Scalars(2.0))
+        stream.log("late", rerun_call.Scalars(2.0))
 
 
 def test_a_batch_the_writer_cannot_unpickle_is_a_bug_not_a_hang(tmp_path: Path, monkeypatch) -> None:
@@ -139,7 +139,7 @@ def test_a_batch_the_writer_cannot_unpickle_is_a_bug_not_a_hang(tmp_path: Path, 
     ghost.Ghost.__module__ = "ghost_module"
     monkeypatch.setitem(sys.modules, "ghost_module", ghost)
     stream = RemoteStream("test", tmp_path / "ghost.rrd", learner=False)
-    stream.log("before", rr.Scalars(1.0))
+    stream.log("before", rerun_call.Scalars(1.0))
     stream.send()
     stream.log("bad", ghost.Ghost())
     reply = stream.close()
@@ -177,7 +177,7 @@ def test_a_writer_fault_does_not_hide_the_exception_that_ends_an_episode(tmp_pat
     env = TeaEnv(seed=0)
     with pytest.raises(KeyboardInterrupt):
         with Recorder(tmp_path / "x.rrd", env, camera_hz=0) as recorder:
-            recorder.stream.log("bad", rr.NoSuchArchetype())
+            recorder.stream.log("bad", rerun_call.NoSuchArchetype())
             raise KeyboardInterrupt  # Ctrl-C: the run's own handling must see it, not the writer's fault
     status = recorder.status("SIGINT")
     assert not status.complete and status.error == "the recording's writer failed on a call"

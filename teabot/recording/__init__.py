@@ -27,7 +27,7 @@ _HOMES = {
     "geometry_archetypes": "geometry", "visible_geoms": "geometry",
     "entity_values": "reader", "recording_properties": "reader", "recording_summary": "reader",
     "Recorder": "recorder",
-    "RemoteStream": "remote", "WriterFault": "remote", "resolve": "remote", "rr": "remote",
+    "RemoteStream": "remote", "WriterFault": "remote", "resolve": "remote", "rerun_call": "remote", "rr": "remote",
 }
 
 __all__ = sorted(_HOMES)

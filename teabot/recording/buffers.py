@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from teabot import robot
-from teabot.recording.remote import TIMELINE, RemoteStream, rr
+from teabot.recording.remote import TIMELINE, RemoteStream, rerun_call
 
 MOVED_METRES = 1e-5  # a body whose position and orientation changed less than this is not logged again
 MOVED_QUAT = 1e-5
@@ -86,8 +86,8 @@ def send_scalars(stream: RemoteStream, entity: str, times: Sequence[float], valu
     """
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float).reshape(len(times), -1)
-    scalars = rr.Scalars.columns(scalars=values.ravel()).partition(np.full(len(times), values.shape[1]))
-    stream.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=times)], columns=scalars)
+    scalars = rerun_call.Scalars.columns(scalars=values.ravel()).partition(np.full(len(times), values.shape[1]))
+    stream.send_columns(entity, indexes=[rerun_call.TimeColumn(TIMELINE, duration=times)], columns=scalars)
 
 
 class ScalarBuffer:
@@ -158,9 +158,9 @@ def joint_groups(model: mujoco.MjModel, stream: RemoteStream) -> dict[str, np.nd
         if None not in arm:
             groups[f"robot/joints/{side}"] = np.array(arm)[:, None]
             names = [f"joint_{k}" for k in robot.CHAIN]
-            stream.log(f"robot/joints/{side}", rr.SeriesLines(names=names), static=True)
+            stream.log(f"robot/joints/{side}", rerun_call.SeriesLines(names=names), static=True)
     fingers = [[address(name) for name in robot.finger_joint_names(suffix)] for suffix in SIDES]
     if all(None not in pair for pair in fingers):
         groups["robot/gripper_opening"] = np.array(fingers)
-        stream.log("robot/gripper_opening", rr.SeriesLines(names=list(SIDES.values())), static=True)
+        stream.log("robot/gripper_opening", rerun_call.SeriesLines(names=list(SIDES.values())), static=True)
     return groups

@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 from PIL import Image
 
-from teabot.recording.remote import Call, RemoteStream, rr
+from teabot.recording.remote import Call, RemoteStream, rerun_call
 
 CAMERA_ENTITY = "world/camera"  # the image under the camera's pinhole, so the 3-D view shows where it looks
 PINHOLE_IMAGE_PLANE = 0.25  # m: how far in front of the camera the 3-D view draws its image
@@ -24,12 +24,12 @@ RENDER_PLANE_GRID = 0.5  # m; spacing of the grid a plane is drawn as (the floor
 def jpeg_image(pixels: np.ndarray, quality: int) -> Call:
     """An RGB image (H, W, 3) uint8 as a JPEG for Rerun.
 
-    What ``rr.Image(pixels).compress(quality)`` gives, encoded by Pillow straight from the
+    What ``rerun_call.Image(pixels).compress(quality)`` gives, encoded by Pillow straight from the
     array: half the CPU time per frame (≈0.5 ms at 320×240), as no raw image is built first.
     """
     encoded = io.BytesIO()
     Image.fromarray(pixels).save(encoded, format="JPEG", quality=quality)
-    return rr.EncodedImage(contents=encoded.getvalue(), media_type="image/jpeg")
+    return rerun_call.EncodedImage(contents=encoded.getvalue(), media_type="image/jpeg")
 
 
 def pick_camera(model: mujoco.MjModel, name: str | None) -> int | mujoco.MjvCamera:
@@ -89,10 +89,10 @@ def log_pinhole(stream: RemoteStream, model: mujoco.MjModel, camera: int | mujoc
     mujoco.mj_camlight(model, scratch)
     height, width = size
     rotation = scratch.cam_xmat[camera].reshape(3, 3)
-    stream.log(CAMERA_ENTITY, rr.Transform3D(translation=scratch.cam_xpos[camera], mat3x3=rotation), static=True)
-    stream.log(CAMERA_ENTITY, rr.Pinhole(fov_y=float(np.radians(model.cam_fovy[camera])),
+    stream.log(CAMERA_ENTITY, rerun_call.Transform3D(translation=scratch.cam_xpos[camera], mat3x3=rotation), static=True)
+    stream.log(CAMERA_ENTITY, rerun_call.Pinhole(fov_y=float(np.radians(model.cam_fovy[camera])),
                                          aspect_ratio=width / height, resolution=[width, height],
-                                         camera_xyz=rr.ViewCoordinates.RUB,
+                                         camera_xyz=rerun_call.ViewCoordinates.RUB,
                                          image_plane_distance=PINHOLE_IMAGE_PLANE), static=True)
 
 

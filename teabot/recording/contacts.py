@@ -29,7 +29,7 @@ import mujoco
 import numpy as np
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import RemoteStream, rerun_call
 
 NONE, FINGER_L, FINGER_R, LINK, PROP = range(5)
 METRES_PER_NEWTON = 0.005  # arrow length: the gripper's 20 N make 10 cm
@@ -95,10 +95,10 @@ class ContactLanes:
         self.arm_rows: list[np.ndarray] = []  # per sample (K, 3): point
         self.last_counts = (0, 0)
         self._force = np.empty(6)
-        style = rr.StateConfiguration(values=[RELEASED, ENGAGED], colors=[0x9E9E9EFF, 0x43A047FF])
+        style = rerun_call.StateConfiguration(values=[RELEASED, ENGAGED], colors=[0x9E9E9EFF, 0x43A047FF])
         for name in self.welds.values():
             stream.log(f"grasp/{name}", style, static=True)
-        stream.log("world/contacts/arm_prop", rr.Points3D.from_fields(colors=COLLISION_RGBA, radii=0.006), static=True)
+        stream.log("world/contacts/arm_prop", rerun_call.Points3D.from_fields(colors=COLLISION_RGBA, radii=0.006), static=True)
 
     def sample(self, t: float, data: mujoco.MjData, stream: RemoteStream) -> None:
         """Read the contacts and welds of ``data`` at simulated time ``t``."""
@@ -140,7 +140,7 @@ class ContactLanes:
         stream.set_time(TIMELINE, duration=t)
         for i in np.flatnonzero(state != self.weld_state) if self.weld_state is not None else range(len(state)):
             name = self.welds[int(self.weld_ids[i])]
-            stream.log(f"grasp/{name}", rr.StateChange(state=ENGAGED if state[i] else RELEASED))
+            stream.log(f"grasp/{name}", rerun_call.StateChange(state=ENGAGED if state[i] else RELEASED))
         self.weld_state = state
 
     def send(self, stream: RemoteStream) -> None:
@@ -149,15 +149,15 @@ class ContactLanes:
             buffer.send(stream)
         if not self.times:
             return
-        times = rr.TimeColumn(TIMELINE, duration=np.asarray(self.times))
+        times = rerun_call.TimeColumn(TIMELINE, duration=np.asarray(self.times))
         fingers = np.concatenate(self.finger_rows)
         lengths = np.array([len(rows) for rows in self.finger_rows])
         colors = np.array([HAND_RGBA.get(int(role), 0) for role in fingers[:, 7]], dtype=np.uint32)
-        stream.send_columns("world/contacts/fingers", indexes=[times], columns=rr.Points3D.columns(
+        stream.send_columns("world/contacts/fingers", indexes=[times], columns=rerun_call.Points3D.columns(
             positions=fingers[:, :3], colors=colors, radii=np.full(len(fingers), 0.004)).partition(lengths))
-        stream.send_columns("world/contacts/finger_forces", indexes=[times], columns=rr.Arrows3D.columns(
+        stream.send_columns("world/contacts/finger_forces", indexes=[times], columns=rerun_call.Arrows3D.columns(
             origins=fingers[:, :3], vectors=fingers[:, 3:6], colors=colors).partition(lengths))
         arms = np.concatenate(self.arm_rows)
-        stream.send_columns("world/contacts/arm_prop", indexes=[times], columns=rr.Points3D.columns(
+        stream.send_columns("world/contacts/arm_prop", indexes=[times], columns=rerun_call.Points3D.columns(
             positions=arms).partition(np.array([len(rows) for rows in self.arm_rows])))
         self.times, self.finger_rows, self.arm_rows = [], [], []

@@ -22,7 +22,7 @@ import numpy as np
 
 from tasks.task import ACTIONS
 from teabot.recording.buffers import TIMELINE, send_scalars
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import RemoteStream, rerun_call
 
 BAR_RGBA = 0x90A4AEFF
 
@@ -42,7 +42,7 @@ class DecisionLog:
         verdict = "makes tea" if makes_tea else "does **not** make tea"
         steps = "\n".join(f"{i}. `{action}`" for i, action in enumerate(plan, 1)) or "(no action)"
         text = f"### Plan from {list(start)}\n\n{steps}\n\nIn the symbolic model it {verdict}."
-        self.stream.log("decisions/plan", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
+        self.stream.log("decisions/plan", rerun_call.TextDocument(text, media_type=rerun_call.MediaType.MARKDOWN), static=True)
 
     def decision(self, t: float, state: Sequence[int], probabilities: np.ndarray, chosen: str) -> None:
         """π(a | ``state``) at simulated time ``t`` and the action the policy picked."""
@@ -52,19 +52,19 @@ class DecisionLog:
         pick = ACTIONS.index(chosen)
         if not self.styled:
             self.styled = True
-            self.stream.log("decisions/chosen", rr.StateConfiguration(values=list(ACTIONS), colors=self.action_colors),
+            self.stream.log("decisions/chosen", rerun_call.StateConfiguration(values=list(ACTIONS), colors=self.action_colors),
                             static=True)
             for action in ACTIONS:
-                self.stream.log(f"decisions/pi/{action}", rr.SeriesLines(names=[action]), static=True)
+                self.stream.log(f"decisions/pi/{action}", rerun_call.SeriesLines(names=[action]), static=True)
         self.stream.set_time(TIMELINE, duration=t)
-        self.stream.log("decisions/policy", rr.BarChart(probabilities, color=BAR_RGBA))
-        self.stream.log("decisions/chosen", rr.StateChange(state=chosen))
+        self.stream.log("decisions/policy", rerun_call.BarChart(probabilities, color=BAR_RGBA))
+        self.stream.log("decisions/chosen", rerun_call.StateChange(state=chosen))
         order = np.argsort(-probabilities, kind="stable")
         runner_up = next(int(a) for a in order if a != pick)
         agrees = "" if int(order[0]) == pick else " (NOT the most likely action)"
-        self.stream.log("decisions/log", rr.TextLog(
+        self.stream.log("decisions/log", rerun_call.TextLog(
             f"in {list(state)}: {chosen} (π = {probabilities[pick]:.3f}){agrees}; "
-            f"next {ACTIONS[runner_up]} ({probabilities[runner_up]:.3f})", level=rr.TextLogLevel.INFO))
+            f"next {ACTIONS[runner_up]} ({probabilities[runner_up]:.3f})", level=rerun_call.TextLogLevel.INFO))
         self.times.append(t)
         self.probabilities.append(probabilities)
 
@@ -73,8 +73,8 @@ class DecisionLog:
             last = self.failures.get(action)
             why = "it changed nothing" if last is None else last.reason + (f": {last.detail}" if last.detail else "")
             self.stream.set_time(TIMELINE, duration=t)
-            self.stream.log("decisions/log", rr.TextLog(f"retry {action} (attempt {attempt}): the last try failed, {why}",
-                                                        level=rr.TextLogLevel.WARN))
+            self.stream.log("decisions/log", rerun_call.TextLog(f"retry {action} (attempt {attempt}): the last try failed, {why}",
+                                                        level=rerun_call.TextLogLevel.WARN))
 
     def finished(self, action: str, outcome: Any) -> None:
         if outcome.ok:

@@ -7,7 +7,7 @@ from typing import Any, Sequence
 import mujoco
 import numpy as np
 
-from teabot.recording.remote import Call, RemoteStream, escape_entity_path_part, rr
+from teabot.recording.remote import Call, RemoteStream, escape_entity_path_part, rerun_call
 
 VISIBLE_GEOM_GROUPS = (0, 1, 2)  # MuJoCo's viewer shows groups 0-2 by default; collision-only geoms sit above
 INFINITE_PLANE_HALF_SIZE = 1.5  # m; a plane of size 0 is infinite in MuJoCo, drawn this large
@@ -55,23 +55,23 @@ def geometry_archetypes(model: mujoco.MjModel, geoms: Sequence[int]) -> dict[str
         size = model.geom_size[ids]
         colors = np.stack([_geom_rgba(model, g) for g in ids])
         if geom_type == mujoco.mjtGeom.mjGEOM_BOX:
-            parts["boxes"] = rr.Boxes3D(half_sizes=size, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
+            parts["boxes"] = rerun_call.Boxes3D(half_sizes=size, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
         elif geom_type == mujoco.mjtGeom.mjGEOM_PLANE:
             half = np.where(size[:, :2] > 0, size[:, :2], INFINITE_PLANE_HALF_SIZE)
             half_sizes = np.column_stack([half, np.full(len(ids), 1e-3)])
-            parts["planes"] = rr.Boxes3D(half_sizes=half_sizes, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
+            parts["planes"] = rerun_call.Boxes3D(half_sizes=half_sizes, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
         elif geom_type in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_ELLIPSOID):
             half_sizes = size if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else np.repeat(size[:, :1], 3, axis=1)
             key = "ellipsoids" if geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID else "spheres"
-            parts[key] = rr.Ellipsoids3D(half_sizes=half_sizes, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
+            parts[key] = rerun_call.Ellipsoids3D(half_sizes=half_sizes, centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid")
         elif geom_type == mujoco.mjtGeom.mjGEOM_CAPSULE:
             rotations = np.stack([_rotation_matrix(q) for q in quat])
             start = pos - rotations[:, :, 2] * size[:, 1:2]
-            parts["capsules"] = rr.Capsules3D(
+            parts["capsules"] = rerun_call.Capsules3D(
                 lengths=2 * size[:, 1], radii=size[:, 0], translations=start, quaternions=xyzw(quat), colors=colors
             )
         elif geom_type == mujoco.mjtGeom.mjGEOM_CYLINDER:
-            parts["cylinders"] = rr.Cylinders3D(
+            parts["cylinders"] = rerun_call.Cylinders3D(
                 lengths=2 * size[:, 1], radii=size[:, 0], centers=pos, quaternions=xyzw(quat), colors=colors, fill_mode="solid"
             )
         elif geom_type == mujoco.mjtGeom.mjGEOM_MESH:
@@ -94,7 +94,7 @@ def _mesh_archetype(model: mujoco.MjModel, geom: int) -> Call:
     face_first, face_count = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
     vertices = model.mesh_vert[first : first + count] @ _rotation_matrix(model.geom_quat[geom]).T + model.geom_pos[geom]
     faces = model.mesh_face[face_first : face_first + face_count]
-    return rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
+    return rerun_call.Mesh3D(vertex_positions=vertices, triangle_indices=faces, albedo_factor=_geom_rgba(model, geom))
 
 
 def log_geometry(model: mujoco.MjModel, stream: RemoteStream) -> tuple[list[int], dict[int, str]]:
@@ -116,10 +116,10 @@ def log_geometry(model: mujoco.MjModel, stream: RemoteStream) -> tuple[list[int]
         for key, archetype in geometry_archetypes(model, geoms).items():
             stream.log(f"{path}/{key}", archetype, static=True)
         if model.body_weldid[body] == 0:
-            pose = rr.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
+            pose = rerun_call.Transform3D(translation=rest.xpos[body], quaternion=xyzw(rest.xquat[body]))
             stream.log(path, pose, static=True)
         else:
             moving.append(body)
             paths[body] = path
-    stream.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    stream.log("world", rerun_call.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     return moving, paths

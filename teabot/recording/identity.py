@@ -13,7 +13,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
 
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import RemoteStream, rerun_call
 from teabot.versions import installed_version, versions
 
 PROPERTIES = "run"  # the name of the property group
@@ -58,5 +58,5 @@ def send_identity(stream: RemoteStream, name: str | None, properties: Mapping[st
         values["git_revision"] = revision
     for key, value in (properties or {}).items():
         values[key] = value if isinstance(value, (int, float, str, bool)) else str(value)
-    stream.send_property(PROPERTIES, rr.AnyValues(**values))
-    stream.send_property(VERSIONS, rr.AnyValues(**{name.replace("-", "_"): value for name, value in versions().items()}))
+    stream.send_property(PROPERTIES, rerun_call.AnyValues(**values))
+    stream.send_property(VERSIONS, rerun_call.AnyValues(**{name.replace("-", "_"): value for name, value in versions().items()}))

@@ -19,7 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import RemoteStream, rerun_call
 
 BAR_HEIGHT = 10.0  # drawing units per unit of weight (a bar is 0.8 wide): the bars read as bars
 LABEL_RGBA = {"correct": 0x43A047FF, "adversarial": 0xE53935FF}
@@ -47,25 +47,25 @@ def log_learner(
         if len(column) != n:
             raise ValueError(f"{n} demonstration ids but {len(column)} {name}")
     values = np.asarray(weights, dtype=float)
-    stream.log("learner/weights", rr.BarChart(values), static=True)
+    stream.log("learner/weights", rerun_call.BarChart(values), static=True)
     is_flagged = np.array([demo in set(flagged) for demo in ids], dtype=bool)
     x = np.arange(n, dtype=float)
     heights = np.maximum(values, 0.0) * BAR_HEIGHT
-    stream.log("learner/weight_bars", rr.Boxes2D(
+    stream.log("learner/weight_bars", rerun_call.Boxes2D(
         mins=np.column_stack([x - 0.4, -heights]), sizes=np.column_stack([np.full(n, 0.8), heights]),
         colors=[LABEL_RGBA.get(label or "", UNKNOWN_RGBA) for label in labels],
         labels=[f"{demo} ⚑" if flag else demo for demo, flag in zip(ids, is_flagged)],
         show_labels=True), static=True)  # y grows downwards in a 2-D view: bars go up from y = 0
     if is_flagged.any():
-        stream.log("learner/weight_bars/flagged", rr.Boxes2D(
+        stream.log("learner/weight_bars/flagged", rerun_call.Boxes2D(
             mins=np.column_stack([x[is_flagged] - 0.4, np.full(is_flagged.sum(), 0.3)]),
             sizes=np.tile([0.8, 0.6], (int(is_flagged.sum()), 1)), colors=FLAG_RGBA), static=True)
     if threshold is not None:
-        stream.log("learner/weight_bars/trust_threshold", rr.LineStrips2D(
+        stream.log("learner/weight_bars/trust_threshold", rerun_call.LineStrips2D(
             [[[-0.6, -threshold * BAR_HEIGHT], [n - 0.4, -threshold * BAR_HEIGHT]]], colors=THRESHOLD_RGBA,
             labels=[f"trust threshold {threshold}"]), static=True)
-    stream.log("learner/summary", rr.TextDocument(demonstration_table(ids, values, is_flagged, labels, participants,
-                                                                       actions), media_type=rr.MediaType.MARKDOWN),
+    stream.log("learner/summary", rerun_call.TextDocument(demonstration_table(ids, values, is_flagged, labels, participants,
+                                                                       actions), media_type=rerun_call.MediaType.MARKDOWN),
                static=True)
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from teabot import robot
 from teabot.recording.buffers import SIDES, TIMELINE, send_scalars
 from teabot.recording.recordable import RecordableEnv
-from teabot.recording.remote import Call, RemoteStream, rr
+from teabot.recording.remote import Call, RemoteStream, rerun_call
 
 TRAIL_EVERY = 2  # pose samples per trail point (12.5 Hz at the recorder's 25 Hz)
 TRAIL_PERIOD = 0.5  # s between two re-logs of a trail
@@ -57,11 +57,11 @@ class MotionLanes:
         names = [f"joint_{k}" for k in robot.CHAIN]
         for arm in self.arms:
             for entity in (f"robot/commanded/{SIDES[arm]}", f"robot/tracking_error/{SIDES[arm]}"):
-                stream.log(entity, rr.SeriesLines(names=names), static=True)
+                stream.log(entity, rerun_call.SeriesLines(names=names), static=True)
             path = f"world/tcp/{SIDES[arm]}"
-            stream.log(f"{path}/trail", rr.LineStrips3D.from_fields(colors=TRAIL_RGBA[arm], radii=0.002), static=True)
-            stream.log(f"{path}/ik_target", rr.Points3D.from_fields(colors=TARGET_RGBA, radii=0.006), static=True)
-            stream.log(f"{path}/waypoints", rr.Points3D.from_fields(colors=WAYPOINT_RGBA, radii=0.008), static=True)
+            stream.log(f"{path}/trail", rerun_call.LineStrips3D.from_fields(colors=TRAIL_RGBA[arm], radii=0.002), static=True)
+            stream.log(f"{path}/ik_target", rerun_call.Points3D.from_fields(colors=TARGET_RGBA, radii=0.006), static=True)
+            stream.log(f"{path}/waypoints", rerun_call.Points3D.from_fields(colors=WAYPOINT_RGBA, radii=0.008), static=True)
         self.trail: dict[str, list[np.ndarray]] = {arm: [] for arm in self.arms}
         self.trail_rows: dict[str, list[tuple[float, np.ndarray]]] = {arm: [] for arm in self.arms}
         self.targets: dict[str, list[tuple[float, np.ndarray]]] = {arm: [] for arm in self.arms}
@@ -137,16 +137,16 @@ class MotionLanes:
             rows = self.trail_rows[arm]
             if rows:
                 stream.send_columns(f"{path}/trail", indexes=[_times(rows)],
-                                    columns=rr.LineStrips3D.columns(strips=[strip for _, strip in rows]))
+                                    columns=rerun_call.LineStrips3D.columns(strips=[strip for _, strip in rows]))
             for entity, batches in ((f"{path}/ik_target", [(t, p[None]) for t, p in self.targets[arm]]),
                                     (f"{path}/waypoints", self.waypoint_rows[arm])):
                 if batches:
                     points = np.concatenate([p for _, p in batches]).reshape(-1, 3)
                     lengths = np.array([len(p) for _, p in batches])
                     stream.send_columns(entity, indexes=[_times(batches)],
-                                        columns=rr.Points3D.columns(positions=points).partition(lengths))
+                                        columns=rerun_call.Points3D.columns(positions=points).partition(lengths))
             self.trail_rows[arm], self.targets[arm], self.waypoint_rows[arm] = [], [], []
 
 
 def _times(rows: list[tuple[float, np.ndarray]]) -> Call:
-    return rr.TimeColumn(TIMELINE, duration=np.array([t for t, _ in rows]))
+    return rerun_call.TimeColumn(TIMELINE, duration=np.array([t for t, _ in rows]))

@@ -55,7 +55,7 @@ from teabot.recording.learner_view import log_learner
 from teabot.recording.motion_lanes import MotionLanes
 from teabot.recording.pacing import CameraPacer
 from teabot.recording.recordable import RecordableEnv
-from teabot.recording.remote import RemoteStream, WriterFault, rr
+from teabot.recording.remote import RemoteStream, WriterFault, rerun_call
 from teabot.recording.task_lanes import TaskLanes
 
 IDLE = "idle"  # the action lane between two actions
@@ -177,12 +177,12 @@ class Recorder:
     # -- static content -------------------------------------------------------------
     def _log_lane_styles(self) -> None:
         """How the state-timeline lanes draw their values: a bit as off/on, an action by name."""
-        bit_style = rr.StateConfiguration(values=["0", "1"], labels=["0", "1"], colors=[BIT_OFF_RGBA, BIT_ON_RGBA])
+        bit_style = rerun_call.StateConfiguration(values=["0", "1"], labels=["0", "1"], colors=[BIT_OFF_RGBA, BIT_ON_RGBA])
         for name in BITS:
             self.stream.log(f"state/bits/{name}", bit_style, static=True)
         self.stream.log(
             "action/current",
-            rr.StateConfiguration(values=[*ACTIONS, IDLE], colors=[*ACTION_RGBA, BIT_OFF_RGBA]),
+            rerun_call.StateConfiguration(values=[*ACTIONS, IDLE], colors=[*ACTION_RGBA, BIT_OFF_RGBA]),
             static=True,
         )
 
@@ -214,7 +214,7 @@ class Recorder:
             self.stream.set_time(TIMELINE, duration=t)
             for i, (name, bit) in enumerate(zip(BITS, bits)):
                 if self.last_bits is None or self.last_bits[i] != bit:
-                    self.stream.log(f"state/bits/{name}", rr.StateChange(state=str(bit)))
+                    self.stream.log(f"state/bits/{name}", rerun_call.StateChange(state=str(bit)))
             self.last_bits = bits
         self.kettle_temperatures.append(t, self.env.kettle.temperature_)
         temperature = self.env.water_temperature()
@@ -242,8 +242,8 @@ class Recorder:
             if rows.any():
                 self.stream.send_columns(
                     self.body_paths[body],
-                    indexes=[rr.TimeColumn(TIMELINE, duration=times[rows])],
-                    columns=rr.Transform3D.columns(
+                    indexes=[rerun_call.TimeColumn(TIMELINE, duration=times[rows])],
+                    columns=rerun_call.Transform3D.columns(
                         translation=positions[rows, column], quaternion=xyzw(quaternions[rows, column])
                     ),
                 )
@@ -255,9 +255,9 @@ class Recorder:
         self._at_now()
         self.motion.start_action(float(self.env.sim_time))
         self.decisions.started(float(self.env.sim_time), action, attempt)
-        self.stream.log("action/current", rr.StateChange(state=action))
+        self.stream.log("action/current", rerun_call.StateChange(state=action))
         retry = f" (attempt {attempt})" if attempt > 1 else ""
-        self.stream.log("action/log", rr.TextLog(f"{action}{retry} started", level=rr.TextLogLevel.INFO))
+        self.stream.log("action/log", rerun_call.TextLog(f"{action}{retry} started", level=rerun_call.TextLogLevel.INFO))
 
     @_timed
     def action_finished(self, action: str, outcome: Any) -> None:
@@ -265,18 +265,18 @@ class Recorder:
         self._at_now()
         self.decisions.finished(action, outcome)
         self.motion.finish_action(float(self.env.sim_time))
-        self.stream.log("action/current", rr.StateChange(state=IDLE))
+        self.stream.log("action/current", rerun_call.StateChange(state=IDLE))
         if outcome.ok:
-            text, level = f"{action} ok -> {list(outcome.state_after)}", rr.TextLogLevel.INFO
+            text, level = f"{action} ok -> {list(outcome.state_after)}", rerun_call.TextLogLevel.INFO
         else:
-            text, level = f"{action} FAILED ({outcome.reason}) -> {list(outcome.state_after)}", rr.TextLogLevel.WARN
-        self.stream.log("action/log", rr.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
+            text, level = f"{action} FAILED ({outcome.reason}) -> {list(outcome.state_after)}", rerun_call.TextLogLevel.WARN
+        self.stream.log("action/log", rerun_call.TextLog(f"{text}, {outcome.sim_time:.2f} s", level=level))
 
     @_timed
     def note(self, text: str, level: str = "INFO") -> None:
         """A line in the action log (e.g. the verdict of a run) at the current simulated time."""
         self._at_now()
-        self.stream.log("action/log", rr.TextLog(text, level=level))
+        self.stream.log("action/log", rerun_call.TextLog(text, level=level))
 
     @_timed
     def log_weights(

@@ -3,8 +3,9 @@
 Making Rerun's archetypes (Arrow arrays, from Python) and importing rerun-sdk are most of
 what a recording costs, and all of it is Python, so on the physics' thread it is time the
 physics waits (a fresh ``teabot run`` paid +27 to +43 % for it). The recorder's lanes therefore
-write against :data:`rr`, a stand-in for the ``rerun`` module whose attributes and calls only
-*describe* a Rerun expression: ``rr.Points3D.columns(positions=p).partition(n)`` is a
+write against :data:`rerun_call` (not ``rr``: it is not rerun), a stand-in for the ``rerun``
+module whose attributes and calls only
+*describe* a Rerun expression: ``rerun_call.Points3D.columns(positions=p).partition(n)`` is a
 :class:`Call` tree holding ``p`` and ``n``. :class:`RemoteStream` has the methods of a
 ``rerun.RecordingStream`` the lanes use; it queues each call with its description, pickles
 the queue in batches, and a thread of its own writes them to the writer process
@@ -50,7 +51,7 @@ WRITER_COMMAND = (sys.executable, "-P", "-c", WRITER_BOOTSTRAP)  # -P: not the f
 
 @dataclass(frozen=True, slots=True)
 class Ref:
-    """``rr.<path>``: a name in the ``rerun`` module (a class, a function, a constant)."""
+    """``rerun_call.<path>``: a name in the ``rerun`` module (a class, a function, a constant)."""
 
     path: tuple[str, ...]
 
@@ -79,7 +80,7 @@ class Call:
 
 @dataclass(frozen=True, slots=True)
 class Method:
-    """``call.name``: a method of what ``call`` returns (``rr.Points3D.columns(...).partition``)."""
+    """``call.name``: a method of what ``call`` returns (``rerun_call.Points3D.columns(...).partition``)."""
 
     of: Call
     name: str
@@ -88,7 +89,8 @@ class Method:
         return Call(self, args, kwargs)
 
 
-rr = Ref(())  # the stand-in for ``import rerun as rr``
+rerun_call = Ref(())  # the stand-in for the ``rerun`` module: what it builds describes a call, makes nothing
+rr = rerun_call  # its old name, kept for code outside teabot (it is not rerun: ``import rerun as rr`` is)
 
 
 def resolve(value: Any, rerun: Any) -> Any:

@@ -21,7 +21,7 @@ import numpy as np
 
 from teabot.recording.buffers import TIMELINE, ScalarBuffer
 from teabot.recording.recordable import RecordableEnv
-from teabot.recording.remote import RemoteStream, rr
+from teabot.recording.remote import RemoteStream, rerun_call
 
 ON_RGBA, OFF_RGBA = 0x43A047FF, 0x9E9E9EFF
 
@@ -37,12 +37,12 @@ class TaskLanes:
         self.liquid = ScalarBuffer("state/cup_liquid", 4)
         self.stirring = ScalarBuffer("state/stirring", 2)
         self.lanes: dict[str, str] = {}
-        stream.log("state/cup_liquid", rr.SeriesLines(
+        stream.log("state/cup_liquid", rerun_call.SeriesLines(
             names=["water in the cup", "milk in the cup", "cup_water threshold", "cup_milk threshold"],
             colors=np.array([0x1E88E5FF, 0xBDBDBDFF, 0x90CAF9FF, 0x757575FF], dtype=np.uint32)), static=True)
-        stream.log("state/stirring", rr.SeriesLines(names=["spoon angle (turns)", "full turn"]), static=True)
+        stream.log("state/stirring", rerun_call.SeriesLines(names=["spoon angle (turns)", "full turn"]), static=True)
         for lane, values in (("switch", ["pressed", "released"]), ("heater", ["on", "off"])):
-            stream.log(f"state/kettle/{lane}", rr.StateConfiguration(values=values, colors=[ON_RGBA, OFF_RGBA]),
+            stream.log(f"state/kettle/{lane}", rerun_call.StateConfiguration(values=values, colors=[ON_RGBA, OFF_RGBA]),
                        static=True)
 
     def sample(self, t: float, stream: RemoteStream) -> None:
@@ -59,7 +59,7 @@ class TaskLanes:
         if self.lanes.get(lane) != value:
             self.lanes[lane] = value
             stream.set_time(TIMELINE, duration=t)
-            stream.log(f"state/kettle/{lane}", rr.StateChange(state=value))
+            stream.log(f"state/kettle/{lane}", rerun_call.StateChange(state=value))
 
     def send(self, stream: RemoteStream) -> None:
         self.liquid.send(stream)

@@ -111,13 +111,13 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
         f"teabot run: seed {config.seed}, {config.participants} participants x {config.trials} trials, "
         f"{config.adversarial} adversarial ({config.kind}, {config.spread}), learner {learner_text}"
     )
-    progress = Progress()
+    progress = PartialRun()
     try:
         with clock.stage("generate"):
             demos = progress.demos = generate_demonstrations(config, say)
         say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
         learned = progress.learned = learn(config, demos, clock, say)
-        episode, recorder = execute(config, learned, demos, clock, say, progress)
+        episode, recorder = execute_closed_loop(config, learned, demos, clock, say, progress)
     except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: what was done is reported, marked so
         write_interrupted_report(config, progress, clock, interruption(interrupt), say)
         raise
@@ -206,8 +206,8 @@ def step_line(step: Any) -> str:
     return f"    {name:<24} {verdict:<24} {list(outcome.state_after)}  {outcome.sim_time:6.2f} s simulated"
 
 
-def execute(
-    config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch, say: Echo, progress: Progress | None = None
+def execute_closed_loop(
+    config: RunConfig, learned: Learned, demos: list[Any], clock: Stopwatch, say: Echo, progress: PartialRun | None = None
 ) -> tuple[Any, Any]:
     """Make the tea closed-loop on a fresh scene, recorded when ``config.record`` and ``config.out``.
 
@@ -215,7 +215,7 @@ def execute(
     Returns the :class:`teabot.run.closed_loop.ClosedLoopEpisode` and the recorder (or ``None``);
     ``progress`` follows the steps and the recorder as they come (for a report if interrupted).
     """
-    progress = progress if progress is not None else Progress()
+    progress = progress if progress is not None else PartialRun()
 
     def on_step(step: Any) -> None:
         progress.steps.append(step)
@@ -284,7 +284,7 @@ def log_learned(recorder: Any, learned: Learned, demos: list[Any]) -> Callable[[
 
 
 @dataclass
-class Progress:
+class PartialRun:
     """What a run has done so far: what a report says when the run is interrupted."""
 
     demos: list[Any] | None = None
@@ -300,7 +300,7 @@ class Progress:
             self.reserve.release()
 
 
-def write_interrupted_report(config: RunConfig, progress: Progress, clock: Stopwatch, signal_name: str, say: Echo) -> None:
+def write_interrupted_report(config: RunConfig, progress: PartialRun, clock: Stopwatch, signal_name: str, say: Echo) -> None:
     """``report.json`` of a run stopped by ``signal_name``: ``success`` false, ``interrupted`` the signal,
     whatever was done (the demonstrations' labels, the weights, the executed steps) and the partial
     recording. The recorder has already closed (its ``with`` block ended) with the file kept as ``.partial``."""
