@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Callable
 import mujoco
 import numpy as np
 
-from teabot.world.props import CUP_RIM_HEIGHT
+from teabot.props import CUP_RIM_HEIGHT
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

@@ -8,7 +8,7 @@ import pytest
 
 from teabot import TeaEnv
 from teabot.robot.motion import ArmMotion, collisions
-from teabot.world.props import GRASPABLE, KETTLE_SWITCH, PROP_ARM, grasp_site
+from teabot.props import GRASPABLE, KETTLE_SWITCH, PROP_ARM, grasp_site
 
 ABOVE_CUP = np.array([0.0, 0.0, 0.15])  # a pouring/dropping point above the cup's inner bottom
 DOWN = {  # TCP z down, fingers across the table (the work pose's orientation)

@@ -27,7 +27,7 @@ from teabot.primitives.segments import WORK_POSE_TOLERANCE, body_pose, upright_t
 from teabot.robot import grasp
 from teabot.robot.motion.collisions import CollisionMonitor
 from teabot.run.closed_loop import ClosedLoopExecutor
-from teabot.world.props import GRASPABLE, MILK_JUG, MILK_PREFIX, SUGAR_CUBES
+from teabot.props import GRASPABLE, MILK_JUG, MILK_PREFIX, SUGAR_CUBES
 from teabot.state.readout import particle_bodies
 
 RUN_ORDER = ("switch_kettle", "add_water", "add_milk", "add_sugar", "add_teabag", "stir")

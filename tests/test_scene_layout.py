@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teabot.world.layout import CLEARANCE, DEFAULT_JITTER, FOOTPRINT, NOMINAL_POSITIONS, WORKSPACE, sample_offsets, validate_layout
-from teabot.world.props import PROP_FILES
+from teabot.props import PROP_FILES
 
 
 @settings(max_examples=200, deadline=None)

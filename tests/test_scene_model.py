@@ -10,7 +10,7 @@ import pytest
 
 from kinematic import water_in_kettle
 from teabot import TeaEnv, robot
-from teabot.world import props
+from teabot import props
 from teabot.world.layout import NOMINAL_POSITIONS
 from teabot.state.readout import CylinderVolume
 

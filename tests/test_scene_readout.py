@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from teabot import TeaEnv
-from teabot.world import props
+from teabot import props
 from kinematic import UPRIGHT, Pose, drive, place, pour, water_in_kettle
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from teabot.robot import grasp
 from teabot.robot.motion.arm_motion import GAP_TOLERANCE, STALL_TICKS, STOPPED  # set_gripper's stall test
 from teabot.robot.model import ARMS, ArmIndex
-from teabot.world.props import GRASPABLE
+from teabot.props import GRASPABLE
 
 LOST_TICKS = 5  # 0.1 s without a finger on the held prop: it is gone
 CLOSED_TOLERANCE = 1e-6  # m: a gap command this close to CLOSED is "closed"

@@ -27,7 +27,7 @@ import numpy as np
 from dm_env import specs
 
 from teabot.robot.model import ARMS, ArmIndex, finger_joint_names
-from teabot.world.props import GRASPABLE
+from teabot.props import GRASPABLE
 
 
 class ObservedEnv(Protocol):

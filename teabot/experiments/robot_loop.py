@@ -38,7 +38,8 @@ from teabot.experiments.cells import Cell, Engine, run_cells
 N_STATES = 64  # 2^6 task states
 CACHE_FOLDER = "sim-cache"  # under --out unless --cache names another folder
 # The sources whose behaviour a cached performance depends on (relative to the repository / package root).
-_PHYSICS_SOURCES = ("teabot/world", "teabot/state", "teabot/robot", "teabot/primitives", "teabot/run/execution.py",
+_PHYSICS_SOURCES = ("teabot/world", "teabot/props.py", "teabot/state", "teabot/robot", "teabot/primitives",
+                    "teabot/run/execution.py",
                     "teabot/run/sim_demonstrations.py", "teabot/run/closed_loop.py", "tasks/task.py")
 
 

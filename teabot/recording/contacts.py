@@ -4,8 +4,8 @@ and each grasp weld's state.
 Every geom gets a role once (:func:`geom_roles`): a finger of the left or right hand
 (:func:`teabot.robot.grasp.finger_geoms`), a link of either arm (what the motion layer
 treats as a collision when it touches anything, :mod:`teabot.robot.motion.collisions`), a
-prop (any geom of a body of :data:`teabot.world.props.PROPS` or
-:data:`~teabot.world.props.GRASPABLE`), or nothing. A sample looks the roles of both geoms
+prop (any geom of a body of :data:`teabot.props.PROPS` or
+:data:`~teabot.props.GRASPABLE`), or nothing. A sample looks the roles of both geoms
 of every active contact up in that table (one gather over ``data.contact.geom``) and asks
 MuJoCo for the force of the few contacts that pair a finger or a link with a prop
 (``mj_contactForce``: the constraint force in the contact frame, whose first component is
@@ -61,7 +61,7 @@ def geom_roles(model: mujoco.MjModel) -> np.ndarray:
     contact this recording shows is one the motion layer and the grasp see."""
     from teabot.robot.grasp import finger_geoms
     from teabot.robot.motion.collisions import LINK_L, LINK_R, geom_owners
-    from teabot.world.props import GRASPABLE, PROPS
+    from teabot.props import GRASPABLE, PROPS
 
     roles = np.full(model.ngeom, NONE, dtype=np.int8)
     props = {model.body(name).id for name in [prop.name for prop in PROPS] + list(GRASPABLE)}

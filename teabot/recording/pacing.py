@@ -36,7 +36,7 @@ def free_linear_dofs(model: mujoco.MjModel, bodies: Sequence[int]) -> np.ndarray
 def falling_bodies(model: mujoco.MjModel) -> np.ndarray:
     """The bodies whose speed says something is in flight: liquid particles, sugar cubes, the teabag."""
     from teabot.state.readout import particle_bodies
-    from teabot.world.props import MILK_PREFIX, SUGAR_CUBES, TEABAG, WATER_PREFIX
+    from teabot.props import MILK_PREFIX, SUGAR_CUBES, TEABAG, WATER_PREFIX
 
     named = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) for name in (*SUGAR_CUBES, TEABAG.name)]
     return np.concatenate([particle_bodies(model, WATER_PREFIX), particle_bodies(model, MILK_PREFIX),

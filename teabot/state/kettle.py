@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from teabot.world.props import KETTLE_BUTTON_LATCH_DEPTH
+from teabot.props import KETTLE_BUTTON_LATCH_DEPTH
 
 AMBIENT_C = 20.0
 HOT_C = 90.0  # the task's water_hot threshold

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from teabot.world.props import (
+from teabot.props import (
     CUP_INNER,
     KETTLE_INNER,
     KETTLE_SPOUT_INNER,

@@ -1,8 +1,7 @@
-"""The world: the tea scene composed from the MJCF files, its props and their layout, and
+"""The world: the tea scene composed from the MJCF files, its props (:mod:`teabot.props`, every
+prop as an object that carries its own facts) and their layout, and
 :class:`~teabot.world.env.TeaEnv`, which steps it.
 
-- :mod:`.props`: every prop as an object that carries its own facts (names, sites, arm,
-  nominal position, footprint);
 - :mod:`.layout`: where the props stand, validated for every jitter;
 - :mod:`.scene`: the composition with ``mujoco.MjSpec`` (arena + YuMi + props, grasp welds);
 - :mod:`.env`: ``TeaEnv``, the scene stepped with its kettle, temperatures and stirring.

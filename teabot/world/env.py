@@ -18,7 +18,7 @@ import numpy as np
 
 from teabot.state.kettle import KettleHeater, ParticleTemperatures
 from teabot.world.layout import DEFAULT_JITTER, XY, sample_offsets, validate_layout
-from teabot.world.props import KETTLE_BUTTON_JOINT
+from teabot.props import KETTLE_BUTTON_JOINT
 from teabot.state.readout import Contents, CupReadout
 from teabot.world.scene import build_scene
 from teabot.state.stirring import StirTracker

@@ -1,6 +1,6 @@
 """Where the props stand: a nominal layout, its validation, and seeded jitter.
 
-Each layout entry (a prop file, see :data:`teabot.world.props.PROP_FILES`) stands at a nominal
+Each layout entry (a prop file, see :data:`teabot.props.PROP_FILES`) stands at a nominal
 position (x, y) on the table top, inside the arms' workspace, and occupies a disc of
 radius :data:`FOOTPRINT` around it. At every reset each entry is shifted by an offset drawn
 uniformly from the square [-jitter, jitter]^2. A layout is *possible* when, for every shift
@@ -17,10 +17,10 @@ from typing import Mapping
 
 import numpy as np
 
-from teabot.world.props import PROP_FILES, PROPS, XY
+from teabot.props import PROP_FILES, PROPS, XY
 
 # Nominal positions (m, world frame, table top z = 0) and the radius (m) of the disc each
-# entry occupies on the table: the props' own (teabot.world.props.Prop.nominal, .footprint).
+# entry occupies on the table: the props' own (teabot.props.Prop.nominal, .footprint).
 NOMINAL_POSITIONS: dict[str, XY] = {prop.name: prop.nominal for prop in PROPS}
 FOOTPRINT: dict[str, float] = {prop.name: prop.footprint for prop in PROPS}
 CLEARANCE = 0.01  # m between footprints, for a hand's fingers

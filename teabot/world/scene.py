@@ -27,7 +27,7 @@ from teabot.assets import ASSETS
 
 from teabot.world.layout import XY
 from teabot.robot.model import ARMS, gripper_body_name
-from teabot.world.props import CUP, GRASPABLE, PROP_FILES, PROPS
+from teabot.props import CUP, GRASPABLE, PROP_FILES, PROPS
 
 ARENA_FILE = ASSETS / "arena.xml"
 ROBOT_FILE = ASSETS / "yumi.xml"
@@ -77,7 +77,7 @@ def spout_yaw(position: XY, target: XY) -> float:
 def build_scene(layout: Mapping[str, XY], sleep: bool = True) -> Scene:
     """Compose and compile the scene with each entry of ``layout`` at its (x, y) position.
 
-    ``layout`` must name every entry of :data:`teabot.world.props.PROP_FILES` (see
+    ``layout`` must name every entry of :data:`teabot.props.PROP_FILES` (see
     :func:`teabot.world.layout.validate_layout`). ``sleep`` enables MuJoCo's sleeping islands.
     """
     missing = [name for name in PROP_FILES if name not in layout]

@@ -1,0 +1,141 @@
+"""The tea props as objects that carry their own facts: names, sites, arm, place on the table.
+
+The MJCF files in ``assets/props/`` are the source of the geometry; the constants here
+repeat the few figures other code needs without a compiled model (and
+``tests/test_scene_model.py`` checks that the two agree). Every prop file's frame has its
+origin at the centre of the prop's base on the table, z up.
+
+Grasp sites ``<prop>_grasp`` are the TCP target at grasp: z is the approach direction of
+the gripper (pointing down, into the prop, for the top-down grasps used everywhere), x is
+the direction in which the fingers close.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+XY = tuple[float, float]
+
+N_SUGAR_CUBES = 3
+SUGAR_CUBES: tuple[str, ...] = tuple(f"sugar_cube_{i}" for i in range(N_SUGAR_CUBES))
+
+# Liquids: spheres named <prefix><index>, free bodies of their own (radii in m).
+WATER_PREFIX, N_WATER, WATER_RADIUS = "water_", 32, 0.005
+MILK_PREFIX, N_MILK, MILK_RADIUS = "milk_", 24, 0.004  # smaller: the jug's spout is narrower
+
+
+@dataclass(frozen=True)
+class Prop:
+    """One layout entry: a prop file ``assets/props/<name>.xml`` and the facts code needs of it.
+
+    ``name`` is the file, the layout entry and the prop's main free body; ``arm`` the arm(s)
+    that work with it (``"lr"``: both); ``nominal`` its (x, y) position (m) on the table and
+    ``footprint`` the radius (m) of the disc it occupies there (spouts, which overhang the gap
+    towards the cup, left out); ``grasp``, ``inner``, ``spout`` its grasp site, the cylinder
+    site of its inner volume and its spout site (``None``: it has none); ``liquid`` the name
+    prefix of the particles it holds; ``spouted``: turned at layout so that its spout (+x of
+    the file) points at the cup.
+    """
+
+    name: str
+    arm: str
+    nominal: XY
+    footprint: float
+    grasp: str | None = None
+    inner: str | None = None
+    spout: str | None = None
+    liquid: str | None = None
+
+    @property
+    def spouted(self) -> bool:
+        return self.spout is not None
+
+
+# Cup in the middle for both arms; kettle and teabag on the right (-y), milk, sugar and
+# spoon on the left (+y). Positions in m, world frame, table top z = 0.
+CUP = Prop("cup", "lr", (0.40, 0.00), 0.042, inner="cup_inner")
+KETTLE = Prop("kettle", "r", (0.36, -0.21), 0.070, grasp="kettle_grasp", inner="kettle_inner",
+              spout="kettle_spout", liquid=WATER_PREFIX)
+MILK_JUG = Prop("milk_jug", "l", (0.36, 0.20), 0.060, grasp="milk_jug_grasp", inner="milk_jug_inner",
+                spout="milk_jug_spout", liquid=MILK_PREFIX)
+SUGAR_BOWL = Prop("sugar_bowl", "l", (0.50, 0.14), 0.051, inner="sugar_bowl_inner")  # and the cubes
+TEABAG = Prop("teabag", "r", (0.50, -0.12), 0.053, grasp="teabag_grasp")  # on its saucer
+SPOON = Prop("spoon", "l", (0.29, 0.08), 0.035, grasp="spoon_grasp")  # in its holder
+
+# The layout entries in file order (the order the scene attaches them and the jitter draws).
+# Each file may hold several free bodies (the kettle and its water, the bowl and its cubes,
+# ...), placed together.
+PROPS: tuple[Prop, ...] = (CUP, KETTLE, MILK_JUG, SUGAR_BOWL, TEABAG, SPOON)
+PROP_BY_NAME: dict[str, Prop] = {prop.name: prop for prop in PROPS}
+PROP_FILES: tuple[str, ...] = tuple(PROP_BY_NAME)
+
+# Which arm works with which prop: the right arm (-y side) pours water and drops the teabag,
+# the left arm (+y side) pours milk, adds sugar and stirs; both reach the cup ("lr").
+PROP_ARM: dict[str, str] = {
+    **{prop.name: prop.arm for prop in PROPS},
+    **{cube: SUGAR_BOWL.arm for cube in SUGAR_CUBES},
+}
+
+# Bodies a hand can hold; each has a site `<prop>_grasp` and, per hand, an inactive weld
+# `grasp_{l,r}_<prop>` (activated by teabot.robot.grasp while both fingers pinch the prop).
+# The order is the welds' order in the model.
+GRASPABLE: tuple[str, ...] = (KETTLE.name, MILK_JUG.name, TEABAG.name, SPOON.name, *SUGAR_CUBES)
+
+# Sites.
+CUP_CENTER = "cup_center"  # centre of the cup's inner bottom
+CUP_INNER = CUP.inner  # cylinder site: the cup's inner volume
+KETTLE_INNER = KETTLE.inner  # cylinder site: the kettle's inner volume
+KETTLE_SPOUT_INNER = "kettle_spout_inner"  # cylinder site: the inside of its spout
+MILK_JUG_INNER = MILK_JUG.inner
+KETTLE_SPOUT = KETTLE.spout  # spout exit, x along the outflow
+MILK_JUG_SPOUT = MILK_JUG.spout
+KETTLE_SWITCH = "kettle_switch"  # top face of the button, z = press direction (down)
+SPOON_TIP = "spoon_tip"
+SUGAR_BOWL_INNER = SUGAR_BOWL.inner
+
+
+def grasp_site(prop: str) -> str:
+    """The name of ``prop``'s grasp site (raises ``ValueError`` for a prop no hand can hold)."""
+    if prop not in GRASPABLE:
+        raise ValueError(f"{prop!r} is not graspable; graspable: {', '.join(GRASPABLE)}")
+    return f"{prop}_grasp"
+
+
+# The kettle's push button: a slide joint along the kettle's z, 0 at rest, negative pressed.
+KETTLE_BUTTON_JOINT = "kettle_button"
+KETTLE_BUTTON_TRAVEL = 0.008  # m, to the end stop
+KETTLE_BUTTON_LATCH_DEPTH = 0.005  # m: pressed this deep, the kettle switches on
+
+# Cup geometry (m), in the cup's frame.
+CUP_INNER_RADIUS = 0.036
+CUP_INNER_BOTTOM = 0.006  # z of the inner bottom (cup_center)
+CUP_INNER_HEIGHT = 0.075  # inner bottom to rim
+CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
+
+
+# --- margins the arms keep from props they are not handling ---------------------------------
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A convex stand-in for a prop in the IK's collision rows: a geom of ``shape``
+    (``"capsule"`` or ``"cylinder"``, MuJoCo ``size``) at ``pos`` in the frame of the scene
+    body ``body``, which it follows. It encloses the part of the prop an arm could brush;
+    the arm links keep :data:`PROP_MARGIN` from it, the grippers a third of that, unless
+    the hand is handling the prop (reaching for it, holding it)."""
+
+    body: str
+    shape: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float]
+
+
+IK_OBSTACLES: tuple[Obstacle, ...] = (
+    # The spoon's handle above its holder (the spoon's frame is at its tip, 10 mm up).
+    Obstacle(SPOON.name, "capsule", (0.008, 0.06), (0.0, 0.0, 0.125)),
+    # The holder's tube (inner radius 9.5 mm, walls 3 mm, 0.08 m tall).
+    Obstacle("spoon_holder", "capsule", (0.014, 0.03), (0.0, 0.0, 0.05)),
+    # The sugar bowl (radius 0.049 m, walls 0.037 m tall).
+    Obstacle(SUGAR_BOWL.name, "cylinder", (0.05, 0.019), (0.0, 0.0, 0.019)),
+)
+PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling (grippers: a third)
