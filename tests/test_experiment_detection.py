@@ -27,6 +27,12 @@ def test_small_sweep_writes_results_plot_and_table(tmp_path: Path, capsys) -> No
     assert all(r["exact"] == "0" for r in rows if r["learner"] == "maxent" and r["k"] != "0")
     printed = capsys.readouterr().out
     assert "k=12" in printed and "ex% F1" in printed
+    from teabot.experiments.replot import read_results, replot
+
+    again = read_results(out / "results.csv")  # the figure again from the file, as the docs' figures are made
+    assert again[0]["k"] == 0 and again[0]["participants"] == 3 and again[0]["learner"] == "rmaxent"
+    replot("detection", out / "results.csv", tmp_path / "again.png")
+    assert (tmp_path / "again.png").read_bytes() == (out / "detection.png").read_bytes()
 
 
 def test_scores_of_the_flags() -> None:

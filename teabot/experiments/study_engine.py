@@ -283,8 +283,9 @@ def plot_grid(study: TeaStudy, rows: Sequence[dict[str, Any]], path: Path) -> No
             if j == 0:
                 ax.set_ylabel(label + (" (%)" if scale == 100.0 else ""), fontsize=9)
     handles, names = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside lower center", ncol=min(len(learners), 6), fontsize=8, frameon=False)
-    fig.suptitle(wrapped(study.title(rows), int(16 * width)), fontsize=9)
+    per_row = max(1, min(len(learners), int(width / 1.25)))  # legend entries that fit across the figure
+    fig.legend(handles, names, loc="outside lower center", ncol=per_row, fontsize=8, frameon=False)
+    fig.suptitle(wrapped(study.title(rows), int(12 * width)), fontsize=9)
     fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
 
