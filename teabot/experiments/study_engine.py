@@ -13,6 +13,8 @@ arguments of :func:`tasks.generate_study`) and what a fitted learner scores on i
 * :func:`run_tea_study` — the library function: engine, journal (``resume``), with
   ``source="sim"`` the robot's demonstrations first and each plan's closed-loop episode after
   (``tea_made``), then ``results.csv``, ``timings.csv`` and ``<name>.png`` at once;
+* :func:`run_journaled` — cells on an engine, journaled as they finish, progress on stderr
+  (the classic study uses it too);
 * :func:`plot_grid` — the figure: a grid of metric (rows) × condition (columns) against k,
   the mean over seeds ± 1 sd shaded, one style per learner, one legend
   (:mod:`teabot.experiments.replot` draws it again from a ``results.csv``).
