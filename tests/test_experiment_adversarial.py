@@ -49,6 +49,13 @@ def test_the_study_is_a_library_function(tmp_path: Path) -> None:
     assert [(row["n_adversarial"], row["learner"]) for row in results.rows] == [(0, "rmaxent"), (36, "rmaxent")]
     assert [path.name for path in results.written] == ["results.csv", "timings.csv", "adversarial.png", "versions.json"]
     assert [row["n_adversarial"] for row in _read(tmp_path / "lib" / "results.csv")] == ["0", "36"]
+    from teabot.usage import UsageError
+
+    for bad in (SweepOptions(out=tmp_path / "never", source="robot"), SweepOptions(out=tmp_path / "never", workers=0),
+                SweepOptions(out=tmp_path / "never", cache=tmp_path / "cache")):  # a cache without the robot
+        with pytest.raises(UsageError):
+            run_adversarial(study, bad)
+    assert not (tmp_path / "never").exists()
 
 
 @pytest.mark.slow
