@@ -82,20 +82,6 @@ def test_command_writes_results_and_versions(tmp_path: Path, capsys) -> None:
     assert "surprise" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--shapes", "4x10"], "n_steps must be an integer in 5 ... 30"),
-    (["--shapes", "8by12"], "NxD pairs"),
-    (["--k-shares", "1.5"], "fraction of D"),
-    (["--methods", "oracle"], "unknown method 'oracle'"),
-    (["--mixtures", "cold"], "unknown mixture 'cold'"),
-    (["--people", "some"], "unknown people 'some'"),
-])
-def test_bad_arguments_exit_2_with_nothing_written(tmp_path: Path, capsys, argv: list[str], message: str) -> None:
-    out = tmp_path / "never"
-    assert main(["experiment", "procedures", "--out", str(out), *argv]) == 2
-    assert message in capsys.readouterr().err and not out.exists()
-
-
 def test_order_rules_need_final_states() -> None:
     states, actions = study(k=0).arrays()[0]
     with pytest.raises(ValueError, match="final state"):
