@@ -159,6 +159,13 @@ def _script_trial(
     )
     sim_seed = int(_stream(seed, _SIM_STREAM, p, t).generate_state(1)[0])
     motion_noise = person.motion_noise * noise
+    adversary = None
+    if mistake:
+        # Where the trial departs from its correct twin (the same trial scripted without the
+        # mistake, from the same stream): the step tasks.mistakes labels a forgotten ingredient by.
+        twin = person.script(np.random.default_rng(_stream(seed, _TRIAL_STREAM, p, t))).actions
+        adversary = {**mistake.to_meta(),
+                     "departs_at": next((i for i, (a, b) in enumerate(zip(script.actions, twin)) if a != b), None)}
     return Trial(
         id=trial_id,
         participant=person.name,
@@ -169,7 +176,7 @@ def _script_trial(
         meta={
             "trial": t + 1,
             "order": list(script.order),
-            "adversary": mistake.to_meta() if mistake else None,
+            "adversary": adversary,
             "noise": motion_noise,
             "seed": sim_seed,
         },

@@ -51,6 +51,34 @@ def test_a_symbolic_study_round_trips_through_minari() -> None:
     assert dataset.recover_environment().unwrapped.spec.id == "teabot/Tea-v0"
 
 
+@pytest.mark.parametrize("kind", ["missing", "cold"])
+def test_every_episode_of_a_minari_study_carries_its_mistakes_labels(kind: str) -> None:
+    import minari
+
+    from teabot.envs.minari_export import export_symbolic
+
+    demos = generate_study(participants=3, trials=4, adversarial=5, kind=kind, seed=11)
+    twins = {d.id: d for d in generate_study(participants=3, trials=4, seed=11)}
+    export_symbolic("teabot/labels-v0", demos)
+    dataset = minari.load_dataset("teabot/labels-v0")
+    metadata = list(dataset.storage.get_episode_metadata(range(len(demos))))
+    assert sum(meta["adversarial"] for meta in metadata) == 5
+    for demo, meta in zip(demos, metadata):
+        assert (meta["participant"], meta["trial"]) == (demo.participant, int(demo.id[-2:]))
+        assert meta["adversarial"] == (demo.label == "adversarial")
+        if demo.label == "correct":
+            assert meta["mistake_kind"] is None and meta["mistake_step"] is None and meta["left_out"] == []
+            continue
+        assert meta["mistake_kind"] == kind
+        step = meta["mistake_step"]
+        if kind == "missing":
+            assert meta["left_out"] == demo.meta["adversary"]["left_out"]
+            twin = twins[demo.id].actions
+            assert demo.actions[:step] == twin[:step] and demo.actions[step] != twin[step]  # where it departs
+        else:
+            assert demo.actions[step] == "add_water" and demo.states[step][0] == 0  # poured, kettle off
+
+
 def test_the_ticks_of_a_robot_demonstration_round_trip_through_minari() -> None:
     import minari
 
@@ -182,6 +210,7 @@ def test_teabot_demos_sim_exports_every_control_tick(tmp_path: Path) -> None:
     episode = dataset[0]
     meta = next(iter(dataset.storage.get_episode_metadata([0])))
     assert meta["outcomes"] == demo.meta["outcomes"] and meta["label"] == demo.label
+    assert meta["mistake_step"] is None and meta["mistake_frame"] is None and meta["adversarial"] is False
     assert len(meta["action_end_steps"]) == len(demo.actions) and meta["action_end_steps"][-1] == len(episode.actions)
     assert tuple(episode.observations["state"][-1]) == demo.final_state
     assert len(episode.actions) * 0.02 == pytest.approx(sum(o["sim_time"] for o in demo.meta["outcomes"]), abs=0.05)

@@ -12,9 +12,12 @@ is made, never after cold water went in). A demonstration is kept whole, as it w
 its last step is ``terminated`` when the environment would have ended the episode by then (tea
 made, cup spoiled), else ``truncated``; ``terminal_step`` in its metadata says at which step
 the environment would have ended it. Each episode's metadata (``dataset.storage.get_episode_metadata``)
-holds ``demo_id``, ``participant``, ``label``, ``adversary``, ``actions`` and, for robot
-demonstrations, ``planned_label``, ``outcomes`` (each primitive's result) and
-``action_end_steps`` (the tick at which each primitive ended).
+holds ``demo_id``, ``participant``, ``label``, ``adversary``, ``actions``, the labels of
+:func:`tasks.mistakes.episode_labels` (``trial``, ``adversarial``, ``planned_adversarial``,
+``mistake_kind``, ``left_out``, ``mistake_step``: the index of the step at which the mistake was
+made) and, for robot demonstrations, ``planned_label``, ``outcomes`` (each primitive's result),
+``action_end_steps`` (the tick at which each primitive ended) and ``mistake_frame`` (the tick
+at which the mistaken step began).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tasks.demonstration import Demonstration
+from tasks.mistakes import episode_labels
 from tasks.task import ACTION_INDEX
 from teabot.envs.judge import TeaJudge
 
@@ -75,9 +79,11 @@ def _flags(steps: int, terminated: bool) -> tuple[np.ndarray, np.ndarray]:
     return terminations, truncations
 
 
-def _demo_metadata(demo: Demonstration, terminal: int | None) -> dict[str, Any]:
+def _demo_metadata(demo: Demonstration, terminal: int | None, step_start_frames: Sequence[int] | None = None) -> dict[str, Any]:
     meta = {"demo_id": demo.id, "participant": demo.participant, "label": demo.label, "source": demo.source,
             "adversary": demo.meta.get("adversary"), "actions": list(demo.actions), "terminal_step": terminal}
+    # trial, adversarial, planned_adversarial, mistake_kind, left_out, mistake_step (+ mistake_frame)
+    meta.update(episode_labels(demo, step_start_frames))
     for key in ("planned_label", "outcomes", "water_temperature", "seed", "noise"):
         if key in demo.meta:
             meta[key] = demo.meta[key]
@@ -110,9 +116,15 @@ def control_episode(index: int, demo: Demonstration, recording: Any, action_end_
     terminations, truncations = _flags(len(actions), ended)
     buffer = EpisodeBuffer(id=index, observations=observations, actions=actions, rewards=rewards,
                            terminations=terminations, truncations=truncations)
-    meta = _demo_metadata(demo, terminal)
-    meta["action_end_steps"] = [int(t) for t in action_end_ticks]
+    ends = [int(t) for t in action_end_ticks]
+    meta = _demo_metadata(demo, terminal, step_start_frames(ends) if len(ends) == len(demo.actions) else None)
+    meta["action_end_steps"] = ends
     return buffer, meta
+
+
+def step_start_frames(action_end_steps: Sequence[int]) -> list[int]:
+    """The control tick at which each primitive began, from the ticks at which each ended."""
+    return [0, *(int(t) for t in action_end_steps[:-1])]
 
 
 def write_dataset(name: str, episodes: Sequence[tuple[Any, dict[str, Any]]], env_id: str, *, force: bool = False,
