@@ -171,21 +171,35 @@ def export_symbolic(name: str, demos: Sequence[Demonstration], *, force: bool = 
 
 
 def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any = None,
-                      on_recorded: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
+                      on_recorded: Any = None, *, camera: str | None = None, image_size: tuple[int, int] = (96, 128),
+                      on_episode: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
     """Perform a study with the robot (:func:`teabot.run.sim_demonstrations.simulate_study`, whose
     ``record_dir``, ``on_done`` and ``on_recorded`` these are), recording every control tick;
-    returns the demonstrations and their control-level episodes."""
-    from teabot.envs.observe import Observer
-    from teabot.envs.scripted import CONTROL_OBSERVATION, TickRecorder
+    returns the demonstrations and their control-level episodes.
+
+    ``camera``: also render that scene camera at every tick (``image_size`` (H, W)), handed
+    to ``on_episode(demo, (buffer, metadata))`` with each episode as soon as it is performed
+    (the LeRobot export writes it then) and dropped afterwards, so that a study's frames are
+    never all held; the returned episodes (the Minari dataset's) have no camera."""
+    from teabot.envs.observe import ObservationOptions, Observer
+    from teabot.envs.scripted import CONTROL_OBSERVATION, TickCamera, TickRecorder
     from teabot.run.sim_demonstrations import simulate_study
     from teabot.world.env import TeaEnv
 
+    options = CONTROL_OBSERVATION if camera is None else ObservationOptions(
+        proprioception=True, poses=True, camera=camera, image_size=tuple(image_size))
     recorders: list[TickRecorder] = []
+    renderers: list[Any] = []
     ends: list[list[int]] = []
+    episodes: list[tuple[Any, dict]] = []
 
     def make_env(seed: int) -> TeaEnv:
         env = TeaEnv(seed=seed)
-        recorder = TickRecorder(env, Observer(env.model, CONTROL_OBSERVATION))
+        render = None
+        if camera is not None:
+            render = TickCamera(env, options.image_size)
+            renderers.append(render)
+        recorder = TickRecorder(env, Observer(env.model, options), render)
         recorders.append(recorder)
         ends.append([])
         original = env.execute
@@ -198,11 +212,26 @@ def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any 
         env.execute = execute  # type: ignore[method-assign]
         return env
 
-    demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=on_done, on_recorded=on_recorded)
-    episodes = []
-    for i, (demo, recorder, end) in enumerate(zip(demos, recorders, ends)):
+    def done(demo: Demonstration) -> None:  # each demonstration's episode as soon as it is performed
+        i = len(episodes)
+        recorder = recorders[i]
         recorder.close()
-        episodes.append(control_episode(i, demo, recorder, end))
+        episode = control_episode(i, demo, recorder, ends[i])
+        recorder.observations = []  # the buffer holds them now
+        if on_episode is not None:
+            on_episode(demo, episode)
+        if camera is not None:
+            episode[0].observations.pop("camera")
+            renderers[i].close()
+        episodes.append(episode)
+        if on_done is not None:
+            on_done(demo)
+
+    try:
+        demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=done, on_recorded=on_recorded)
+    finally:
+        for renderer in renderers[len(episodes):]:
+            renderer.close()
     return demos, episodes
 
 

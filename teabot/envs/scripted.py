@@ -27,20 +27,21 @@ class TickRecorder:
     """Keeps, at every control tick of a ``TeaEnv``, ``data.ctrl`` (clipped to the control
     ranges, as MuJoCo applies it) and optionally the observation after the tick."""
 
-    def __init__(self, env: Any, observer: Observer | None = None) -> None:
+    def __init__(self, env: Any, observer: Observer | None = None, render: Any = None) -> None:
         self.env = env
         self.observer = observer
+        self.render = render  # render(camera, (H, W)) for an observer with a camera
         self._low, self._high = env.model.actuator_ctrlrange[:, 0], env.model.actuator_ctrlrange[:, 1]
         self.commands: list[np.ndarray] = []
         self.observations: list[dict[str, np.ndarray]] = []
         if observer is not None:
-            self.observations.append(observer.observe(env))  # before the first tick
+            self.observations.append(observer.observe(env, render))  # before the first tick
         env.add_observer(self)
 
     def __call__(self, env: Any) -> None:
         self.commands.append(np.clip(env.data.ctrl, self._low, self._high))
         if self.observer is not None:
-            self.observations.append(self.observer.observe(env))
+            self.observations.append(self.observer.observe(env, self.render))
 
     def close(self) -> None:
         """Stop recording."""
@@ -49,6 +50,28 @@ class TickRecorder:
     @property
     def ticks(self) -> int:
         return len(self.commands)
+
+
+class TickCamera:
+    """Renders a scene camera of ``env`` for a :class:`TickRecorder` (``render(camera, (H, W))``),
+    without shadows: with software rendering (EGL on the CPU) the shadow maps are four fifths of
+    a frame's time (about 270 ms against 55 ms a frame on two loaded cores), and a recording
+    renders every tick. ``close()`` frees the GL context."""
+
+    def __init__(self, env: Any, size: tuple[int, int]) -> None:
+        import mujoco
+
+        self.env = env
+        self._renderer = mujoco.Renderer(env.model, *size)
+        self._shadow = mujoco.mjtRndFlag.mjRND_SHADOW
+
+    def __call__(self, camera: str, size: tuple[int, int]) -> np.ndarray:
+        self._renderer.update_scene(self.env.data, camera=camera)
+        self._renderer.scene.flags[self._shadow] = False
+        return self._renderer.render()
+
+    def close(self) -> None:
+        self._renderer.close()
 
 
 @dataclass

@@ -64,7 +64,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--minari", default=None, metavar="NAME",
                         help="also export a Minari dataset NAME ([namespace/]name-vN): symbolic at the task level, "
                              "sim at the control level (teabot.envs.minari_export)")
-    parser.add_argument("--force", action="store_true", help="with --minari: replace an existing dataset of that name")
+    parser.add_argument("--lerobot", type=Path, default=None, metavar="DIR",
+                        help="with --source sim: also write a LeRobot dataset into DIR (control ticks at 50 Hz, the "
+                             "mistakes labelled per episode; needs the lerobot extra, teabot.envs.lerobot_export)")
+    parser.add_argument("--lerobot-camera", default=None, metavar="CAMERA",
+                        help="with --lerobot: also record that scene camera at every tick as a video stream "
+                             "(front, overview, top or left)")
+    parser.add_argument("--force", action="store_true",
+                        help="with --minari or --lerobot: replace an existing dataset of that name or folder")
     parser.set_defaults(func=run)
 
 
@@ -95,8 +102,8 @@ def validate_out(out: Path) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     if args.check is not None:
-        if args.minari is not None or args.force:
-            raise UsageError("--minari and --force go with --out (a generated study), not --check")
+        if args.minari is not None or args.lerobot is not None or args.force:
+            raise UsageError("--minari, --lerobot and --force go with --out (a generated study), not --check")
         return check(args.check)
     return generate(args)
 
@@ -107,6 +114,7 @@ def generate(args: argparse.Namespace) -> int:
 
     out = validate_out(args.out)
     _check_minari(args)  # before any work: an existing dataset is refused, not found out after minutes
+    _check_lerobot(args)
     if args.record is not None:
         if args.source != "sim":
             raise UsageError("--record needs --source sim (symbolic demonstrations have no motion to record)")
@@ -123,13 +131,25 @@ def generate(args: argparse.Namespace) -> int:
         )
     episodes = None  # the control ticks of robot demonstrations, for a control-level dataset
     recordings: list[Any] = []  # how each --record file ended (teabot.recording.closing.RecordingStatus)
-    if args.source == "symbolic":
-        demos = [symbolic_demonstration(trial) for trial in plan]
-    else:
-        demos, episodes, recordings = _simulate(plan, args.record, control_level=args.minari is not None)
-    write_demos(out, demos)
-    if args.minari is not None:
-        _write_minari(args, demos, episodes)
+    lerobot = _lerobot_writer(args)  # written episode by episode, in a hidden folder until complete
+    try:
+        if args.source == "symbolic":
+            demos = [symbolic_demonstration(trial) for trial in plan]
+        else:
+            demos, episodes, recordings = _simulate(
+                plan, args.record, control_level=args.minari is not None or lerobot is not None,
+                camera=args.lerobot_camera, on_episode=None if lerobot is None else lerobot.add_episode)
+        write_demos(out, demos)
+        if args.minari is not None:
+            _write_minari(args, demos, episodes)
+        if lerobot is not None:
+            lerobot.close()
+            print(f"wrote LeRobot dataset {lerobot.root} ({lerobot.repo_id}): {lerobot.episodes} episodes, "
+                  f"{lerobot.frames} frames at 50 Hz")
+    except BaseException:
+        if lerobot is not None:
+            lerobot.abort()  # nothing half-written is left behind
+        raise
     seconds = time.perf_counter() - started
     print(f"wrote {out}: {len(demos)} {args.source} demonstrations in {seconds:.3f} s")
     print("\n".join(summary(demos)))
@@ -144,13 +164,43 @@ def generate(args: argparse.Namespace) -> int:
 
 
 def _check_minari(args: argparse.Namespace) -> None:
-    if args.force and args.minari is None:
-        raise UsageError("--force needs --minari NAME (it replaces an existing Minari dataset)")
+    if args.force and args.minari is None and args.lerobot is None:
+        raise UsageError("--force needs --minari NAME or --lerobot DIR (it replaces an existing dataset)")
     if args.minari is not None:
         from teabot.envs.minari_export import DatasetError, check_dataset_name
 
         with bad_input(DatasetError):
             check_dataset_name(args.minari, args.force)
+
+
+def _check_lerobot(args: argparse.Namespace) -> None:
+    """Before any work: --lerobot's folder (exists without --force, unwritable), the name the
+    library would refuse, the extra not installed, the camera's name."""
+    if args.lerobot is None:
+        if args.lerobot_camera is not None:
+            raise UsageError("--lerobot-camera needs --lerobot DIR")
+        return
+    if args.source != "sim":
+        raise UsageError("--lerobot needs --source sim (a LeRobot dataset holds the robot's control ticks)")
+    if args.lerobot_camera is not None:
+        from teabot.envs.observe import CAMERAS
+
+        if args.lerobot_camera not in CAMERAS:
+            raise UsageError(f"--lerobot-camera: unknown camera {args.lerobot_camera!r}; known: {', '.join(CAMERAS)}")
+    from teabot.envs.lerobot_export import LeRobotExportError, check_target
+
+    with bad_input(LeRobotExportError):
+        check_target(args.lerobot, args.force)
+
+
+def _lerobot_writer(args: argparse.Namespace) -> Any:
+    """The LeRobot dataset being written (in a hidden folder until it is complete), or None."""
+    if args.lerobot is None:
+        return None
+    from teabot.envs.lerobot_export import LeRobotExportError, LeRobotWriter
+
+    with bad_input(LeRobotExportError):
+        return LeRobotWriter(args.lerobot, force=args.force, camera=args.lerobot_camera)
 
 
 def _write_minari(args: argparse.Namespace, demos: Sequence[Demonstration], episodes: list | None) -> None:
@@ -163,9 +213,10 @@ def _write_minari(args: argparse.Namespace, demos: Sequence[Demonstration], epis
     print(f"wrote Minari dataset {args.minari}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
 
 
-def _simulate(plan: Sequence, record_dir: Path | None,
-              control_level: bool = False) -> tuple[list[Demonstration], list | None, list[Any]]:
-    """The demonstrations, their control-level episodes (``control_level``) and how each recording ended."""
+def _simulate(plan: Sequence, record_dir: Path | None, control_level: bool = False, camera: str | None = None,
+              on_episode: Any = None) -> tuple[list[Demonstration], list | None, list[Any]]:
+    """The demonstrations, their control-level episodes (``control_level``; ``on_episode`` told
+    of each as it is performed, with ``camera``'s frames) and how each recording ended."""
     from teabot.run.sim_demonstrations import failed_actions, simulate_study
 
     if record_dir is not None:
@@ -179,7 +230,8 @@ def _simulate(plan: Sequence, record_dir: Path | None,
     if control_level:  # every control tick recorded for the Minari dataset
         from teabot.envs.minari_export import simulate_recorded
 
-        demos, episodes = simulate_recorded(plan, record_dir=record_dir, on_done=progress, on_recorded=recordings.append)
+        demos, episodes = simulate_recorded(plan, record_dir=record_dir, on_done=progress, on_recorded=recordings.append,
+                                            camera=camera, on_episode=on_episode)
     else:
         demos = simulate_study(plan, record_dir=record_dir, on_done=progress, on_recorded=recordings.append)
     for demo_id, action, reason in failed_actions(demos):
