@@ -59,6 +59,7 @@ nav:
       - Demonstrations: demonstrations.md
       - The recording: recording.md
       - Learning environments: environments.md
+      - "Curation: scoring against the labels": curation.md
   - Learning:
       - Learning: learning.md
       - Detection and the field: detection.md
@@ -88,6 +89,7 @@ nav:
       - benchmarks/2026-12-16-bench-run.md
       - benchmarks/2026-12-16-bench-envs.md
       - benchmarks/2026-12-23-bench-reliability.md
+      - benchmarks/2026-12-23-bench-envs.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md

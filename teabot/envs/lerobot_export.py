@@ -189,6 +189,9 @@ class LeRobotWriter:
         self.root, self.force, self.camera = Path(root), force, camera
         self.repo_id = check_target(self.root, force)
         dataset_class = require_lerobot()
+        import datasets
+
+        datasets.disable_progress_bars()  # a bar per episode's save would drown the command's own lines
         self.root.parent.mkdir(parents=True, exist_ok=True)
         self._partial = self.root.with_name(f".{self.root.name}.partial")
         if self._partial.exists():
