@@ -15,8 +15,12 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.utils.passive_env_checker import check_obs
-from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
+
+try:
+    from gymnasium.vector import AutoresetMode
+except ImportError:  # gymnasium 1.0 (the range's lowest): next-step autoreset only, not yet named
+    AutoresetMode = None
 
 import teabot  # noqa: F401 - registers the Gymnasium ids
 from tasks.task import ACTION_INDEX
@@ -60,7 +64,8 @@ def test_make_vec_at_the_control_level_steps_each_sub_env_as_a_single_env_of_its
     single = gym.make("teabot/TeaControl-v0", max_steps=50)
     vec = make_vec("teabot/TeaControl-v0", mode, max_steps=50)
     try:
-        assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+        if AutoresetMode is not None:
+            assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
         assert vec.single_observation_space == single.observation_space
         assert vec.single_action_space == single.action_space
         assert vec.observation_space == batch_space(single.observation_space, N)
@@ -136,6 +141,7 @@ def test_the_autoreset_seeds_are_the_same_in_both_modes() -> None:
     assert len(set(seeds["sync"])) == N
 
 
+@pytest.mark.skipif(AutoresetMode is None, reason="gymnasium < 1.1 has next-step autoreset only")
 def test_same_step_autoreset_hands_the_final_observation_in_info() -> None:
     vec = gym.make_vec("teabot/TeaControl-v0", num_envs=N, vectorization_mode="sync", max_steps=2,
                        vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP})
