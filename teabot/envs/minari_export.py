@@ -12,9 +12,12 @@ is made, never after cold water went in). A demonstration is kept whole, as it w
 its last step is ``terminated`` when the environment would have ended the episode by then (tea
 made, cup spoiled), else ``truncated``; ``terminal_step`` in its metadata says at which step
 the environment would have ended it. Each episode's metadata (``dataset.storage.get_episode_metadata``)
-holds ``demo_id``, ``participant``, ``label``, ``adversary``, ``actions`` and, for robot
-demonstrations, ``planned_label``, ``outcomes`` (each primitive's result) and
-``action_end_steps`` (the tick at which each primitive ended).
+holds ``demo_id``, ``participant``, ``label``, ``adversary``, ``actions``, the labels of
+:func:`tasks.mistakes.episode_labels` (``trial``, ``adversarial``, ``planned_adversarial``,
+``mistake_kind``, ``left_out``, ``mistake_step``: the index of the step at which the mistake was
+made) and, for robot demonstrations, ``planned_label``, ``outcomes`` (each primitive's result),
+``action_end_steps`` (the tick at which each primitive ended) and ``mistake_frame`` (the tick
+at which the mistaken step began).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tasks.demonstration import Demonstration
+from tasks.mistakes import episode_labels
 from tasks.task import ACTION_INDEX
 from teabot.envs.judge import TeaJudge
 
@@ -75,9 +79,11 @@ def _flags(steps: int, terminated: bool) -> tuple[np.ndarray, np.ndarray]:
     return terminations, truncations
 
 
-def _demo_metadata(demo: Demonstration, terminal: int | None) -> dict[str, Any]:
+def _demo_metadata(demo: Demonstration, terminal: int | None, step_start_frames: Sequence[int] | None = None) -> dict[str, Any]:
     meta = {"demo_id": demo.id, "participant": demo.participant, "label": demo.label, "source": demo.source,
             "adversary": demo.meta.get("adversary"), "actions": list(demo.actions), "terminal_step": terminal}
+    # trial, adversarial, planned_adversarial, mistake_kind, left_out, mistake_step (+ mistake_frame)
+    meta.update(episode_labels(demo, step_start_frames))
     for key in ("planned_label", "outcomes", "water_temperature", "seed", "noise"):
         if key in demo.meta:
             meta[key] = demo.meta[key]
@@ -110,9 +116,15 @@ def control_episode(index: int, demo: Demonstration, recording: Any, action_end_
     terminations, truncations = _flags(len(actions), ended)
     buffer = EpisodeBuffer(id=index, observations=observations, actions=actions, rewards=rewards,
                            terminations=terminations, truncations=truncations)
-    meta = _demo_metadata(demo, terminal)
-    meta["action_end_steps"] = [int(t) for t in action_end_ticks]
+    ends = [int(t) for t in action_end_ticks]
+    meta = _demo_metadata(demo, terminal, step_start_frames(ends) if len(ends) == len(demo.actions) else None)
+    meta["action_end_steps"] = ends
     return buffer, meta
+
+
+def step_start_frames(action_end_steps: Sequence[int]) -> list[int]:
+    """The control tick at which each primitive began, from the ticks at which each ended."""
+    return [0, *(int(t) for t in action_end_steps[:-1])]
 
 
 def write_dataset(name: str, episodes: Sequence[tuple[Any, dict[str, Any]]], env_id: str, *, force: bool = False,
@@ -159,21 +171,35 @@ def export_symbolic(name: str, demos: Sequence[Demonstration], *, force: bool = 
 
 
 def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any = None,
-                      on_recorded: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
+                      on_recorded: Any = None, *, camera: str | None = None, image_size: tuple[int, int] = (96, 128),
+                      on_episode: Any = None) -> tuple[list[Demonstration], list[tuple[Any, dict]]]:
     """Perform a study with the robot (:func:`teabot.run.sim_demonstrations.simulate_study`, whose
     ``record_dir``, ``on_done`` and ``on_recorded`` these are), recording every control tick;
-    returns the demonstrations and their control-level episodes."""
-    from teabot.envs.observe import Observer
-    from teabot.envs.scripted import CONTROL_OBSERVATION, TickRecorder
+    returns the demonstrations and their control-level episodes.
+
+    ``camera``: also render that scene camera at every tick (``image_size`` (H, W)), handed
+    to ``on_episode(demo, (buffer, metadata))`` with each episode as soon as it is performed
+    (the LeRobot export writes it then) and dropped afterwards, so that a study's frames are
+    never all held; the returned episodes (the Minari dataset's) have no camera."""
+    from teabot.envs.observe import ObservationOptions, Observer
+    from teabot.envs.scripted import CONTROL_OBSERVATION, TickCamera, TickRecorder
     from teabot.run.sim_demonstrations import simulate_study
     from teabot.world.env import TeaEnv
 
+    options = CONTROL_OBSERVATION if camera is None else ObservationOptions(
+        proprioception=True, poses=True, camera=camera, image_size=tuple(image_size))
     recorders: list[TickRecorder] = []
+    renderers: list[Any] = []
     ends: list[list[int]] = []
+    episodes: list[tuple[Any, dict]] = []
 
     def make_env(seed: int) -> TeaEnv:
         env = TeaEnv(seed=seed)
-        recorder = TickRecorder(env, Observer(env.model, CONTROL_OBSERVATION))
+        render = None
+        if camera is not None:
+            render = TickCamera(env, options.image_size)
+            renderers.append(render)
+        recorder = TickRecorder(env, Observer(env.model, options), render)
         recorders.append(recorder)
         ends.append([])
         original = env.execute
@@ -186,11 +212,26 @@ def simulate_recorded(plan: Sequence[Any], record_dir: Any = None, on_done: Any 
         env.execute = execute  # type: ignore[method-assign]
         return env
 
-    demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=on_done, on_recorded=on_recorded)
-    episodes = []
-    for i, (demo, recorder, end) in enumerate(zip(demos, recorders, ends)):
+    def done(demo: Demonstration) -> None:  # each demonstration's episode as soon as it is performed
+        i = len(episodes)
+        recorder = recorders[i]
         recorder.close()
-        episodes.append(control_episode(i, demo, recorder, end))
+        episode = control_episode(i, demo, recorder, ends[i])
+        recorder.observations = []  # the buffer holds them now
+        if on_episode is not None:
+            on_episode(demo, episode)
+        if camera is not None:
+            episode[0].observations.pop("camera")
+            renderers[i].close()
+        episodes.append(episode)
+        if on_done is not None:
+            on_done(demo)
+
+    try:
+        demos = simulate_study(plan, record_dir=record_dir, make_env=make_env, on_done=done, on_recorded=on_recorded)
+    finally:
+        for renderer in renderers[len(episodes):]:
+            renderer.close()
     return demos, episodes
 
 
