@@ -28,8 +28,9 @@ _LAZY: dict[str, str] = {
 __all__ = ["ASSETS", *_LAZY]
 
 
-# Gymnasium ids teabot/Tea-v0 and teabot/TeaControl-v0 (entry-point strings; no MuJoCo import).
-importlib.import_module("teabot.envs").register_envs()
+# Gymnasium ids teabot/Tea-v0 and teabot/TeaControl-v0 (entry-point strings; no MuJoCo import),
+# registered when Gymnasium is imported: not here, so that ``teabot``'s start is instant.
+importlib.import_module("teabot.envs").register_when_imported()
 
 
 def __getattr__(name: str) -> Any:

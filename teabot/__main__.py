@@ -1,5 +1,5 @@
 import sys
 
-from teabot.cli import main
+from teabot.launch import script
 
-sys.exit(main())
+sys.exit(script())

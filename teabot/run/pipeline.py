@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from teabot.run.config import ConfigError, RunConfig  # noqa: F401 - re-exported: run_tea's API names them here
-from teabot.run.interrupts import interruption
+from teabot.run.interrupts import interrupt_within, interruption
 
 Echo = Callable[[str], None]  # where the progress lines go (``print`` by default, ``None``: nowhere)
 _print = functools.partial(print, flush=True)
@@ -114,11 +114,12 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
         say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
         learned = progress.learned = learn(config, demos, clock, say)
         episode, recorder = execute(config, learned, demos, clock, say, progress)
-    except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: what was done is reported, marked so
-        write_interrupted_report(config, progress, clock, interruption(interrupt), say)
-        raise
-    except BaseException:  # a bug: no room kept for a report that will not be written
-        progress.release()
+    except BaseException as exc:
+        interrupt = interrupt_within(exc)  # Ctrl-C or SIGTERM, also inside an import (``import mujoco``)
+        if interrupt is not None:  # what was done is reported, marked so
+            write_interrupted_report(config, progress, clock, interruption(interrupt), say)
+        else:  # a bug: no room kept for a report that will not be written
+            progress.release()
         raise
     from teabot.run.output import with_versions, write_report
 
@@ -318,9 +319,7 @@ def write_interrupted_report(config: RunConfig, progress: Progress, clock: Stopw
     if progress.demos is not None and progress.learned is not None:
         report = build_report(config, progress.demos, progress.learned, episode, progress.recorder, clock, signal_name)
     else:
-        report = {"success": False, "stop_reason": stop_reason, "executed": [], "seed": config.seed,
-                  "learner": config.learner, "recording": None,
-                  "timings": {name: round(value, 4) for name, value in clock.seconds.items()}}
+        report = report_of_a_start(config.seed, config.learner, signal_name, clock.seconds)
     partial = config.out / "episode.rrd.partial"
     if report.get("recording") is None and progress.cleared and partial.exists():  # stopped while the recorder opened
         from teabot.recording.closing import RecordingStatus
@@ -329,6 +328,24 @@ def write_interrupted_report(config: RunConfig, progress: Progress, clock: Stopw
     report["interrupted"] = signal_name
     write_report(config.out, report)
     say(f"INTERRUPTED ({signal_name}) after {len(steps)} actions; report: {config.out / 'report.json'}")
+
+
+def report_of_a_start(seed: int, learner: str, signal_name: str, seconds: dict[str, float] | None = None) -> dict[str, Any]:
+    """The report of a run stopped by ``signal_name`` before it had demonstrations and a learner."""
+    return {"success": False, "stop_reason": f"interrupted by {signal_name}", "executed": [], "seed": seed,
+            "learner": learner, "recording": None,
+            "timings": {name: round(value, 4) for name, value in (seconds or {}).items()},
+            "interrupted": signal_name}
+
+
+def write_report_of_a_start(out: Path, seed: int, learner: str, signal_name: str) -> None:
+    """``out/report.json`` of a run stopped while it loaded (its arguments checked, nothing done yet):
+    an earlier run's files in ``out`` are cleared first, as a run that starts clears them."""
+    from teabot.run.output import clear_previous_run, write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    clear_previous_run(out)
+    write_report(out, report_of_a_start(seed, learner, signal_name))
 
 
 def build_report(

@@ -17,7 +17,7 @@ from typing import Any
 
 from tasks.task import ACTIONS, validate_action
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed, seed_value
-from teabot.run.interrupts import interruption
+from teabot.run.interrupts import interrupt_within, interruption
 from teabot.run.output import SpaceReserve, check_writable_folder, clear_previous_run, write_report
 
 
@@ -79,25 +79,30 @@ def run(args: argparse.Namespace) -> int:
     out = validate_out(args.out)
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless: the recorder's camera renders offscreen
-    from teabot.world.env import TeaEnv
-
-    env = TeaEnv(seed=args.seed)
     episode = Episode(seed=args.seed, noise=noise)
     if out is None:
-        return episode.run(env, actions, None)
-    out.mkdir(parents=True, exist_ok=True)
-    clear_previous_run(out)
-    reserve = SpaceReserve(out)  # room for the report, should the recording fill the disk
+        return episode.run(episode.open_scene(), actions, None)
+    reserve: SpaceReserve | None = None
     try:
         try:
-            code = episode.run(env, actions, out)
+            out.mkdir(parents=True, exist_ok=True)
+            clear_previous_run(out)
+            reserve = SpaceReserve(out)  # room for the report, should the recording fill the disk
+            code = episode.run(episode.open_scene(), actions, out)
+        except BaseException as exc:  # a signal at any moment, also inside an import (``import mujoco``)
+            interrupt = interrupt_within(exc)
+            if interrupt is not None and episode.interrupted is None:
+                episode.interrupted = interruption(interrupt)
+            raise
         finally:  # the report, also when interrupted (Ctrl-C, SIGTERM), which then goes on up
             if episode.finished or episode.interrupted is not None:
-                reserve.release()
-                write_report(out, episode.report(env, out))
+                if reserve is not None:
+                    reserve.release()
+                write_report(out, episode.report(out))
                 print(f"wrote {out / 'report.json'}")
     finally:  # whatever happened, the room goes back
-        reserve.release()
+        if reserve is not None:
+            reserve.release()
     if episode.recorder is not None and not episode.recorder.complete:
         return recording_failed("execute", episode.recorder.status(), out / "report.json")
     return code
@@ -113,6 +118,14 @@ class Episode:
     recorder: Any = None  # teabot.recording.Recorder, once open
     interrupted: str | None = None  # the signal that stopped it
     finished: bool = False
+    env: Any = None  # teabot.world.env.TeaEnv, once built
+
+    def open_scene(self) -> Any:
+        """The scene (``TeaEnv``): MuJoCo imported and the model compiled."""
+        from teabot.world.env import TeaEnv
+
+        self.env = TeaEnv(seed=self.seed)
+        return self.env
 
     def run(self, env: Any, actions: list[str], out: Path | None) -> int:
         """Execute ``actions`` in ``env`` (recorded into ``out``); 0 when every action was ok, else 1."""
@@ -131,8 +144,10 @@ class Episode:
                     verdict = "ok" if outcome.ok else f"FAILED ({outcome.reason})"
                     print(f"{action:<14} {verdict:<24} state {list(outcome.state_after)}  "
                           f"{outcome.sim_time:6.2f} s simulated")
-        except KeyboardInterrupt as exc:
-            self.interrupted = interruption(exc)
+        except BaseException as exc:  # a signal, also one inside an import (the recorder's ``import rerun``)
+            interrupt = interrupt_within(exc)
+            if interrupt is not None:
+                self.interrupted = interruption(interrupt)
             raise
         self.finished = True
         return EXIT_OK if self.ok else EXIT_FAILED
@@ -141,8 +156,10 @@ class Episode:
     def ok(self) -> bool:
         return self.finished and all(step["ok"] for step in self.executed)
 
-    def report(self, env: Any, out: Path) -> dict[str, Any]:
-        """``report.json``: every outcome, the final state, the recording (whole or ``.partial``)."""
+    def report(self, out: Path) -> dict[str, Any]:
+        """``report.json``: every outcome, the final state, the recording (whole or ``.partial``);
+        stopped before the scene was built, no state (``final_state`` empty)."""
+        env = self.env
         if self.recorder is not None:
             recording: dict[str, Any] | None = self.recorder.status(self.interrupted).to_dict()
         elif (out / "episode.rrd.partial").exists():  # stopped while the recorder was opening its file
@@ -156,8 +173,8 @@ class Episode:
             "seed": self.seed,
             "noise": self.noise,
             "ok": self.ok,
-            "final_state": list(env.state()),
-            "water_temperature": env.water_temperature(),
+            "final_state": list(env.state()) if env is not None else [],
+            "water_temperature": env.water_temperature() if env is not None else None,
             "executed": self.executed,
             "recording": recording,
         }

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 from tasks import KINDS, SOURCES, SPREADS
 from teabot.cli import EXIT_FAILED, EXIT_OK, UsageError, bad_input, output_path, recording_failed
 from teabot.learner_names import LEARNERS
+from teabot.run.interrupts import interrupt_within, interruption
 
 if TYPE_CHECKING:
     from teabot.run.pipeline import RunConfig
@@ -74,7 +75,6 @@ def parse_trusted(text: str | None) -> int | str | None:
 
 def validate(args: argparse.Namespace) -> RunConfig:
     """Check every argument before any work is done; raise ``UsageError`` naming the bad one."""
-    from teabot.run.output import check_writable_folder
     from teabot.run.pipeline import ConfigError, RunConfig  # noqa: F811 - at run time, not only for types
 
     try:
@@ -85,15 +85,31 @@ def validate(args: argparse.Namespace) -> RunConfig:
         )
     except ConfigError as exc:
         raise UsageError(f"--{exc.field.replace('_', '-')} {exc.problem}") from None
-    with bad_input():
-        check_writable_folder(args.out, files=("report.json", "episode.rrd"))
     return config
 
 
+def check_out(out: Path) -> None:
+    """``--out``: a folder that can be written (checked first: a signal while the learners load
+    below then has a folder to report in)."""
+    from teabot.run.output import check_writable_folder
+
+    with bad_input():
+        check_writable_folder(out, files=("report.json", "episode.rrd"))
+
+
 def run(args: argparse.Namespace) -> int:
-    config = validate(args)
-    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the recorder's camera
-    from teabot.run.pipeline import run_tea
+    check_out(args.out)
+    try:
+        config = validate(args)
+        os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the recorder's camera
+        from teabot.run.pipeline import run_tea
+    except BaseException as exc:  # a signal while the learners or the pipeline load: the report says so
+        interrupt = interrupt_within(exc)
+        if interrupt is not None:
+            from teabot.run.pipeline import write_report_of_a_start
+
+            write_report_of_a_start(args.out, args.seed, args.learner, interruption(interrupt))
+        raise
 
     result = run_tea(config)
     status = result.recording_status

@@ -1,0 +1,192 @@
+"""SIGINT and SIGTERM sent at a sweep of delays, from 0 to past the end, to the real ``teabot``
+console script (#26 item 1).
+
+A delay is measured from the moment the process has been started (``Popen`` returns after the
+``exec``). At every delay the command ends in one of three ways, and no other:
+
+- **interrupted**: exit 130 (SIGINT) or 143 (SIGTERM), the last line on stderr
+  ``teabot CMD: interrupted (SIG)``, no traceback; what it wrote says so: a ``report.json``
+  marked with the signal (``run`` and ``execute``, once their arguments are checked), a
+  recording only as ``episode.rrd.partial``, no study file (``demos``), no final table
+  (``experiment``), no temporary file;
+- **finished**: the signal came after the work was done (the process had exited, or only the
+  interpreter's shutdown was left, where :func:`teabot.launch.script` ignores signals): exit 0 or
+  1 and whole output, nothing marked interrupted;
+- **before teabot**: the signal landed in the interpreter's own start, before
+  :mod:`teabot.launch` ran its first line (site's ``.pth`` files, the console script's
+  prelude): the process dies by the signal, or CPython prints its own ``KeyboardInterrupt``; no
+  frame of ``teabot/launch.py`` or of the CLI, nothing written. No entry point can reach that
+  window; the test holds it to the first second.
+
+Never exit 4, never a bug log. The fast test sweeps ``execute``'s first 1.2 s (the start-up,
+where the imports were unhandled before); the slow one sweeps ``run``, ``execute``, ``demos``,
+``learn`` and ``experiment detection`` from 0 to past their end.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+EXIT_BY_SIGNAL = {"SIGINT": 130, "SIGTERM": 143}
+TEABOT = Path(sys.executable).with_name("teabot")  # the console script, as a user starts it
+STARTUP_DELAYS = (0.0, 0.02, 0.05, 0.1, 0.15, 0.25, 0.4, 0.6, 0.8, 1.0, 1.2)
+
+
+def argv_of(command: str, out: Path, demos_file: Path) -> list[str]:
+    return {
+        "run": ["run", "--max-attempts", "1", "--out", str(out)],
+        "execute": ["execute", "--actions", "switch_kettle,add_water,add_milk", "--out", str(out)],
+        "demos": ["demos", "--source", "sim", "--participants", "1", "--trials", "2", "--noise", "0",
+                  "--out", str(out / "study.jsonl")],
+        "learn": ["learn", str(demos_file)],
+        "experiment": ["experiment", "detection", "--seeds", "1", "--k", "0,3", "--learners", "rmaxent",
+                       "--kinds", "missing", "--spreads", "random", "--workers", "1", "--out", str(out)],
+    }[command]
+
+
+@dataclass
+class Ending:
+    delay: float
+    signal_name: str
+    sent: bool  # False: the process had already exited
+    code: int
+    err: str
+    out: Path
+    command: str
+
+    @property
+    def words(self) -> str:
+        return f"{self.command} {self.signal_name} at {self.delay:.2f} s: exit {self.code}, stderr {self.err[-800:]!r}"
+
+
+def start(command: str, out: Path, demos_file: Path) -> subprocess.Popen:
+    env = {**os.environ, "MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1", "TEABOT_LOG_DIR": str(out.parent / "logs")}
+    return subprocess.Popen([str(TEABOT), *argv_of(command, out, demos_file)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, env=env)
+
+
+def interrupt_at(command: str, delay: float, signal_name: str, out: Path, demos_file: Path) -> Ending:
+    process = start(command, out, demos_file)
+    watchdog = threading.Timer(300, process.kill)  # a hang fails instead of blocking the suite
+    watchdog.start()
+    try:
+        time.sleep(delay)
+        sent = process.poll() is None
+        if sent:
+            process.send_signal(getattr(signal, signal_name))
+        _, err = process.communicate(timeout=280)
+    finally:
+        watchdog.cancel()
+    return Ending(delay, signal_name, sent, process.returncode, err, out, command)
+
+
+def written(out: Path) -> list[str]:
+    return sorted(p.name for p in out.iterdir()) if out.is_dir() else []
+
+
+def judge(ending: Ending) -> str:
+    """Which of the three endings this is ("interrupted", "finished", "before teabot"); fails on any other."""
+    code, err, out, command = ending.code, ending.err, ending.out, ending.command
+    assert code != 4, ending.words
+    assert not (out.parent / "logs").exists(), ending.words  # no bug log
+    assert not [name for name in written(out) if name.startswith(".teabot")], ending.words  # no temporary file
+    assert "episode.rrd" not in written(out) or code in (0, 1), ending.words  # never a complete-looking recording
+    report_file = out / "report.json"
+    report = json.loads(report_file.read_text()) if report_file.exists() else None
+    if code == EXIT_BY_SIGNAL[ending.signal_name]:
+        assert ending.sent and "Traceback" not in err, ending.words
+        assert err.strip().splitlines()[-1].startswith(f"teabot {command}"), ending.words
+        assert err.strip().splitlines()[-1].endswith(f": interrupted ({ending.signal_name})"), ending.words
+        if report is not None:
+            assert report["interrupted"] == ending.signal_name, (report, ending.words)
+            assert report.get("ok", report.get("success")) is False, ending.words
+            recording = report["recording"]
+            if recording is not None:
+                assert recording["complete"] is False and recording["path"].endswith("episode.rrd.partial")
+        else:  # stopped before its arguments were checked (or a command that writes no report): nothing
+            assert "episode.rrd.partial" not in written(out), ending.words
+        if command == "demos":
+            assert "study.jsonl" not in written(out), ending.words  # written whole or not at all
+        if command == "experiment":
+            assert "results.csv" not in written(out), ending.words  # the final table only when every cell is done
+        return "interrupted"
+    if code in (0, 1):
+        if "Traceback" in err:  # CPython's own start (site's .pth files), before teabot's first line
+            assert "teabot/launch.py" not in err and "teabot/cli" not in err and not out.exists(), ending.words
+            assert err.strip().splitlines()[-1].startswith("KeyboardInterrupt"), ending.words
+            return "before teabot"
+        if command in ("run", "execute"):
+            assert report is not None and "interrupted" not in report, ending.words
+            assert "episode.rrd" in written(out), ending.words
+        if command == "demos":
+            assert "study.jsonl" in written(out), ending.words
+        if command == "experiment":
+            assert "results.csv" in written(out), ending.words
+        return "finished"
+    assert code == -getattr(signal, ending.signal_name), ending.words  # died by the signal, before any handler
+    assert "teabot/launch.py" not in err and "teabot/cli" not in err and not out.exists(), ending.words
+    return "before teabot"
+
+
+def sweep(command: str, delays: list[float], tmp_path: Path, demos_file: Path) -> list[tuple[float, str, str]]:
+    endings = []
+    for index, delay in enumerate(delays):
+        signal_name = ("SIGINT", "SIGTERM")[index % 2]
+        folder = tmp_path / f"{command}-{index}"
+        folder.mkdir()
+        ending = interrupt_at(command, delay, signal_name, folder / "out", demos_file)
+        kind = judge(ending)
+        if kind == "before teabot":
+            assert delay <= 1.0, ending.words  # the interpreter's own start is well under a second
+        endings.append((delay, signal_name, kind))
+    return endings
+
+
+@pytest.fixture(scope="module")
+def demos_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("study") / "study.jsonl"
+    subprocess.run([str(TEABOT), "demos", "--participants", "2", "--trials", "4", "--out", str(path)],
+                   check=True, capture_output=True)
+    return path
+
+
+def test_the_console_script_is_the_launcher() -> None:
+    """The sweep is of the installed console script: it must enter through teabot.launch (else reinstall)."""
+    assert "teabot.launch" in TEABOT.read_text(), f"{TEABOT} predates teabot.launch: pip install -e ."
+
+
+def test_a_signal_in_the_first_second_of_execute(tmp_path: Path, demos_file: Path) -> None:
+    endings = sweep("execute", list(STARTUP_DELAYS), tmp_path, demos_file)
+    kinds = [kind for _, _, kind in endings]
+    assert "finished" not in kinds, endings
+    assert kinds[-4:] == ["interrupted"] * 4, endings  # from 0.6 s on, always handled (only the interpreter start escapes)
+    print(endings)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["run", "execute", "demos", "learn", "experiment"])
+def test_a_signal_at_any_moment_of_a_command(command: str, tmp_path: Path, demos_file: Path) -> None:
+    """Delays from 0 to past the end of an uninterrupted run of the same command (timed first)."""
+    folder = tmp_path / "whole"
+    folder.mkdir()
+    began = time.monotonic()
+    whole = start(command, folder / "out", demos_file)
+    _, err = whole.communicate(timeout=300)
+    duration = time.monotonic() - began
+    assert whole.returncode in (0, 1), err
+    late = [round(1.2 + (duration + 1.0 - 1.2) * step / 7, 2) for step in range(8)]  # 1.2 s ... the end + 1 s
+    endings = sweep(command, [0.0, 0.05, 0.2, 0.5, 0.8, *late], tmp_path, demos_file)
+    kinds = [kind for _, _, kind in endings]
+    assert kinds.count("interrupted") >= 8, endings
+    assert kinds[-1] == "finished", endings  # past the end: the whole output
+    print(f"{command}: {duration:.1f} s uninterrupted;", endings)
