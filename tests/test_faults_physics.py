@@ -172,3 +172,35 @@ def test_random_actions_agree_with_the_physics() -> None:
 @pytest.mark.parametrize("seed", [12, 13, 14])
 def test_thirty_random_actions_agree_with_the_physics(seed: int) -> None:
     _random_actions(30, seed)
+
+
+def lay_down(env: TeaEnv, body: str, where: tuple[float, float]) -> None:
+    """Take ``body`` out of wherever it stands and lay it on the table at ``where``, on its side
+    (its z axis horizontal), and let it settle: the physics, not a flag, has it lying."""
+    adr = int(env.model.jnt_qposadr[env.model.body(body).jntadr[0]])
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 1.0, 0.0]), math.pi / 2)
+    env.data.qpos[adr : adr + 3] = (*where, 0.03)
+    env.data.qpos[adr + 3 : adr + 7] = quat
+    env.data.qvel[env.model.jnt_dofadr[env.model.body(body).jntadr[0]] :][:6] = 0.0
+    mujoco.mj_forward(env.model, env.data)
+    env.step(500)
+    assert tilt(env, body) > FALLEN_TILT
+
+
+def test_a_spoon_lying_down_is_knocked_over_not_a_failed_grasp() -> None:
+    """A spoon that lies on the table (not in its holder) cannot be taken by its handle from above:
+    ``stir`` says the spoon lies on its side, read off its tilt, before it moves, and the closed
+    loop reports that instead of ``grasp_failed`` (#26 item 3)."""
+    env = TeaEnv(seed=3)
+    Robot(env)  # env.execute performs through it
+    lay_down(env, "spoon", (0.22, 0.22))
+    where = env.data.body("spoon").xpos.copy()
+    outcome = env.execute("stir")
+    assert not outcome.ok and outcome.reason == "knocked_over", outcome
+    assert outcome.detail.startswith("the spoon (tilted") and "before stir began" in outcome.detail, outcome
+    assert outcome.sim_time == 0.0 and np.allclose(env.data.body("spoon").xpos, where)  # nothing moved
+    episode = ClosedLoopExecutor(lambda state: "stir", max_attempts=2).run(env)
+    assert [step.outcome.reason for step in episode.steps] == ["knocked_over"] * 2, episode.steps
+    assert episode.stop_reason.startswith("gave up: stir tried 2 times") and "(knocked_over)" in episode.stop_reason
+    assert not episode.success

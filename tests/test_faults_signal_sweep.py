@@ -47,7 +47,7 @@ def argv_of(command: str, out: Path, demos_file: Path) -> list[str]:
         "run": ["run", "--max-attempts", "1", "--out", str(out)],
         "execute": ["execute", "--actions", "switch_kettle,add_water,add_milk", "--out", str(out)],
         "demos": ["demos", "--source", "sim", "--participants", "1", "--trials", "2", "--noise", "0",
-                  "--out", str(out / "study.jsonl")],
+                  "--out", str(out)],  # here ``out`` is the study's file
         "learn": ["learn", str(demos_file)],
         "experiment": ["experiment", "detection", "--seeds", "1", "--k", "0,3", "--learners", "rmaxent",
                        "--kinds", "missing", "--spreads", "random", "--workers", "1", "--out", str(out)],
@@ -72,7 +72,13 @@ class Ending:
 def start(command: str, out: Path, demos_file: Path) -> subprocess.Popen:
     env = {**os.environ, "MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1", "TEABOT_LOG_DIR": str(out.parent / "logs")}
     return subprocess.Popen([str(TEABOT), *argv_of(command, out, demos_file)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=env)
+                            stderr=subprocess.PIPE, text=True, env=env, preexec_fn=as_from_a_terminal)
+
+
+def as_from_a_terminal() -> None:
+    """SIGINT handled as a terminal's Ctrl-C would be: a suite run in the background (``cmd &``) has
+    SIGINT ignored, and a child inherits that (CPython then keeps it ignored, as POSIX expects)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def interrupt_at(command: str, delay: float, signal_name: str, out: Path, demos_file: Path) -> Ending:
@@ -90,6 +96,11 @@ def interrupt_at(command: str, delay: float, signal_name: str, out: Path, demos_
     return Ending(delay, signal_name, sent, process.returncode, err, out, command)
 
 
+def out_of(command: str, folder: Path) -> Path:
+    """What ``--out`` names: the study's file for ``demos``, else a folder (not there yet)."""
+    return folder / ("study.jsonl" if command == "demos" else "out")
+
+
 def written(out: Path) -> list[str]:
     return sorted(p.name for p in out.iterdir()) if out.is_dir() else []
 
@@ -99,7 +110,7 @@ def judge(ending: Ending) -> str:
     code, err, out, command = ending.code, ending.err, ending.out, ending.command
     assert code != 4, ending.words
     assert not (out.parent / "logs").exists(), ending.words  # no bug log
-    assert not [name for name in written(out) if name.startswith(".teabot")], ending.words  # no temporary file
+    assert not [name for name in written(out) + written(out.parent) if name.startswith(".teabot")], ending.words
     assert "episode.rrd" not in written(out) or code in (0, 1), ending.words  # never a complete-looking recording
     report_file = out / "report.json"
     report = json.loads(report_file.read_text()) if report_file.exists() else None
@@ -116,7 +127,7 @@ def judge(ending: Ending) -> str:
         else:  # stopped before its arguments were checked (or a command that writes no report): nothing
             assert "episode.rrd.partial" not in written(out), ending.words
         if command == "demos":
-            assert "study.jsonl" not in written(out), ending.words  # written whole or not at all
+            assert not out.exists(), ending.words  # the study is written whole or not at all
         if command == "experiment":
             assert "results.csv" not in written(out), ending.words  # the final table only when every cell is done
         return "interrupted"
@@ -129,7 +140,7 @@ def judge(ending: Ending) -> str:
             assert report is not None and "interrupted" not in report, ending.words
             assert "episode.rrd" in written(out), ending.words
         if command == "demos":
-            assert "study.jsonl" in written(out), ending.words
+            assert out.is_file(), ending.words
         if command == "experiment":
             assert "results.csv" in written(out), ending.words
         return "finished"
@@ -144,7 +155,7 @@ def sweep(command: str, delays: list[float], tmp_path: Path, demos_file: Path) -
         signal_name = ("SIGINT", "SIGTERM")[index % 2]
         folder = tmp_path / f"{command}-{index}"
         folder.mkdir()
-        ending = interrupt_at(command, delay, signal_name, folder / "out", demos_file)
+        ending = interrupt_at(command, delay, signal_name, out_of(command, folder), demos_file)
         kind = judge(ending)
         if kind == "before teabot":
             assert delay <= 1.0, ending.words  # the interpreter's own start is well under a second
@@ -180,7 +191,7 @@ def test_a_signal_at_any_moment_of_a_command(command: str, tmp_path: Path, demos
     folder = tmp_path / "whole"
     folder.mkdir()
     began = time.monotonic()
-    whole = start(command, folder / "out", demos_file)
+    whole = start(command, out_of(command, folder), demos_file)
     _, err = whole.communicate(timeout=300)
     duration = time.monotonic() - began
     assert whole.returncode in (0, 1), err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -43,7 +44,7 @@ def test_the_weld_engages_only_when_both_fingers_touch() -> None:
     env = TeaEnv(seed=0)
     Robot(env)  # env.execute performs through it
     assert not grasp.pinched(env.model, env.data, "r", "kettle")
-    assert not grasp.engage(env.model, env.data, "r", "kettle")
+    assert not env.grasps.engage(env.data, "r", "kettle")
     assert not grasp.is_held(env.model, env.data, "r", "kettle")
 
 
@@ -64,7 +65,7 @@ def test_the_weld_does_not_engage_on_one_finger(fingers_touching: tuple[int, ...
     both = len(fingers_touching) == 2
     assert grasp.touched(env.model, env.data, "r", "kettle")
     assert grasp.pinched(env.model, env.data, "r", "kettle") == both
-    assert grasp.engage(env.model, env.data, "r", "kettle") == both
+    assert env.grasps.engage(env.data, "r", "kettle") == both
     assert grasp.is_held(env.model, env.data, "r", "kettle") == both
     if both:
         kettle = env.body_pose("kettle")[0]
@@ -79,3 +80,20 @@ def test_execute_refuses_bad_input_before_moving(action: str, noise: float | Non
     with pytest.raises(ValueError):
         env.execute(action, noise=noise)
     assert env.sim_time == 0.0
+
+
+def test_a_held_props_sleep_policy_is_kept_by_the_welds_owner_and_given_back(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Engaging keeps the prop's tree awake; release and a reset give its policy back; the
+    policy is kept on the env's GraspWelds, not in the module (#25: no module-level state)."""
+    env = TeaEnv(seed=0)
+    monkeypatch.setattr(grasp, "pinched", lambda model, data, arm, prop: True)  # as if both fingers touched
+    tree = int(env.model.body_treeid[env.model.body("kettle").id])
+    before = int(env.model.tree_sleep_policy[tree])
+    assert before != mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+    for give_back in (lambda: env.grasps.release(env.data, "r", "kettle"), env.reset):
+        assert env.grasps.engage(env.data, "r", "kettle") and env.grasps.engage(env.data, "r", "kettle")  # twice
+        assert env.model.tree_sleep_policy[tree] == mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+        give_back()
+        assert int(env.model.tree_sleep_policy[tree]) == before
+        assert not grasp.is_held(env.model, env.data, "r", "kettle")
+    assert not [name for name, value in vars(grasp).items() if isinstance(value, dict) and not name.startswith("__")]

@@ -134,7 +134,7 @@ class TakeTheJugMidPour:
         if upright_tilt(now) < self.tilt:
             return
         self.done = True
-        grasp.release(env.model, env.data, "l", MILK_JUG.name)
+        env.grasps.release(env.data, "l", MILK_JUG.name)
         move = self.place @ now.inverse()
         for body in self.bodies:
             joint = int(env.model.body_jntadr[body])
@@ -174,7 +174,7 @@ class SlipOnce:
         self.start = z if self.start is None else self.start
         if z - self.start > self.rise:
             self.done = True
-            grasp.release(env.model, env.data, "l", held[0])
+            env.grasps.release(env.data, "l", held[0])
             env.data.ctrl[self.gripper] = robot.GRIPPER_MAX_GAP
 
 

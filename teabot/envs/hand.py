@@ -1,7 +1,7 @@
 """The grasp assist at the control level: the same weld the primitives engage, by their rule.
 
 The primitives make a grasp firm by engaging the scene's weld when both fingers pinch a prop
-(:mod:`teabot.robot.grasp`). At the control level nobody calls ``grasp.engage``: an action is
+(:mod:`teabot.robot.grasp`). At the control level nobody calls ``GraspWelds.engage``: an action is
 only servo targets and finger gaps. So the hand applies the primitives' own rule to the
 commands and the measured fingers, every control tick, at the moments the primitives apply it:
 
@@ -40,11 +40,13 @@ class GraspRule:
 
     def __init__(self, model: mujoco.MjModel) -> None:
         self.model = model
+        self.welds = grasp.GraspWelds(model)  # what engaging changed is kept here, given back on release
         self._index = {arm: ArmIndex.from_model(model, arm) for arm in ARMS}
         self.reset()
 
     def reset(self) -> None:
         """Nothing held (``TeaEnv.reset`` leaves every weld inactive)."""
+        self.welds.reset()
         self.held: dict[str, str | None] = {arm: None for arm in ARMS}
         self._untouched = {arm: 0 for arm in ARMS}
         self._stalled = {arm: 0 for arm in ARMS}  # set_gripper's stall counter
@@ -57,7 +59,7 @@ class GraspRule:
         for arm, index in self._index.items():
             prop = self.held[arm]
             if prop is not None and command[index.gripper_actuator] > data.ctrl[index.gripper_actuator]:
-                grasp.release(self.model, data, arm, prop)
+                self.welds.release(data, arm, prop)
                 self.held[arm] = None
 
     def after_tick(self, data: mujoco.MjData) -> None:
@@ -82,7 +84,7 @@ class GraspRule:
 
     def _take(self, data: mujoco.MjData, arm: str) -> None:
         for candidate in GRASPABLE:
-            if candidate not in self.held.values() and grasp.engage(self.model, data, arm, candidate):
+            if candidate not in self.held.values() and self.welds.engage(data, arm, candidate):
                 self.held[arm] = candidate
                 self._untouched[arm] = 0
                 return
@@ -93,5 +95,5 @@ class GraspRule:
             return
         self._untouched[arm] += 1
         if self._untouched[arm] >= LOST_TICKS:
-            grasp.release(self.model, data, arm, prop)
+            self.welds.release(data, arm, prop)
             self.held[arm] = None

@@ -3,10 +3,12 @@
 Two checks that :meth:`teabot.primitives.Robot.execute` makes around every primitive, whatever it
 reports of itself:
 
-- **Knocked over.** A prop whose z axis is more than :data:`FALLEN_TILT` from the vertical
-  lies on its side. An action that needs it (:data:`NEEDS`: a pour needs its container and
-  the cup, the kettle's switch the kettle, ...) does not start when it already lies so — a
-  person would see that, and the arm would only push into it (the audit found ``timeout``
+- **Knocked over.** A prop (:data:`STANDING`: the cup, kettle, jug, sugar bowl and spoon) whose
+  z axis is more than :data:`FALLEN_TILT` from the vertical lies on its side. An action that
+  needs it (:data:`NEEDS`: a pour needs its container and the cup, ``stir`` the spoon, the
+  kettle's switch the kettle, ...) does not start when it already lies so — a person would
+  see that (a spoon lying down is not in its holder: its handle cannot be taken from above,
+  which ended in ``grasp_failed``), and the arm would only push into it (the audit found ``timeout``
   and ``unreachable`` there) — and an action that knocks a prop over has failed, even if
   its bit went to 1.
 - **Unstable.** MuJoCo counts its warnings in ``data.warning`` (``mjWARN_BADCTRL`` for a NaN
@@ -24,17 +26,20 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from teabot.world.props import CUP, KETTLE, MILK_JUG
+from teabot.world.props import CUP, KETTLE, MILK_JUG, SPOON, SUGAR_BOWL
 
-FALLEN_TILT = math.radians(45.0)  # a cup, kettle or jug tilted this far no longer stands on its base
-STANDING: tuple[str, ...] = (CUP.name, KETTLE.name, MILK_JUG.name)  # the props an action may knock over
+# A prop tilted this far no longer stands on its base (the spoon: no longer stands in its holder,
+# which keeps it within a few degrees of upright, handle up; the primitive takes it from above).
+FALLEN_TILT = math.radians(45.0)
+# The props an action may knock over: those whose z axis stands up when they are where they belong.
+STANDING: tuple[str, ...] = (CUP.name, KETTLE.name, MILK_JUG.name, SUGAR_BOWL.name, SPOON.name)
 NEEDS: dict[str, tuple[str, ...]] = {
     "switch_kettle": (KETTLE.name,),
     "add_water": (KETTLE.name, CUP.name),
     "add_milk": (MILK_JUG.name, CUP.name),
-    "add_sugar": (CUP.name,),
+    "add_sugar": (SUGAR_BOWL.name, CUP.name),  # the cube is taken from the bowl
     "add_teabag": (CUP.name,),
-    "stir": (CUP.name,),
+    "stir": (SPOON.name, CUP.name),  # a spoon lying down cannot be taken by its handle from above
 }
 WARNING_NAMES: tuple[str, ...] = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
 

@@ -217,7 +217,7 @@ class Hand:
     def let_go(self) -> None:
         """Release the grasp weld (if any): from now on only the fingers touch the object."""
         if self.held is not None:
-            grasp.release(self.env.model, self.env.data, self.arm, self.held)
+            self.env.grasps.release(self.env.data, self.arm, self.held)
             self.held = None
 
 
@@ -259,7 +259,7 @@ def pre_grasp(hand: Hand, goal: mink.SE3, gap: float) -> None:
 def take(hand: Hand, prop: str) -> None:
     """Close the fingers on ``prop``; the weld engages only if both fingers touch it."""
     hand.set_gap(CLOSED)
-    if not grasp.engage(hand.env.model, hand.env.data, hand.arm, prop):
+    if not hand.env.grasps.engage(hand.env.data, hand.arm, prop):
         raise ActionFailed(GRASP_FAILED)
     hand.held = prop
     hand.grasp_offset = hand.tcp().inverse() @ body_pose(hand.env, prop)

@@ -32,10 +32,6 @@ from teabot.robot.model import check_arm, finger_joint_names
 # reads a close from it.
 CLOSED = 0.0
 
-# (model id, tree) -> the sleep policy a held prop's tree had before the grasp.
-_sleep_policy: dict[tuple[int, int], int] = {}
-
-
 def weld_name(arm: str, prop: str) -> str:
     """The name of the scene's grasp weld between ``arm``'s hand and ``prop``."""
     return f"grasp_{check_arm(arm)}_{prop}"
@@ -88,36 +84,55 @@ def is_held(model: mujoco.MjModel, data: mujoco.MjData, arm: str, prop: str) -> 
     return bool(data.eq_active[model.equality(weld_name(arm, prop)).id])
 
 
-def engage(model: mujoco.MjModel, data: mujoco.MjData, arm: str, prop: str) -> bool:
-    """Activate the grasp weld at the current relative pose if both fingers touch ``prop``.
+class GraspWelds:
+    """The grasp welds of one model, engaged and released, and what engaging one changed.
 
-    Returns whether the weld is now active. Needs ``data`` after a forward pass
-    (``xpos``, ``xquat`` and ``contact`` current), as it is after every ``mj_step``.
+    A held prop's tree is kept awake (sleep policy "never"); the policy it had before is kept
+    here, on the object that engages the weld (the scene's ``TeaEnv.grasps``, the control-level
+    :class:`teabot.envs.hand.GraspRule`'s own), and given back on release or :meth:`reset`.
     """
-    if not pinched(model, data, arm, prop):
-        return False
-    eq = model.equality(weld_name(arm, prop)).id
-    body1, body2 = int(model.eq_obj1id[eq]), int(model.eq_obj2id[eq])
-    r1 = data.xmat[body1].reshape(3, 3)
-    relative_quat = np.empty(4)
-    q1_inverse = np.empty(4)
-    mujoco.mju_negQuat(q1_inverse, data.xquat[body1])
-    mujoco.mju_mulQuat(relative_quat, q1_inverse, data.xquat[body2])
-    model.eq_data[eq, 0:3] = 0.0  # the anchor: body 2's origin
-    model.eq_data[eq, 3:6] = r1.T @ (data.xpos[body2] - data.xpos[body1])
-    model.eq_data[eq, 6:10] = relative_quat
-    data.eq_active[eq] = 1
-    tree = int(model.body_treeid[body2])
-    _sleep_policy[(id(model), tree)] = int(model.tree_sleep_policy[tree])
-    model.tree_sleep_policy[tree] = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
-    return True
 
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        self._sleep_policy: dict[int, int] = {}  # tree -> its sleep policy before the grasp
 
-def release(model: mujoco.MjModel, data: mujoco.MjData, arm: str, prop: str) -> None:
-    """Deactivate the grasp weld (the fingers opening is what lets go of the prop)."""
-    eq = model.equality(weld_name(arm, prop)).id
-    data.eq_active[eq] = 0
-    tree = int(model.body_treeid[model.eq_obj2id[eq]])
-    policy = _sleep_policy.pop((id(model), tree), None)
-    if policy is not None:
-        model.tree_sleep_policy[tree] = policy
+    def engage(self, data: mujoco.MjData, arm: str, prop: str) -> bool:
+        """Activate the grasp weld at the current relative pose if both fingers touch ``prop``.
+
+        Returns whether the weld is now active. Needs ``data`` after a forward pass
+        (``xpos``, ``xquat`` and ``contact`` current), as it is after every ``mj_step``.
+        """
+        model = self.model
+        if not pinched(model, data, arm, prop):
+            return False
+        eq = model.equality(weld_name(arm, prop)).id
+        body1, body2 = int(model.eq_obj1id[eq]), int(model.eq_obj2id[eq])
+        r1 = data.xmat[body1].reshape(3, 3)
+        relative_quat = np.empty(4)
+        q1_inverse = np.empty(4)
+        mujoco.mju_negQuat(q1_inverse, data.xquat[body1])
+        mujoco.mju_mulQuat(relative_quat, q1_inverse, data.xquat[body2])
+        model.eq_data[eq, 0:3] = 0.0  # the anchor: body 2's origin
+        model.eq_data[eq, 3:6] = r1.T @ (data.xpos[body2] - data.xpos[body1])
+        model.eq_data[eq, 6:10] = relative_quat
+        data.eq_active[eq] = 1
+        tree = int(model.body_treeid[body2])
+        self._sleep_policy.setdefault(tree, int(model.tree_sleep_policy[tree]))
+        model.tree_sleep_policy[tree] = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+        return True
+
+    def release(self, data: mujoco.MjData, arm: str, prop: str) -> None:
+        """Deactivate the grasp weld (the fingers opening is what lets go of the prop)."""
+        model = self.model
+        eq = model.equality(weld_name(arm, prop)).id
+        data.eq_active[eq] = 0
+        tree = int(model.body_treeid[model.eq_obj2id[eq]])
+        policy = self._sleep_policy.pop(tree, None)
+        if policy is not None:
+            model.tree_sleep_policy[tree] = policy
+
+    def reset(self) -> None:
+        """Every held tree's sleep policy given back (a reset of ``data`` has made every weld inactive)."""
+        for tree, policy in self._sleep_policy.items():
+            self.model.tree_sleep_policy[tree] = policy
+        self._sleep_policy.clear()

@@ -16,6 +16,7 @@ from typing import Any, Callable, Mapping, Protocol
 import mujoco
 import numpy as np
 
+from teabot.robot.grasp import GraspWelds
 from teabot.state.kettle import KettleHeater, ParticleTemperatures
 from teabot.world.layout import DEFAULT_JITTER, XY, sample_offsets, validate_layout
 from teabot.world.props import KETTLE_BUTTON_JOINT
@@ -80,6 +81,7 @@ class TeaEnv:
         scene = build_scene(layout, sleep=self.options.sleep)
         self.model: mujoco.MjModel = scene.model
         self.data = mujoco.MjData(self.model)
+        self.grasps = GraspWelds(self.model)  # the grasp assist's welds (teabot.robot.grasp)
         keys = [self.model.key(k).name for k in range(self.model.nkey)]
         if self.options.robot_pose not in keys:
             raise ValueError(f"option robot_pose: unknown keyframe {self.options.robot_pose!r}; known: {', '.join(keys)}")
@@ -109,6 +111,7 @@ class TeaEnv:
         self.resets += 1
         self.rng = np.random.default_rng(seed)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self._robot_key)
+        self.grasps.reset()  # the welds are off again: so are their trees' kept-awake policies
         for name, (dx, dy) in sample_offsets(self.rng, self.options.jitter).items():
             for adr in self._group_qpos[name]:
                 self.data.qpos[adr : adr + 2] += (dx, dy)
