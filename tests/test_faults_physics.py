@@ -204,3 +204,35 @@ def test_a_spoon_lying_down_is_knocked_over_not_a_failed_grasp() -> None:
     assert [step.outcome.reason for step in episode.steps] == ["knocked_over"] * 2, episode.steps
     assert episode.stop_reason.startswith("gave up: stir tried 2 times") and "(knocked_over)" in episode.stop_reason
     assert not episode.success
+
+
+def test_an_arm_pinned_by_a_contact_it_cannot_leave_is_stuck_and_the_loop_stops_on_it() -> None:
+    """``stuck`` out of the physics (#26 item 4): the left arm's motors lose their torque (0.5 N m
+    at each joint, the servo's force range) and its gravity compensation, as a drive fault
+    would; it sinks under its own weight against the robot's body and cannot get off it. The
+    action fails, the recovery cannot bring the arm back, the outcome is ``stuck`` naming the
+    contacts, and the closed loop stops on it at once; every contact it names is in
+    ``data.contact`` now."""
+    from teabot.robot.model import ArmIndex
+    from teabot.robot.motion.collisions import CollisionMonitor
+
+    env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
+    model = env.model
+    for actuator in ArmIndex.from_model(model, "l").actuators:
+        model.actuator_forcelimited[actuator] = 1
+        model.actuator_forcerange[actuator] = (-0.5, 0.5)
+    for body in range(model.nbody):
+        name = model.body(body).name
+        if name.endswith("_l") and ("link" in name or "gripper" in name):
+            model.body_gravcomp[body] = 0.0
+    episode = ClosedLoopExecutor(lambda state: "add_milk").run(env)
+    assert len(episode.steps) == 1 and episode.steps[0].outcome.reason == "stuck", episode.steps
+    assert episode.stop_reason.startswith("stuck: add_milk failed and the robot could not recover"), episode.stop_reason
+    named = episode.stop_reason.split("in contact: ", 1)[1].rstrip(")").split(", ")
+    assert named and all(" touches " in pair for pair in named), episode.stop_reason
+    monitor = CollisionMonitor(model)
+    now = {frozenset(monitor.describe(pair).split(" touches ")) for pair in monitor.contacts(env.data)}
+    assert {frozenset(pair.split(" touches ")) for pair in named} <= now, (named, now)
+    assert any(pair.split(" touches ")[0].endswith("_l") or pair.split(" touches ")[1].endswith("_l") for pair in named)
+    assert not episode.success

@@ -187,7 +187,8 @@ def test_a_signal_in_the_first_second_of_execute(tmp_path: Path, demos_file: Pat
 @pytest.mark.slow
 @pytest.mark.parametrize("command", ["run", "execute", "demos", "learn", "experiment"])
 def test_a_signal_at_any_moment_of_a_command(command: str, tmp_path: Path, demos_file: Path) -> None:
-    """Delays from 0 to past the end of an uninterrupted run of the same command (timed first)."""
+    """Delays from 0 to past the end of an uninterrupted run of the same command (timed first): 13
+    delays, SIGINT and SIGTERM in turn, every one judged by :func:`judge`."""
     folder = tmp_path / "whole"
     folder.mkdir()
     began = time.monotonic()
@@ -195,9 +196,11 @@ def test_a_signal_at_any_moment_of_a_command(command: str, tmp_path: Path, demos
     _, err = whole.communicate(timeout=300)
     duration = time.monotonic() - began
     assert whole.returncode in (0, 1), err
-    late = [round(1.2 + (duration + 1.0 - 1.2) * step / 7, 2) for step in range(8)]  # 1.2 s ... the end + 1 s
+    end = 1.5 * duration + 1.0  # past the end, also of a run slower than the timed one (the load varies)
+    late = [round(1.2 + (end - 1.2) * step / 7, 2) for step in range(8)]
     endings = sweep(command, [0.0, 0.05, 0.2, 0.5, 0.8, *late], tmp_path, demos_file)
-    kinds = [kind for _, _, kind in endings]
-    assert kinds.count("interrupted") >= 8, endings
-    assert kinds[-1] == "finished", endings  # past the end: the whole output
-    print(f"{command}: {duration:.1f} s uninterrupted;", endings)
+    listing = f"{command}, {duration:.1f} s uninterrupted: " + ", ".join(f"{d:.2f} s {s} {k}" for d, s, k in endings)
+    during = [kind for delay, _, kind in endings if 0.2 <= delay <= 0.5 * duration]
+    assert len(during) >= 4 and set(during) == {"interrupted"}, listing  # while it works: always handled
+    assert "finished" in [kind for _, _, kind in endings], listing  # the sweep went past the end
+    print(listing)
