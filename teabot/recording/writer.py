@@ -139,6 +139,12 @@ def serve(stdin: IO[bytes], reply_pipe: IO[bytes]) -> WriterReply:
     """Make the calls that arrive on ``stdin`` until ``close`` or its end; the reply (also
     written to ``reply_pipe``, if the run still reads it)."""
     inbox: queue.SimpleQueue[list[Any] | str | None] = queue.SimpleQueue()
+    # NumPy before the reader thread: the batches hold arrays, and two threads importing NumPy at
+    # once fail ("cannot import name ... from partially initialized module numpy._core.numeric",
+    # seen once ``import teabot`` stopped importing it on the way here); rerun goes on loading
+    # in this thread while the reader unpickles.
+    import numpy  # noqa: F401
+
     threading.Thread(target=_read, args=(stdin, inbox), name="teabot-recording-read", daemon=True).start()
     writer = Writer()
     closing = False
