@@ -172,3 +172,67 @@ def test_random_actions_agree_with_the_physics() -> None:
 @pytest.mark.parametrize("seed", [12, 13, 14])
 def test_thirty_random_actions_agree_with_the_physics(seed: int) -> None:
     _random_actions(30, seed)
+
+
+def lay_down(env: TeaEnv, body: str, where: tuple[float, float]) -> None:
+    """Take ``body`` out of wherever it stands and lay it on the table at ``where``, on its side
+    (its z axis horizontal), and let it settle: the physics, not a flag, has it lying."""
+    adr = int(env.model.jnt_qposadr[env.model.body(body).jntadr[0]])
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 1.0, 0.0]), math.pi / 2)
+    env.data.qpos[adr : adr + 3] = (*where, 0.03)
+    env.data.qpos[adr + 3 : adr + 7] = quat
+    env.data.qvel[env.model.jnt_dofadr[env.model.body(body).jntadr[0]] :][:6] = 0.0
+    mujoco.mj_forward(env.model, env.data)
+    env.step(500)
+    assert tilt(env, body) > FALLEN_TILT
+
+
+def test_a_spoon_lying_down_is_knocked_over_not_a_failed_grasp() -> None:
+    """A spoon that lies on the table (not in its holder) cannot be taken by its handle from above:
+    ``stir`` says the spoon lies on its side, read off its tilt, before it moves, and the closed
+    loop reports that instead of ``grasp_failed`` (#26 item 3)."""
+    env = TeaEnv(seed=3)
+    Robot(env)  # env.execute performs through it
+    lay_down(env, "spoon", (0.22, 0.22))
+    where = env.data.body("spoon").xpos.copy()
+    outcome = env.execute("stir")
+    assert not outcome.ok and outcome.reason == "knocked_over", outcome
+    assert outcome.detail.startswith("the spoon (tilted") and "before stir began" in outcome.detail, outcome
+    assert outcome.sim_time == 0.0 and np.allclose(env.data.body("spoon").xpos, where)  # nothing moved
+    episode = ClosedLoopExecutor(lambda state: "stir", max_attempts=2).run(env)
+    assert [step.outcome.reason for step in episode.steps] == ["knocked_over"] * 2, episode.steps
+    assert episode.stop_reason.startswith("gave up: stir tried 2 times") and "(knocked_over)" in episode.stop_reason
+    assert not episode.success
+
+
+def test_an_arm_pinned_by_a_contact_it_cannot_leave_is_stuck_and_the_loop_stops_on_it() -> None:
+    """``stuck`` out of the physics (#26 item 4): the left arm's motors lose their torque (0.5 N m
+    at each joint, the servo's force range) and its gravity compensation, as a drive fault
+    would; it sinks under its own weight against the robot's body and cannot get off it. The
+    action fails, the recovery cannot bring the arm back, the outcome is ``stuck`` naming the
+    contacts, and the closed loop stops on it at once; every contact it names is in
+    ``data.contact`` now."""
+    from teabot.robot.model import ArmIndex
+    from teabot.robot.motion.collisions import CollisionMonitor
+
+    env = TeaEnv(seed=0)
+    Robot(env)  # env.execute performs through it
+    model = env.model
+    for actuator in ArmIndex.from_model(model, "l").actuators:
+        model.actuator_forcelimited[actuator] = 1
+        model.actuator_forcerange[actuator] = (-0.5, 0.5)
+    for body in range(model.nbody):
+        name = model.body(body).name
+        if name.endswith("_l") and ("link" in name or "gripper" in name):
+            model.body_gravcomp[body] = 0.0
+    episode = ClosedLoopExecutor(lambda state: "add_milk").run(env)
+    assert len(episode.steps) == 1 and episode.steps[0].outcome.reason == "stuck", episode.steps
+    assert episode.stop_reason.startswith("stuck: add_milk failed and the robot could not recover"), episode.stop_reason
+    named = episode.stop_reason.split("in contact: ", 1)[1].rstrip(")").split(", ")
+    assert named and all(" touches " in pair for pair in named), episode.stop_reason
+    monitor = CollisionMonitor(model)
+    now = {frozenset(monitor.describe(pair).split(" touches ")) for pair in monitor.contacts(env.data)}
+    assert {frozenset(pair.split(" touches ")) for pair in named} <= now, (named, now)
+    assert any(pair.split(" touches ")[0].endswith("_l") or pair.split(" touches ")[1].endswith("_l") for pair in named)
+    assert not episode.success

@@ -167,6 +167,14 @@ def flag_reasons(learner: Any) -> list[list[str]]:
     return [[describe_rule(learner.rules_[r]) for r in rules] for rules in reasons]
 
 
+def tea_task_graph(demos: Sequence[Demonstration], weights: Sequence[float]) -> tuple[Any, dict[str, list]]:
+    """The task graph the trusted demonstrations agree on and, per distrusted one (by id), the edges
+    it breaks (:func:`teabot.task_graph.trusted_task_graph`)."""
+    from teabot.task_graph import trusted_task_graph
+
+    return trusted_task_graph(demo_arrays(demos), list(weights), len(ACTIONS), TRUST_THRESHOLD, [d.id for d in demos])
+
+
 def fit_learner(learner: Any, demos: Sequence[Demonstration]) -> Any:
     """``learner.fit`` on the demonstrations' arrays (the labels are never looked at), with the
     participants as ``groups`` where the learner's ``fit`` takes them (ILEED models each one);

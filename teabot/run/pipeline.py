@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 from teabot.run.config import ConfigError, RunConfig  # noqa: F401 - re-exported: run_tea's API names them here
-from teabot.run.interrupts import interruption
+from teabot.run.interrupts import interrupt_within, interruption
 
 if TYPE_CHECKING:
     from teabot.recording.recordable import RecordableEnv
@@ -118,11 +118,12 @@ def run_tea(config: RunConfig, echo: Echo | None = _print) -> RunResult:
         say(f"[1/4] {len(demos)} {config.source} demonstrations in {clock.seconds['generate']:.2f} s")
         learned = progress.learned = learn(config, demos, clock, say)
         episode, recorder = execute_closed_loop(config, learned, demos, clock, say, progress)
-    except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: what was done is reported, marked so
-        write_interrupted_report(config, progress, clock, interruption(interrupt), say)
-        raise
-    except BaseException:  # a bug: no room kept for a report that will not be written
-        progress.release()
+    except BaseException as exc:
+        interrupt = interrupt_within(exc)  # Ctrl-C or SIGTERM, also inside an import (``import mujoco``)
+        if interrupt is not None:  # what was done is reported, marked so
+            write_interrupted_report(config, progress, clock, interruption(interrupt), say)
+        else:  # a bug: no room kept for a report that will not be written
+            progress.release()
         raise
     from teabot.run.output import with_versions, write_report
 
@@ -274,15 +275,13 @@ def recording_properties(config: RunConfig) -> dict[str, Any]:
 def log_learned(recorder: Any, learned: Learned, demos: list[Any]) -> Callable[[tuple[int, ...]], str]:
     """Tell the recorder the weights, the demonstrations and the plan; the policy that logs its decisions."""
     from tasks import ACTIONS, EMPTY_CUP
-    from teabot.run.learning import TRUST_THRESHOLD, demo_arrays
-    from teabot.task_graph import trusted_task_graph
+    from teabot.run.learning import TRUST_THRESHOLD, tea_task_graph
 
     recorder.log_weights(list(learned.weights), list(learned.weights.values()), learned.flagged,
                          [d.label for d in demos], participants=[d.participant for d in demos],
                          actions=[list(d.actions) for d in demos], threshold=TRUST_THRESHOLD)
     recorder.log_plan(learned.plan, learned.plan_makes_tea, EMPTY_CUP)
-    graph, broken = trusted_task_graph(demo_arrays(demos), list(learned.weights.values()), len(ACTIONS),
-                                       TRUST_THRESHOLD, list(learned.weights))
+    graph, broken = tea_task_graph(demos, list(learned.weights.values()))
     recorder.log_task_graph(graph, ACTIONS, broken)
     return recorder.deciding(learned.policy, learned.probabilities)
 
@@ -326,9 +325,7 @@ def write_interrupted_report(config: RunConfig, progress: PartialRun, clock: Sto
     if progress.demos is not None and progress.learned is not None:
         report = build_report(config, progress.demos, progress.learned, episode, progress.recorder, clock, signal_name)
     else:
-        report = {"success": False, "stop_reason": stop_reason, "executed": [], "seed": config.seed,
-                  "learner": config.learner, "recording": None,
-                  "timings": {name: round(value, 4) for name, value in clock.seconds.items()}}
+        report = report_of_a_start(config.seed, config.learner, signal_name, clock.seconds)
     partial = config.out / "episode.rrd.partial"
     if report.get("recording") is None and progress.cleared and partial.exists():  # stopped while the recorder opened
         from teabot.recording.closing import RecordingStatus
@@ -337,6 +334,24 @@ def write_interrupted_report(config: RunConfig, progress: PartialRun, clock: Sto
     report["interrupted"] = signal_name
     write_report(config.out, report)
     say(f"INTERRUPTED ({signal_name}) after {len(steps)} actions; report: {config.out / 'report.json'}")
+
+
+def report_of_a_start(seed: int, learner: str, signal_name: str, seconds: dict[str, float] | None = None) -> dict[str, Any]:
+    """The report of a run stopped by ``signal_name`` before it had demonstrations and a learner."""
+    return {"success": False, "stop_reason": f"interrupted by {signal_name}", "executed": [], "seed": seed,
+            "learner": learner, "recording": None,
+            "timings": {name: round(value, 4) for name, value in (seconds or {}).items()},
+            "interrupted": signal_name}
+
+
+def write_report_of_a_start(out: Path, seed: int, learner: str, signal_name: str) -> None:
+    """``out/report.json`` of a run stopped while it loaded (its arguments checked, nothing done yet):
+    an earlier run's files in ``out`` are cleared first, as a run that starts clears them."""
+    from teabot.run.output import clear_previous_run, write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    clear_previous_run(out)
+    write_report(out, report_of_a_start(seed, learner, signal_name))
 
 
 def build_report(

@@ -65,9 +65,8 @@ def parse_trusted(text: str) -> float | str:
 def run(args: argparse.Namespace) -> int:
     from learners.rmaxent import check_n_trusted
     from tasks import ACTIONS, DemoFileError, read_demos
-    from teabot.run.learning import (TAKES_M, TRUST_THRESHOLD, demo_arrays, distrusted, fit_learner, flag_reasons,
-                                     is_plugin, make_learner, plan_makes_tea, plan_tea)
-    from teabot.task_graph import trusted_task_graph
+    from teabot.run.learning import (TAKES_M, TRUST_THRESHOLD, distrusted, fit_learner, flag_reasons, is_plugin,
+                                     make_learner, plan_makes_tea, plan_tea, tea_task_graph)
 
     if args.seed < 0:
         raise UsageError(f"--seed must be >= 0, got {args.seed}")
@@ -94,8 +93,7 @@ def run(args: argparse.Namespace) -> int:
     flagged = distrusted(weights)
     reasons = {demo.id: why for demo, why in zip(demos, flag_reasons(learner)) if demo.id in flagged and why}
     wrong_at = named_wrong_steps(demos, learner.weights_)
-    graph, broken = trusted_task_graph(demo_arrays(demos), learner.weights_, len(ACTIONS), TRUST_THRESHOLD,
-                                       [demo.id for demo in demos])
+    graph, broken = tea_task_graph(demos, learner.weights_)
     unsure = [demos[i].id for i in getattr(learner, "unsure_", ())]
     report = {
         "learner": args.learner,
