@@ -8,7 +8,7 @@ teabag inside the cup's inner volume) says whether it landed.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from teabot.primitives.segments import (
 )
 from teabot.world.props import SUGAR_BOWL, SUGAR_CUBES, TEABAG, grasp_site
 
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
+
 # Height (m) of the object's origin relative to the cup's rim when it is let go. The sugar
 # cube (origin at its centre) drops from above the rim: the gripper's base is wider than
 # the cup. The teabag (origin at the bag's bottom) is flat and light, and the contacts are
@@ -45,7 +48,7 @@ RELEASE_GAP = 0.04
 RETRY_GRASP_SHIFT = 0.003  # m along the grasp site's y, per retry variant (Hand.vary)
 
 
-def sugar_cube_to_take(env: Any, variant: int = 0) -> str:
+def sugar_cube_to_take(env: TeaEnv, variant: int = 0) -> str:
     """The cube still in the bowl closest to the bowl's centre (the easiest to pinch); a
     retry (``variant`` k) takes the next one out, round the cubes left."""
     bowl = site_pose(env, SUGAR_BOWL.inner).translation()

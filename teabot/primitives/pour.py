@@ -20,7 +20,7 @@ that held fewer it is ``nothing_poured``.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import mink
 import numpy as np
@@ -47,6 +47,9 @@ from teabot.primitives.segments import (
 )
 from teabot.world.props import KETTLE, MILK_JUG, PROP_BY_NAME
 from teabot.state.readout import CylinderVolume, particle_bodies
+
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
 
 LIFT = 0.13  # m: the container's base clears the cup's rim (0.081 m) with margin
 POUR_HEIGHT = 0.025  # m of the pour point above the cup's rim
@@ -147,7 +150,7 @@ def arc(start: float, end: float, step: float) -> list[float]:
     return list(np.linspace(start, end, int(math.ceil(abs(end - start) / step)) + 1))
 
 
-def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray, np.ndarray, mink.SE3]:
+def pour_geometry(env: TeaEnv, heading: float, spout: mink.SE3) -> tuple[np.ndarray, np.ndarray, mink.SE3]:
     """The pour point P (world), the tilt axis (world), and the upright container pose, spout
     along ``heading``, whose spout tip (``spout``: its pose in the container's frame) is at P.
 
@@ -160,12 +163,12 @@ def pour_geometry(env: Any, heading: float, spout: mink.SE3) -> tuple[np.ndarray
     return pivot, upright.rotation().apply(np.array([0.0, 1.0, 0.0])), spout_at_pivot
 
 
-def pour_needs(env: Any, container: str) -> int:
+def pour_needs(env: TeaEnv, container: str) -> int:
     """How many particles a pour must bring into the cup: as many as make the liquid's bit (25 %)."""
     return int(env.readout.min_water if container == KETTLE.name else env.readout.min_milk)
 
 
-def where_the_liquid_is(env: Any, container: str) -> tuple[np.ndarray, np.ndarray]:
+def where_the_liquid_is(env: TeaEnv, container: str) -> tuple[np.ndarray, np.ndarray]:
     """Masks over the container's particles: (in the cup, in the container)."""
     prop = PROP_BY_NAME[container]
     particles = env.data.xipos[particle_bodies(env.model, prop.liquid)]

@@ -10,7 +10,7 @@ and returns to the "work" pose. When it cannot, it says why: the action's outcom
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import mink
 import numpy as np
@@ -30,6 +30,9 @@ from teabot.primitives.segments import (
     with_translation,
 )
 from teabot.world.props import CUP
+
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
 
 # Recovery. The hand backs away from the contacts it is in by this much (m), and a held
 # object is set down no lower than this above where it was taken before the final descent.
@@ -70,7 +73,7 @@ def back_away(hand: Hand) -> bool:
     return not hand.motion.collisions.arm_contacts(data, hand.arm)
 
 
-def over_cup(env: Any, position: np.ndarray) -> bool:
+def over_cup(env: TeaEnv, position: np.ndarray) -> bool:
     return float(np.linalg.norm(position[:2] - cup_rim(env)[:2])) < OVER_CUP
 
 

@@ -21,12 +21,15 @@ reports of itself:
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from teabot.world.props import CUP, KETTLE, MILK_JUG, SPOON, SUGAR_BOWL
+
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
 
 # A prop tilted this far no longer stands on its base (the spoon: no longer stands in its holder,
 # which keeps it within a few degrees of upright, handle up; the primitive takes it from above).
@@ -44,12 +47,12 @@ NEEDS: dict[str, tuple[str, ...]] = {
 WARNING_NAMES: tuple[str, ...] = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
 
 
-def tilt(env: Any, body: str) -> float:
+def tilt(env: TeaEnv, body: str) -> float:
     """Angle (rad) between ``body``'s z axis and the world's vertical, read off the physics."""
     return float(math.acos(float(np.clip(env.data.body(body).xmat[8], -1.0, 1.0))))
 
 
-def lying(env: Any, props: tuple[str, ...]) -> dict[str, float]:
+def lying(env: TeaEnv, props: tuple[str, ...]) -> dict[str, float]:
     """Those of ``props`` that lie on their side, with their tilt (degrees)."""
     tilts = {name: tilt(env, name) for name in props}
     return {name: math.degrees(angle) for name, angle in tilts.items() if angle > FALLEN_TILT}
@@ -61,12 +64,12 @@ def describe_lying(fallen: dict[str, float], when: str) -> str:
     return f"{props} {'lies' if len(fallen) == 1 else 'lie'} on {'its' if len(fallen) == 1 else 'their'} side {when}"
 
 
-def warning_counts(env: Any) -> np.ndarray:
+def warning_counts(env: TeaEnv) -> np.ndarray:
     """MuJoCo's warning counters now (one per ``mjtWarning``), a copy."""
     return np.array([env.data.warning[i].number for i in range(len(WARNING_NAMES))])
 
 
-def new_warnings(before: np.ndarray, env: Any) -> str | None:
+def new_warnings(before: np.ndarray, env: TeaEnv) -> str | None:
     """``None`` when MuJoCo raised no warning since ``before`` (:func:`warning_counts`), else which
     and how often, e.g. ``mjWARN_BADCTRL x255``."""
     raised = warning_counts(env) - before
@@ -75,7 +78,7 @@ def new_warnings(before: np.ndarray, env: Any) -> str | None:
     return "MuJoCo warned: " + ", ".join(f"{WARNING_NAMES[i]} x{int(n)}" for i, n in enumerate(raised) if n > 0)
 
 
-def unsound(env: Any) -> str | None:
+def unsound(env: TeaEnv) -> str | None:
     """``None`` when every servo target, position and velocity is a finite number, else which is not.
 
     Checked before an action moves: a NaN servo target would make MuJoCo warn

@@ -25,7 +25,7 @@ at a margin.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import mink
 import numpy as np
@@ -36,6 +36,9 @@ from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
 from teabot.world.props import CUP_INNER, SUGAR_BOWL, SUGAR_CUBES
+
+if TYPE_CHECKING:
+    from teabot.world.env import TeaEnv
 
 # TCP height (world z, m) for moving between props with an empty hand: the pads' tips clear
 # the tallest prop (the spoon in its holder, 0.19 m).
@@ -75,19 +78,19 @@ def _pose(position: np.ndarray, rotation_matrix: np.ndarray) -> mink.SE3:
     )
 
 
-def body_pose(env: Any, name: str) -> mink.SE3:
+def body_pose(env: TeaEnv, name: str) -> mink.SE3:
     """World pose of a body, as the physics has it now."""
     body = env.data.body(name)
     return _pose(body.xpos, body.xmat)
 
 
-def site_pose(env: Any, name: str) -> mink.SE3:
+def site_pose(env: TeaEnv, name: str) -> mink.SE3:
     """World pose of a site, as the physics has it now."""
     site = env.data.site(name)
     return _pose(site.xpos, site.xmat)
 
 
-def cup_rim(env: Any) -> np.ndarray:
+def cup_rim(env: TeaEnv) -> np.ndarray:
     """The centre of the cup's rim (world), from the ``cup_inner`` site."""
     inner = site_pose(env, CUP_INNER)
     half_height = env.model.site(CUP_INNER).size[1]
@@ -123,7 +126,7 @@ _HALF_TURN_ABOUT_Z = mink.SO3.from_z_radians(np.pi)
 class Hand:
     """One arm at work: the motion layer that drives it, and the noise of this execution."""
 
-    env: Any
+    env: TeaEnv
     motion: ArmMotion
     arm: str
     noise: MotionNoise
