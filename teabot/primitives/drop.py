@@ -29,7 +29,7 @@ from teabot.primitives.segments import (
     transport,
     with_translation,
 )
-from teabot.world.props import SUGAR_BOWL, SUGAR_CUBES, TEABAG, grasp_site
+from teabot.props import SUGAR_BOWL, SUGAR_CUBES, TEABAG, grasp_site
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

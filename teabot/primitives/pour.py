@@ -45,7 +45,7 @@ from teabot.primitives.segments import (
     upright_tilt,
     with_translation,
 )
-from teabot.world.props import KETTLE, MILK_JUG, PROP_BY_NAME
+from teabot.props import KETTLE, MILK_JUG, PROP_BY_NAME
 from teabot.state.readout import CylinderVolume, particle_bodies
 
 if TYPE_CHECKING:

@@ -29,7 +29,7 @@ from teabot.primitives.segments import (
     transport,
     with_translation,
 )
-from teabot.world.props import CUP
+from teabot.props import CUP
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

@@ -32,7 +32,7 @@ from teabot.primitives.segments import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
 from teabot.robot.motion.arm_motion import ArmMotion
-from teabot.world.props import IK_OBSTACLES, PROP_MARGIN
+from teabot.props import IK_OBSTACLES, PROP_MARGIN
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

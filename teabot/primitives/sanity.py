@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from teabot.world.props import CUP, KETTLE, MILK_JUG, SPOON, SUGAR_BOWL
+from teabot.props import CUP, KETTLE, MILK_JUG, SPOON, SUGAR_BOWL
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

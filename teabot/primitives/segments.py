@@ -18,7 +18,7 @@ out of the contacts it is in, what it holds set down upright where it was taken,
 open, the arm in the "work" pose (or, when that cannot be done, an outcome ``stuck``).
 
 While a hand handles a prop (from the moment it reaches for it), the IK's stand-in for that
-prop (:data:`teabot.world.props.IK_OBSTACLES`) is left out; the others keep the arm links
+prop (:data:`teabot.props.IK_OBSTACLES`) is left out; the others keep the arm links
 at a margin.
 """
 
@@ -35,7 +35,7 @@ from teabot.robot import grasp
 from teabot.robot.motion.arm_motion import ArmMotion
 from teabot.primitives.noise import MotionNoise
 from teabot.primitives.outcome import GRASP_FAILED, GRASP_LOST, TIMEOUT
-from teabot.world.props import CUP_INNER, SUGAR_BOWL, SUGAR_CUBES
+from teabot.props import CUP_INNER, SUGAR_BOWL, SUGAR_CUBES
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv

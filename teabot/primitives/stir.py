@@ -17,7 +17,7 @@ import mink
 import numpy as np
 
 from teabot.primitives.outcome import NOT_PUT_BACK
-from teabot.world.props import CUP_CENTER, SPOON, SPOON_TIP
+from teabot.props import CUP_CENTER, SPOON, SPOON_TIP
 from teabot.primitives.segments import (
     ActionFailed,
     Hand,

@@ -18,7 +18,7 @@ import numpy as np
 
 from tasks.task import BIT_INDEX
 from teabot.primitives.outcome import KETTLE_EMPTY, TIMEOUT
-from teabot.world.props import KETTLE, KETTLE_SWITCH
+from teabot.props import KETTLE, KETTLE_SWITCH
 from teabot.primitives.segments import (
     CLOSED,
     GENTLE,
