@@ -23,7 +23,7 @@ from teabot.primitives import pour
 from tasks.task import ACTION_BIT
 from teabot import TeaEnv, robot
 from teabot.primitives.outcome import STUCK, Outcome
-from teabot.primitives.segments import WORK_POSE_TOLERANCE, body_pose, upright_tilt
+from teabot.primitives.hand import WORK_POSE_TOLERANCE, body_pose, upright_tilt
 from teabot.robot import grasp
 from teabot.robot.motion.collisions import CollisionMonitor
 from teabot.run.closed_loop import ClosedLoopExecutor

@@ -1,8 +1,8 @@
 """The seven atomic actions of the tea task, performed by the simulated YuMi.
 
-Each action is a primitive: a function of a :class:`~teabot.primitives.segments.Hand`
+Each action is a primitive: a function of a :class:`~teabot.primitives.hand.Hand`
 (the arm on the action's side, the motion layer, the noise) that chains the reusable
-segments of :mod:`teabot.primitives.segments`. It reads every object pose off the
+segments of :mod:`teabot.primitives.hand`. It reads every object pose off the
 physics when it starts. :class:`~teabot.primitives.robot.Robot` (the owner of the motion
 layer and of the memory of failed attempts) runs one with :meth:`Robot.execute` and returns an
 :class:`~teabot.primitives.outcome.Outcome` whose ``ok`` the physics decides: the
@@ -21,6 +21,6 @@ from teabot.primitives.outcome import Outcome
 from teabot.primitives.robot import (
     BIT_NOT_SET, JOINT_SPEED_SCALE, MAX_ANGULAR_SPEED, PRIMITIVES, Robot, as_noise,
 )
-from teabot.primitives.segments import Hand
+from teabot.primitives.hand import Hand
 
 __all__ = ["BIT_NOT_SET", "JOINT_SPEED_SCALE", "MAX_ANGULAR_SPEED", "PRIMITIVES", "Hand", "Outcome", "Robot", "as_noise"]

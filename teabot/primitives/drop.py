@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from teabot.primitives.outcome import GRASP_FAILED
-from teabot.primitives.segments import (
+from teabot.primitives.hand import (
     FAST,
     TRANSIT_Z,
     ActionFailed,

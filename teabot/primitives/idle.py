@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from teabot.primitives.segments import Hand
+from teabot.primitives.hand import Hand
 
 IDLE_SECONDS = 1.0  # how long do_nothing holds still
 

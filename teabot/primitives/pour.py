@@ -27,7 +27,7 @@ import numpy as np
 
 from tasks.task import BIT_INDEX
 from teabot.primitives.outcome import NOTHING_POURED, NOT_POURED, NOT_PUT_BACK, SPILLED
-from teabot.primitives.segments import (
+from teabot.primitives.hand import (
     ActionFailed,
     Hand,
     body_pose,

@@ -17,7 +17,7 @@ import numpy as np
 
 from teabot import robot
 from teabot.primitives.outcome import GRASP_FAILED
-from teabot.primitives.segments import (
+from teabot.primitives.hand import (
     CAREFUL,
     ActionFailed,
     Hand,

@@ -28,7 +28,7 @@ from teabot.primitives.outcome import (
 from teabot.primitives.pour import add_milk, add_water
 from teabot.primitives.recovery import recover
 from teabot.primitives.sanity import NEEDS, STANDING, describe_lying, lying, new_warnings, unsound, warning_counts
-from teabot.primitives.segments import ActionFailed, Hand
+from teabot.primitives.hand import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
 from teabot.robot.motion.arm_motion import ArmMotion

@@ -18,7 +18,7 @@ import numpy as np
 
 from teabot.primitives.outcome import NOT_PUT_BACK
 from teabot.props import CUP_CENTER, SPOON, SPOON_TIP
-from teabot.primitives.segments import (
+from teabot.primitives.hand import (
     ActionFailed,
     Hand,
     cup_rim,

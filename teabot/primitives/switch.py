@@ -19,7 +19,7 @@ import numpy as np
 from tasks.task import BIT_INDEX
 from teabot.primitives.outcome import KETTLE_EMPTY, TIMEOUT
 from teabot.props import KETTLE, KETTLE_SWITCH
-from teabot.primitives.segments import (
+from teabot.primitives.hand import (
     CLOSED,
     GENTLE,
     ActionFailed,
