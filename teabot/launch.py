@@ -38,12 +38,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     try:
         try:
-            with sigterm_as_interrupt():
+            with sigterm_as_interrupt() as signals:
                 from teabot.cli import main as cli_main
 
                 code = cli_main(args)
         except ImportError as exc:  # a signal inside a C extension's initialisation comes out as one
-            interrupt = interrupt_within(exc)
+            interrupt = interrupt_within(exc) or signals.interrupt()
             if interrupt is None:
                 from teabot.usage import EXIT_BUG
 

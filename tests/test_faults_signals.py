@@ -31,6 +31,12 @@ MOMENTS: dict[str, tuple[list[str], dict[str, str]]] = {
 }
 
 
+def as_from_a_terminal() -> None:
+    """SIGINT as a terminal's Ctrl-C delivers it: a suite run in the background (``cmd &``) has SIGINT
+    ignored, which a child inherits (and CPython then keeps ignored, as POSIX expects)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def interrupt(command: str, moment: str, signal_name: str, out: Path) -> tuple[int, str, list[str]]:
     """Start ``teabot command``, send ``signal_name`` once stdout shows ``moment``'s line; its exit
     code, its stderr and the stdout lines printed before the signal."""
@@ -38,7 +44,7 @@ def interrupt(command: str, moment: str, signal_name: str, out: Path) -> tuple[i
     env = {**os.environ, "MUJOCO_GL": "egl", "PYTHONUNBUFFERED": "1"}
     process = subprocess.Popen(
         [sys.executable, "-c", "import sys; from teabot.cli import main; sys.exit(main())", *argv, "--out", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, preexec_fn=as_from_a_terminal,
     )
     watchdog = threading.Timer(120, process.kill)  # a test that hangs fails instead
     watchdog.start()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import signal
 import threading
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Iterator
 
 
@@ -38,18 +39,46 @@ def interrupt_within(exc: BaseException) -> KeyboardInterrupt | None:
     return None
 
 
-def _raise_terminated(signum: int, frame: object) -> None:
-    raise Terminated()
+@dataclass
+class Signals:
+    """The signals that :func:`sigterm_as_interrupt`'s handlers turned into an interrupt, in order:
+    a C extension that catches the interrupt of its own initialisation and raises an ``ImportError``
+    without chaining it (NumPy's ``PyCapsule_Import could not import module "datetime"``) was
+    still stopped by a signal."""
+
+    received: list[str] = field(default_factory=list)
+
+    def interrupt(self) -> KeyboardInterrupt | None:
+        """The interrupt of the last signal received (``None``: none was)."""
+        if not self.received:
+            return None
+        return Terminated() if self.received[-1] == "SIGTERM" else KeyboardInterrupt()
 
 
 @contextmanager
-def sigterm_as_interrupt() -> Iterator[None]:
-    """Inside: SIGTERM raises :class:`Terminated` (in the main thread; elsewhere a handler cannot be set)."""
+def sigterm_as_interrupt() -> Iterator[Signals]:
+    """Inside: SIGTERM raises :class:`Terminated`, SIGINT (unless ignored) ``KeyboardInterrupt``, each
+    noted in the :class:`Signals` yielded (in the main thread; elsewhere a handler cannot be set)."""
+    signals = Signals()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield signals
         return
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+
+    def terminated(signum: int, frame: object) -> None:
+        signals.received.append("SIGTERM")
+        raise Terminated()
+
+    def interrupted(signum: int, frame: object) -> None:
+        signals.received.append("SIGINT")
+        raise KeyboardInterrupt()
+
+    previous = signal.signal(signal.SIGTERM, terminated)
+    previous_int = signal.getsignal(signal.SIGINT)
+    if previous_int is signal.default_int_handler:  # an ignored SIGINT (a background job) stays ignored
+        signal.signal(signal.SIGINT, interrupted)
     try:
-        yield
+        yield signals
     finally:
         signal.signal(signal.SIGTERM, previous if previous is not None else signal.SIG_DFL)
+        if previous_int is signal.default_int_handler:
+            signal.signal(signal.SIGINT, previous_int)
