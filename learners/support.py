@@ -136,7 +136,8 @@ def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection)
     if not len(excluded) or not all(detection.reasons[d] for d in excluded):
         return False
     used = sorted({r for d in excluded for r in detection.reasons[d]})
-    if len(used) > min(MAX_SHARED_RULES, max(1, len(excluded) // EXCLUSIONS_PER_RULE)):
+    order_rules = [r for r in used if not table.is_goal[r]]  # the majority's goal is no explanation to count
+    if len(order_rules) > min(MAX_SHARED_RULES, max(1, len(excluded) // EXCLUSIONS_PER_RULE)):
         return False
     if set(np.flatnonzero(table.broken[:, used].any(axis=1)).tolist()) != set(excluded.tolist()):
         return False
