@@ -2,10 +2,11 @@
 
 :func:`teabot.cli.main` handles Ctrl-C and SIGTERM (exit 130 / 143, the report marked
 interrupted), but a signal that lands while the command line's modules are still being imported
-would come before it (a ``KeyboardInterrupt`` traceback, or death by SIGTERM). This module
-imports nothing but the standard library's ``sys`` and teabot's leaf
-:mod:`teabot.run.interrupts`; it sets SIGTERM to raise like Ctrl-C and only then imports the
-CLI, inside the handlers. A signal that lands after the command has finished (while the
+would come before it (a ``KeyboardInterrupt`` traceback, or death by SIGTERM). This module's
+first statements set both signals, through the built-in ``_signal``, to end the process in one
+line (nothing is done yet); then it imports the standard library's ``signal`` and teabot's leaf
+:mod:`teabot.run.interrupts`, sets SIGTERM to raise like Ctrl-C and only then imports the CLI,
+inside the handlers. A signal that lands after the command has finished (while the
 interpreter shuts down) is ignored: the work is done and its report written.
 
 What no entry point can cover is the interpreter's own start, before this module's first line.
@@ -13,17 +14,39 @@ What no entry point can cover is the interpreter's own start, before this module
 
 from __future__ import annotations
 
-import signal
-import sys
-from typing import Sequence
-
-from teabot.run.interrupts import interrupt_within, interruption, sigterm_as_interrupt
+# The handlers come first, through the built-in _signal (importing the signal module and its
+# enums takes milliseconds, a window a signal can land in); nothing is imported before them.
+import _signal
 
 
-def command_of(argv: Sequence[str]) -> str:
+def command_of(argv: "list[str]") -> str:
     """The subcommand ``argv`` names (its first word that is not an option), for the one-line message."""
     words = [word for word in argv if not word.startswith("-")]
     return f"teabot {words[0]}" if words and words[0].isidentifier() else "teabot"
+
+
+def _stopped_early(signum: int, frame: object) -> None:
+    """A signal while this module's own imports run, before :func:`main`'s handlers: nothing has been
+    done or written yet, so the process ends at once, in the same one line and exit code."""
+    import os
+    import sys
+
+    name = "SIGTERM" if signum == _signal.SIGTERM else "SIGINT"
+    sys.stderr.write(f"{command_of(sys.argv[1:])}: interrupted ({name})\n")
+    os._exit(128 + signum)
+
+
+# SIGINT as the shell gave it: ignored in a background job, and then it stays ignored.
+_SIGINT_AT_START = _signal.getsignal(_signal.SIGINT)
+if _SIGINT_AT_START is _signal.default_int_handler:
+    _signal.signal(_signal.SIGINT, _stopped_early)
+_signal.signal(_signal.SIGTERM, _stopped_early)
+
+import signal  # noqa: E402 - after the handlers above, as everything below
+import sys  # noqa: E402
+from typing import Sequence  # noqa: E402
+
+from teabot.run.interrupts import interrupt_within, interruption, sigterm_as_interrupt  # noqa: E402
 
 
 def stopped(argv: Sequence[str], interrupt: KeyboardInterrupt) -> int:
@@ -36,6 +59,8 @@ def stopped(argv: Sequence[str], interrupt: KeyboardInterrupt) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """``teabot``: :func:`teabot.cli.main` with SIGINT and SIGTERM handled from the first import on."""
     args = list(sys.argv[1:] if argv is None else argv)
+    if _SIGINT_AT_START is signal.default_int_handler:  # Ctrl-C raises KeyboardInterrupt from here on
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         try:
             with sigterm_as_interrupt() as signals:

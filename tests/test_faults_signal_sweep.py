@@ -26,6 +26,7 @@ where the imports were unhandled before); the slow one sweeps ``run``, ``execute
 from __future__ import annotations
 
 import json
+import re
 import os
 import signal
 import subprocess
@@ -105,6 +106,13 @@ def written(out: Path) -> list[str]:
     return sorted(p.name for p in out.iterdir()) if out.is_dir() else []
 
 
+def teabot_code_ran(err: str) -> bool:
+    """Whether a traceback shows teabot's launcher or CLI at work: a frame of ``teabot/cli``, or of
+    ``teabot/launch.py`` past line 0 (a module not yet begun; its signal handlers are its first statements)."""
+    frames = re.findall(r'File "[^"]*teabot/(launch\.py|cli/[^"]*)", line (\d+)', err)
+    return any(not (path == "launch.py" and line == "0") for path, line in frames)
+
+
 def judge(ending: Ending) -> str:
     """Which of the three endings this is ("interrupted", "finished", "before teabot"); fails on any other."""
     code, err, out, command = ending.code, ending.err, ending.out, ending.command
@@ -133,7 +141,7 @@ def judge(ending: Ending) -> str:
         return "interrupted"
     if code in (0, 1):
         if "Traceback" in err:  # CPython's own start (site's .pth files), before teabot's first line
-            assert "teabot/launch.py" not in err and "teabot/cli" not in err and not out.exists(), ending.words
+            assert not teabot_code_ran(err) and not out.exists(), ending.words
             assert err.strip().splitlines()[-1].startswith("KeyboardInterrupt"), ending.words
             return "before teabot"
         if command in ("run", "execute"):
@@ -145,7 +153,7 @@ def judge(ending: Ending) -> str:
             assert "results.csv" in written(out), ending.words
         return "finished"
     assert code == -getattr(signal, ending.signal_name), ending.words  # died by the signal, before any handler
-    assert "teabot/launch.py" not in err and "teabot/cli" not in err and not out.exists(), ending.words
+    assert not teabot_code_ran(err) and not out.exists(), ending.words
     return "before teabot"
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import signal
 import threading
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Iterator
 
 
@@ -39,14 +38,15 @@ def interrupt_within(exc: BaseException) -> KeyboardInterrupt | None:
     return None
 
 
-@dataclass
 class Signals:
     """The signals that :func:`sigterm_as_interrupt`'s handlers turned into an interrupt, in order:
     a C extension that catches the interrupt of its own initialisation and raises an ``ImportError``
     without chaining it (NumPy's ``PyCapsule_Import could not import module "datetime"``) was
-    still stopped by a signal."""
+    still stopped by a signal. A plain class: the launcher imports this module before its handlers
+    exist, and ``dataclasses`` (with ``inspect``) would lengthen that window."""
 
-    received: list[str] = field(default_factory=list)
+    def __init__(self) -> None:
+        self.received: list[str] = []
 
     def interrupt(self) -> KeyboardInterrupt | None:
         """The interrupt of the last signal received (``None``: none was)."""
