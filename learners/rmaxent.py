@@ -273,9 +273,10 @@ class RMaxEnt(_LogLinearPolicy):
         build = self._builder(demos, stacked)
         if self.detector in ("invariants", "support"):
             # the rules are read off the demonstrations as given (hesitations and all)
-            table = RuleTable.from_stacked(as_given, self.features.n_actions)
             support = (detect_by_support(as_given, self.features.n_actions, n_trusted)
                        if self.detector == "support" else None)
+            table = (RuleTable.from_stacked(as_given, self.features.n_actions) if support is None
+                     else support.table)
             detection = detect(table, n_trusted) if support is None else support.detection
             w = detection.weights
             problem, feature_map = build(w)

@@ -64,15 +64,16 @@ UNSURE_WEIGHT = 0.5
 
 @dataclass(frozen=True)
 class SupportDetection:
-    """``detection`` (weights Σ = M and reasons, indices into the :class:`RuleTable`'s rules),
-    ``scores`` (D,) S_d under the trusted set (larger: more suspect), ``unsure`` (indices of the
-    demonstrations kept but listed apart), ``reading`` (``"alike"``, ``"eliminate"``, ``"refit"``
-    or ``"auto"``)."""
+    """``detection`` (weights Σ = M and reasons, indices into ``table``'s rules), ``scores`` (D,)
+    S_d under the trusted set (larger: more suspect), ``unsure`` (indices of the demonstrations
+    kept but listed apart), ``reading`` (``"alike"``, ``"eliminate"``, ``"refit"`` or ``"auto"``),
+    ``table`` (the :class:`RuleTable` read)."""
 
     detection: Detection
     scores: np.ndarray
     unsure: tuple[int, ...]
     reading: str
+    table: RuleTable
 
 
 def goal_rules(rules: OrderRules) -> np.ndarray:
@@ -169,7 +170,8 @@ def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
     unsure = trusted & (lone_breakers(rules, trusted) | misses_majority)
     weights = np.where(unsure, UNSURE_WEIGHT, trusted.astype(float))
     detection = Detection(weights, _reasons(table, trusted & ~unsure))
-    return SupportDetection(detection, support_scores(rules, trusted), tuple(np.flatnonzero(unsure).tolist()), "auto")
+    return SupportDetection(detection, support_scores(rules, trusted), tuple(np.flatnonzero(unsure).tolist()), "auto",
+                            table)
 
 
 def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | None) -> SupportDetection:
@@ -182,17 +184,18 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     alike = detect(table, n_trusted)
     trusted_alike = alike.weights >= 1.0
     if is_shared_mistake(table, rules, alike):
-        return SupportDetection(alike, support_scores(rules, trusted_alike), (), "alike")
+        return SupportDetection(alike, support_scores(rules, trusted_alike), (), "alike", table)
     n_demos = stacked.n_demos
     to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
-    readings = {"alike": trusted_alike, **{name: search(rules, n_demos - to_exclude) for name, search in SEARCHES.items()}}
+    n_keep = n_demos - to_exclude
+    readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
     reading = min(readings, key=lambda name: self_surprise(rules, readings[name]))  # ties: the earlier
     trusted = readings[reading]
     scores = support_scores(rules, trusted)
     if reading == "alike":
-        return SupportDetection(alike, scores, (), reading)
+        return SupportDetection(alike, scores, (), reading, table)
     weights = trusted.astype(float)
     excluded = np.flatnonzero(~trusted)
     if len(excluded):  # the least suspect of the excluded takes the fractional part of M, if any
         weights[excluded[np.argmin(scores[excluded])]] = to_exclude - (n_demos - n_trusted)
-    return SupportDetection(Detection(weights, _reasons(table, trusted)), scores, (), reading)
+    return SupportDetection(Detection(weights, _reasons(table, trusted)), scores, (), reading, table)

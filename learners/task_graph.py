@@ -71,7 +71,7 @@ def learn_task_graph(demos: Sequence[Demo], n_actions: int, weights: np.ndarray 
     takes = np.zeros((stacked.n_demos, n_actions), dtype=bool)
     takes[stacked.demo_index, stacked.actions] = True
     support = (trusted @ takes).astype(int)
-    raw = [(b, a) for a in range(n_actions) for b in graph.predecessors[a] if support[a] >= min_demos]
+    raw = {(b, a) for a in range(n_actions) for b in graph.predecessors[a] if support[a] >= min_demos}
     acyclic = [(b, a) for b, a in raw if (a, b) not in raw]  # both ways: neither order is needed
     edges = tuple(transitive_reduction(acyclic, n_actions))
     ends = np.cumsum(stacked.lengths) - 1

@@ -79,7 +79,8 @@ SCORES: dict[str, Callable[[Any], np.ndarray]] = {
     "surprise": lambda learner: learner.scores_,
     "default": lambda learner: learner.scores_,
 }
-DEFAULT_METHODS = ("default", "default-auto", "invariants", "paper", "longest", "itlm", "em", "ileed", "surprise", "surprise-auto")
+DEFAULT_METHODS = ("default", "default-auto", "invariants", "paper", "longest", "itlm", "em", "ileed", "surprise",
+                   "surprise-auto")
 DEFAULT_SHAPES = ((8, 12), (12, 24), (20, 40))
 PEOPLE = ("few", "each")
 DEFAULT_K_SHARES = (0.0, 0.25, 0.45, 0.6)
