@@ -2,7 +2,7 @@
 
 :func:`learners.learn_task_graph` gives the graph the trusted demonstrations agree on (a needs b,
 transitively reduced; the required actions). Here it is laid out in layers — the actions nothing
-needs first, then those needing only them, and so on (networkx's topological generations) — and
+needs first, then those needing only them, and so on (topological generations) — and
 written by the file's suffix: ``.dot``/``.gv`` (DOT text, for Graphviz), ``.svg`` or ``.png``
 (drawn by matplotlib: no Graphviz binary needed). An edge that a flagged demonstration broke is
 drawn red and labelled with those demonstrations. A file is written whole or not at all.
@@ -31,13 +31,18 @@ def nodes_of(graph: Any) -> list[int]:
 
 
 def layers(graph: Any) -> list[list[int]]:
-    """The nodes in layers: each needs only actions of the layers before it."""
-    import networkx as nx
-
-    digraph = nx.DiGraph()
-    digraph.add_nodes_from(nodes_of(graph))
-    digraph.add_edges_from(graph.edges)
-    return [sorted(layer) for layer in nx.topological_generations(digraph)]
+    """The nodes in layers (topological generations): each needs only actions of the layers before
+    it. Plain Python, not networkx: ``teabot run`` lays the graph out for its recording."""
+    needs = {node: {b for b, a in graph.edges if a == node} for node in nodes_of(graph)}
+    placed: set[int] = set()
+    out = []
+    while len(placed) < len(needs):
+        layer = sorted(node for node, before in needs.items() if node not in placed and before <= placed)
+        if not layer:  # a learned graph is acyclic (learn_task_graph drops pairs seen both ways)
+            raise ValueError("the task graph has a cycle")
+        out.append(layer)
+        placed.update(layer)
+    return out
 
 
 def positions(graph: Any) -> dict[int, tuple[float, float]]:
