@@ -17,12 +17,20 @@ Two readings of the same demonstrations, both with M (the number to trust) given
   M to trust: backward elimination (drop the most surprising, re-estimate on the rest, until M
   remain) and re-fitting (trust the M least surprising, re-estimate, a few rounds).
 
-Which one: *alike* when its explanation is exact and short — every excluded demonstration
+Which one. *Alike* when its explanation is exact and short — every excluded demonstration
 breaks one of its rules, nobody else breaks any, they number at most
-min(4, max(1, ⌊(D − M)/3⌋)), and it leaves at most max(2, ⌊(D − M)/8⌋) trusted demonstrations
-that break a rule all the other trusted keep: a few rules singling out exactly the D − M, and a clean rest, is what
-a shared mistake looks like; a habit with D − M breakers leaves the real mistakes in. Otherwise
-the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), of the three.
+min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most max(1, ⌊(D − M)/4⌋) trusted
+demonstrations that break a rule all the other trusted keep (*lone breakers*). A few rules singling
+out exactly the D − M, and a clean rest, is what a shared mistake looks like; a habit with D − M
+breakers leaves the real mistakes in. Up to max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still
+holds unless an each-its-own reading explains every exclusion (each excluded demonstration breaks
+a rule all its trusted keep) and leaves fewer lone breakers. Otherwise the trusted set least
+surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), among *alike*, the two searches and, when the
+``auto`` reading below flags at most D − M demonstrations, *goals first* (those flagged excluded,
+then backward elimination), preferring the sets that trust none of ``auto``'s flags: with M
+known, what would be flagged without it is not trusted, however many miss the same coordinate
+(several recordings that each forget a step nobody else forgets vouch for each other under
+leave-one-out, and J alone then keeps them).
 
 **Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
 when it ends without a coordinate that at least 1 − ``AUTO_RARE`` of the trusted others end
@@ -54,6 +62,9 @@ MAX_SHARED_RULES = 4
 EXCLUSIONS_PER_RULE = 3
 MAX_LONE_BREAKERS = 2
 EXCLUSIONS_PER_LONE_BREAKER = 8
+# ... and alike holds outright up to this many lone breakers, or one per this many exclusions.
+CLEAN_LONE_BREAKERS = 1
+EXCLUSIONS_PER_CLEAN_LONE_BREAKER = 4
 # A rule speaks of a lone breaker only where it applies to at least this many others.
 MIN_OTHERS = 3
 # Without M: flag a demonstration that misses a coordinate that all but this share of the others
@@ -94,10 +105,10 @@ def self_surprise(rules: OrderRules, trusted: np.ndarray) -> float:
     return float(support_scores(rules, trusted)[trusted].sum())
 
 
-def eliminate(rules: OrderRules, n_keep: int) -> np.ndarray:
-    """(D,) bool: ``n_keep`` trusted after backward elimination (the most surprising out, one at a
-    time, re-estimating in between; ties: the lower index goes)."""
-    trusted = np.ones(len(rules.applies), dtype=bool)
+def eliminate(rules: OrderRules, n_keep: int, trusted: np.ndarray | None = None) -> np.ndarray:
+    """(D,) bool: ``n_keep`` trusted after backward elimination from ``trusted`` (default everyone):
+    the most surprising out, one at a time, re-estimating in between; ties: the lower index goes."""
+    trusted = np.ones(len(rules.applies), dtype=bool) if trusted is None else trusted.copy()
     while trusted.sum() > n_keep:
         scores = support_scores(rules, trusted)
         candidates = np.flatnonzero(trusted)
@@ -131,19 +142,35 @@ def lone_breakers(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:
     return alone.any(axis=1)
 
 
-def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection) -> bool:
-    """Whether the invariants' exclusions are explained exactly and shortly (see the module docstring)."""
+def explains_every_exclusion(rules: OrderRules, trusted: np.ndarray) -> bool:
+    """Whether every demonstration left out of ``trusted`` breaks a rule that all of ``trusted``
+    keep (where it applies to at least :data:`MIN_OTHERS` of them)."""
+    held = trusted[:, None]
+    kept = ~(rules.broken & held).any(axis=0) & ((rules.applies & held).sum(axis=0) >= MIN_OTHERS)
+    return bool(np.all((rules.broken[~trusted] & kept).any(axis=1)))
+
+
+def shared_mistake_rest(table: RuleTable, rules: OrderRules, detection: Detection) -> int | None:
+    """The lone breakers the invariants' explanation leaves among the trusted when it is exact and
+    short (see the module docstring), ``None`` when it is not."""
     excluded = np.flatnonzero(detection.weights < 1.0)
     if not len(excluded) or not all(detection.reasons[d] for d in excluded):
-        return False
+        return None
     used = sorted({r for d in excluded for r in detection.reasons[d]})
     order_rules = [r for r in used if not table.is_goal[r]]  # the majority's goal is no explanation to count
     if len(order_rules) > min(MAX_SHARED_RULES, max(1, len(excluded) // EXCLUSIONS_PER_RULE)):
-        return False
+        return None
     if set(np.flatnonzero(table.broken[:, used].any(axis=1)).tolist()) != set(excluded.tolist()):
-        return False
-    allowed = max(MAX_LONE_BREAKERS, len(excluded) // EXCLUSIONS_PER_LONE_BREAKER)
-    return int(lone_breakers(rules, detection.weights >= 1.0).sum()) <= allowed
+        return None
+    return int(lone_breakers(rules, detection.weights >= 1.0).sum())
+
+
+def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection) -> bool:
+    """Whether the invariants' exclusions are explained exactly and shortly, leaving at most
+    max(2, ⌊(D − M)/8⌋) lone breakers (see the module docstring)."""
+    rest = shared_mistake_rest(table, rules, detection)
+    allowed = max(MAX_LONE_BREAKERS, int((detection.weights < 1.0).sum()) // EXCLUSIONS_PER_LONE_BREAKER)
+    return rest is not None and rest <= allowed
 
 
 def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ...]:
@@ -153,9 +180,9 @@ def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ..
                  for d in range(len(trusted)))
 
 
-def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
-    """The ``auto`` reading (see the module docstring): weight 0 for the flagged, ``UNSURE_WEIGHT``
-    for the unsure, 1 for the rest."""
+def _auto_flags(table: RuleTable, rules: OrderRules) -> tuple[np.ndarray, np.ndarray]:
+    """``(flagged, trusted)`` of the ``auto`` reading: who ends without what all but
+    :data:`AUTO_RARE` of the trusted others reach (re-estimated as flags fall), and the rest."""
     trusted = np.ones(len(rules.applies), dtype=bool)
     is_goal, bar = goal_rules(rules), -math.log(AUTO_RARE)
     for _ in range(len(trusted)):
@@ -166,12 +193,32 @@ def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
         trusted = ~flagged
     if not trusted.any():  # nobody reaches what the others do: nothing to say
         trusted[:] = True
+    return ~trusted, trusted
+
+
+def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
+    """The ``auto`` reading (see the module docstring): weight 0 for the flagged, ``UNSURE_WEIGHT``
+    for the unsure, 1 for the rest."""
+    _, trusted = _auto_flags(table, rules)
     misses_majority = missed_goal(table).any(axis=1)
     unsure = trusted & (lone_breakers(rules, trusted) | misses_majority)
     weights = np.where(unsure, UNSURE_WEIGHT, trusted.astype(float))
     detection = Detection(weights, _reasons(table, trusted & ~unsure))
     return SupportDetection(detection, support_scores(rules, trusted), tuple(np.flatnonzero(unsure).tolist()), "auto",
                             table)
+
+
+def _each_its_own(table: RuleTable, rules: OrderRules, trusted_alike: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
+    """The reading chosen when no shared mistake holds, and its trusted (see the module docstring):
+    the least J(T) among those that trust the fewest of ``auto``'s flags (ties: the earlier)."""
+    readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
+    flagged, _ = _auto_flags(table, rules)
+    if not 0 < flagged.sum() <= len(flagged) - n_keep:
+        flagged[:] = False  # too many to leave out: auto's flags say nothing here
+    else:
+        readings["goals first"] = eliminate(rules, n_keep, ~flagged)
+    reading = min(readings, key=lambda name: (int((readings[name] & flagged).sum()), self_surprise(rules, readings[name])))
+    return reading, readings[reading]
 
 
 def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | None) -> SupportDetection:
@@ -181,16 +228,22 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     rules = OrderRules.from_stacked(stacked, n_actions)
     if n_trusted is None:
         return detect_without_m(table, rules)
-    alike = detect(table, n_trusted)
-    trusted_alike = alike.weights >= 1.0
-    if is_shared_mistake(table, rules, alike):
-        return SupportDetection(alike, support_scores(rules, trusted_alike), (), "alike", table)
     n_demos = stacked.n_demos
     to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
     n_keep = n_demos - to_exclude
-    readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
-    reading = min(readings, key=lambda name: self_surprise(rules, readings[name]))  # ties: the earlier
-    trusted = readings[reading]
+    alike = detect(table, n_trusted)
+    trusted_alike = alike.weights >= 1.0
+    trusted, reading = trusted_alike, "alike"
+    if is_shared_mistake(table, rules, alike):
+        rest = lone_breakers(rules, trusted_alike).sum()
+        if rest > max(CLEAN_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_CLEAN_LONE_BREAKER):
+            cleaner = {name: t for name, t in ((name, search(rules, n_keep)) for name, search in SEARCHES.items())
+                       if explains_every_exclusion(rules, t) and lone_breakers(rules, t).sum() < rest}
+            if cleaner:
+                reading = min(cleaner, key=lambda name: self_surprise(rules, cleaner[name]))  # ties: the earlier
+                trusted = cleaner[reading]
+    else:
+        reading, trusted = _each_its_own(table, rules, trusted_alike, n_keep)
     scores = support_scores(rules, trusted)
     if reading == "alike":
         return SupportDetection(alike, scores, (), reading, table)

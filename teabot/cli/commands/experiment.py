@@ -1,4 +1,4 @@
-"""``teabot experiment {adversarial,detection,procedures,classic}``: the studies, one module each.
+"""``teabot experiment {adversarial,detection,procedures,recordings,classic}``: the studies, one module each.
 
 Each study's command module here exposes ``register(subparsers)`` like the top-level commands
 do; the studies themselves are library functions in :mod:`teabot.experiments`.
@@ -14,6 +14,7 @@ STUDY_MODULES: tuple[str, ...] = (
     "teabot.cli.commands.experiment_adversarial",
     "teabot.cli.commands.experiment_detection",
     "teabot.cli.commands.experiment_procedures",
+    "teabot.cli.commands.experiment_recordings",
     "teabot.cli.commands.experiment_classic",
 )
 

@@ -1,0 +1,116 @@
+"""Recorded procedures: the recordings file, CaptainCook4D's conversion, and detection on real recordings."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tasks.procedures.recordings import Recording, RecordingsError, read_recordings, write_recordings
+from teabot.cli import main
+from teabot.experiments.recorded_detection import pooled, run_recorded_detection
+
+ROOT = Path(__file__).resolve().parents[1]
+CAPTAINCOOK4D = ROOT / "docs" / "data" / "captaincook4d.csv"
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_a_recordings_file_reads_into_one_study_per_activity(tmp_path: Path) -> None:
+    recordings = [Recording("a1", "tea", ("boil", "pour", "milk"), False),
+                  Recording("b1", "eggs", ("crack", "whisk"), False),
+                  Recording("a2", "tea", ("pour", "boil", "milk", "milk"), True, ("order",))]
+    write_recordings(tmp_path / "r.csv", recordings)
+    studies = read_recordings(tmp_path / "r.csv")
+    assert [s.activity for s in studies] == ["tea", "eggs"]
+    tea = studies[0]
+    assert tea.step_names == ("boil", "milk", "pour") and tea.wrong.tolist() == [False, True]
+    assert tea.recordings[1].kinds == ("order",)
+    states, actions = tea.arrays()[1]
+    assert actions.tolist() == [2, 0, 1, 1] and states.shape == (5, 3)
+    assert states[-1].tolist() == [1, 1, 1] and states[1].tolist() == [0, 0, 1]  # "done so far"
+
+
+@pytest.mark.parametrize(("text", "problem"), [
+    ("recording_id,activity,steps\n", "the header lacks wrong"),
+    ("recording_id,activity,steps,wrong\n", "no recordings"),
+    ("recording_id,activity,steps,wrong\na,t,x y,yes\n", "wrong must be 0 or 1"),
+    ("recording_id,activity,steps,wrong\na,t,,0\n", "steps is empty"),
+    ("recording_id,activity,steps,wrong\na,t,x,0\na,t,y,1\n", "duplicate recording_id 'a'"),
+    ("recording_id,activity,steps,wrong\na,,x,0\n", "activity is empty"),
+    ("recording_id,activity,steps,wrong\na,t,x,0,surplus\n", "more fields than the header"),
+])
+def test_a_bad_recordings_file_names_its_line_and_problem(tmp_path: Path, text: str, problem: str) -> None:
+    with pytest.raises(RecordingsError, match=problem):
+        read_recordings(write(tmp_path / "bad.csv", text))
+
+
+def test_a_file_that_is_not_text_is_a_recordings_error(tmp_path: Path) -> None:
+    (tmp_path / "bin.csv").write_bytes(b"recording_id,activity,steps,wrong\n\xff\xfe,t,x,0\n")
+    with pytest.raises(RecordingsError, match="not UTF-8"):
+        read_recordings(tmp_path / "bin.csv")
+
+
+def test_captaincook4d_conversion_orders_steps_by_start_and_labels_missing_and_order_errors(tmp_path: Path) -> None:
+    header = ('"recording_id","step_id","start_time","end_time","description","has_errors","Preparation Error",'
+              '"error_description","Measurement Error","error_description","Order Error","error_description",'
+              '"Timing Error","error_description","Technique Error","error_description","Temperature Error",'
+              '"error_description","Missing Step","error_description","Other","error_description"\n')
+
+    def row(rec: str, step: str, start: str, order: str = "0", missing: str = "0", technique: str = "0") -> str:
+        return (f'"{rec}","{step}","{start}","{start}","Cut, then stir","False","0","None","0","None","{order}","None",'
+                f'"0","None","{technique}","None","0","None","{missing}","None","0","None"\n')
+
+    source = write(tmp_path / "error_annotations.csv", header + row("1_7", "3", "7.5") + row("1_7", "1", "2.0")
+                   + row("1_10", "3", "None", missing="1") + row("1_10", "1", "4.0")
+                   + row("1_11", "1", "9.0", order="1") + row("1_11", "3", "1.0")
+                   + row("2_1", "5", "1.0", technique="1"))
+    out = tmp_path / "recordings.csv"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "captaincook4d.py"), str(source), str(out)],
+                          capture_output=True, text=True, check=True)
+    assert "4 recordings of 2 activities, 2 wrong" in done.stdout
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["recording_id"], r["activity"], r["steps"], r["wrong"], r["kinds"]) for r in rows] == [
+        ("1_7", "1", "1 3", "0", ""), ("1_10", "1", "1", "1", "missing"), ("1_11", "1", "3 1", "1", "order"),
+        ("2_1", "2", "5", "0", "")]  # a technique error cannot be seen in the steps' order
+
+
+def test_the_shipped_captaincook4d_recordings_are_the_datasets_384() -> None:
+    studies = read_recordings(CAPTAINCOOK4D)
+    assert len(studies) == 24 and sum(len(s.recordings) for s in studies) == 384
+    assert sum(int(s.wrong.sum()) for s in studies) == 189
+    assert {s.n_steps for s in studies} <= set(range(7, 26))
+
+
+def test_on_real_recordings_the_default_is_ahead_of_counting_steps() -> None:
+    studies = [s for s in read_recordings(CAPTAINCOOK4D) if s.activity in {"2", "3", "4", "7", "12", "18", "27"}]
+    summary = {row["method"]: row for row in pooled(studies, run_recorded_detection(studies, ["default", "longest"]))}
+    assert summary["default"]["f1"] > summary["longest"]["f1"]
+    assert summary["default"]["mean_auroc"] > summary["longest"]["mean_auroc"]
+
+
+def test_the_recordings_command_writes_its_tables_and_refuses_bad_input(tmp_path: Path, capsys) -> None:
+    small = tmp_path / "small.csv"
+    lines = CAPTAINCOOK4D.read_text().splitlines()
+    write(small, "\n".join([lines[0], *(l for l in lines[1:] if l.split(",")[1] in ("9", "12"))]) + "\n")
+    assert main(["experiment", "recordings", str(small), "--out", str(tmp_path / "out"),
+                 "--methods", "default,longest"]) == 0
+    assert "default" in capsys.readouterr().out
+    results = list(csv.DictReader((tmp_path / "out" / "results.csv").open()))
+    assert {r["activity"] for r in results} == {"9", "12"} and {r["method"] for r in results} == {"default", "longest"}
+    assert (tmp_path / "out" / "summary.csv").is_file()
+    for argv, problem in ((["--methods", "ileed"], "unknown method 'ileed'"), ([], "no such file")):
+        target = tmp_path / "missing.csv" if problem == "no such file" else small
+        assert main(["experiment", "recordings", str(target), "--out", str(tmp_path / "bad"), *argv]) == 2
+        assert problem in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+    only_right = write(tmp_path / "right.csv", "recording_id,activity,steps,wrong\na,t,x y,0\nb,t,y x,0\n")
+    assert main(["experiment", "recordings", str(only_right), "--out", str(tmp_path / "bad")]) == 2
+    assert "nothing to detect" in capsys.readouterr().err
