@@ -63,7 +63,7 @@ nav:
   - Learning:
       - Learning: learning.md
       - Detection and the field: detection.md
-      - Detection on generated procedures: procedures.md
+      - "Detection on procedures: generated and recorded": procedures.md
       - "Fig. 8": fig8.md
       - Classic control: classic-control.md
       - Sweeps: sweeps.md
@@ -91,6 +91,7 @@ nav:
       - benchmarks/2026-12-23-bench-reliability.md
       - benchmarks/2026-12-23-bench-envs.md
       - benchmarks/2026-12-23-procedure-detection.md
+      - benchmarks/2026-12-23-recorded-procedures.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md

@@ -1,4 +1,5 @@
-"""Procedures beyond tea: tasks as partial orders of steps, participants with habits, mistakes of many kinds.
+"""Procedures beyond tea: tasks as partial orders of steps, participants with habits, mistakes of many kinds,
+and real recordings of procedures read from a file (:mod:`tasks.procedures.recordings`).
 
 No tea and no MuJoCo here: a task is a :class:`TaskGraph` of n steps, the state the steps done so
 far, and a study (:func:`generate_procedure_study`) gives demonstrations in the learners' own
@@ -8,6 +9,7 @@ far, and a study (:func:`generate_procedure_study`) gives demonstrations in the 
 from tasks.procedures.graph import MAX_STEPS, MIN_STEPS, TaskGraph, find_cycle, random_task_graph, topological_order
 from tasks.procedures.habits import Habit, make_habit
 from tasks.procedures.mistakes import KNOWN_KINDS, LENGTH_KEEPING, MISTAKE_KINDS, Mistake, make_mistake
+from tasks.procedures.recordings import RecordedStudy, Recording, RecordingsError, read_recordings, write_recordings
 from tasks.procedures.study import (ProcedureDemo, ProcedureStudy, ProcedureStudyDesign, done_so_far,
                                     generate_procedure_study)
 
@@ -22,6 +24,9 @@ __all__ = [
     "ProcedureDemo",
     "ProcedureStudy",
     "ProcedureStudyDesign",
+    "RecordedStudy",
+    "Recording",
+    "RecordingsError",
     "TaskGraph",
     "done_so_far",
     "find_cycle",
@@ -29,5 +34,7 @@ __all__ = [
     "make_habit",
     "make_mistake",
     "random_task_graph",
+    "read_recordings",
     "topological_order",
+    "write_recordings",
 ]
