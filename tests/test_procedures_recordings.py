@@ -7,7 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from tasks.procedures.recordings import Recording, RecordingsError, read_recordings, write_recordings
@@ -114,3 +113,28 @@ def test_the_recordings_command_writes_its_tables_and_refuses_bad_input(tmp_path
     only_right = write(tmp_path / "right.csv", "recording_id,activity,steps,wrong\na,t,x y,0\nb,t,y x,0\n")
     assert main(["experiment", "recordings", str(only_right), "--out", str(tmp_path / "bad")]) == 2
     assert "nothing to detect" in capsys.readouterr().err
+
+
+def test_recordings_that_forget_the_same_step_do_not_vouch_for_each_other() -> None:
+    """CaptainCook4D's recipe 26: three recordings end without step 302 (the last), which the other 14 all take;
+    under leave-one-out the two of them that are alike vouch for each other, so the least surprising
+    set kept them (F1 0.75) until no reading may trust what ``auto`` flags."""
+    import learners
+
+    study = next(s for s in read_recordings(CAPTAINCOOK4D) if s.activity == "26")
+    wrong = study.wrong
+    learner = learners.RMaxEnt(learners.PrecedenceFeatures(study.n_steps), n_trusted=int((~wrong).sum()),
+                               detector="support", skip_idle_steps=True, model_termination=True)
+    learner.fit(study.arrays())
+    assert ((learner.weights_ < 0.5) == wrong).all()
+    forgot = {r.id for r in study.recordings if "302" not in r.steps}
+    assert forgot == {"26_29", "26_36", "26_136"}
+    from learners.demos import stack_demos
+    from learners.order_rules import OrderRules
+    from learners.support import eliminate, self_surprise
+
+    rules = OrderRules.from_stacked(stack_demos(study.arrays(), study.n_steps), study.n_steps)
+    by_elimination = eliminate(rules, int((~wrong).sum()))
+    trusted_forgetters = {r.id for r, t in zip(study.recordings, by_elimination) if t and r.id in forgot}
+    assert trusted_forgetters == {"26_36", "26_136"}  # the pair that vouch for each other
+    assert self_surprise(rules, by_elimination) < self_surprise(rules, ~wrong)  # and J alone prefers them
