@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         methods = check_methods(comma_list(args.methods, str, "--methods"))
         check_writable_folder(args.out, files=(RESULTS_FILE, SUMMARY_FILE))
         if not args.file.is_file():
-            raise ValueError(f"{args.file}: no such file")
+            raise ValueError(f"{args.file}: {'not a file' if args.file.exists() else 'no such file'}")
         studies = read_recordings(args.file)
     rows = run_recorded_detection(studies, methods)
     if not rows:
