@@ -128,6 +128,7 @@ class Obstacle:
     shape: str
     size: tuple[float, ...]
     pos: tuple[float, float, float]
+    arms: bool = True  # False: only held objects keep a margin from it (the hands work inside it)
 
 
 IK_OBSTACLES: tuple[Obstacle, ...] = (
@@ -137,5 +138,24 @@ IK_OBSTACLES: tuple[Obstacle, ...] = (
     Obstacle("spoon_holder", "capsule", (0.014, 0.03), (0.0, 0.0, 0.05)),
     # The sugar bowl (radius 0.049 m, walls 0.037 m tall).
     Obstacle(SUGAR_BOWL.name, "cylinder", (0.05, 0.019), (0.0, 0.0, 0.019)),
+    # The cup (outer radius 0.040 m, the walls' corners 0.0408 m) up to 9 mm below its rim
+    # (0.081 m): a held container's body keeps off it while its spout reaches over the rim
+    # (the stand-ins of held containers leave the spouts out). Only held objects avoid it:
+    # the fingers go below the rim to lower the teabag in.
+    Obstacle(CUP.name, "cylinder", (0.042, 0.036), (0.0, 0.0, 0.036), arms=False),
 )
 PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling (grippers: a third)
+
+# Stand-ins for held containers, in the container's frame (``body``: the prop), carried by
+# the hand in the IK (:meth:`teabot.robot.motion.ik.DualArmIK.place_held`): the body of
+# the container, base to lid, with 1-2 mm to spare; not the spout (it pours over the cup's
+# rim) nor the handle (the fingers are in it).
+HELD_STAND_INS: tuple[Obstacle, ...] = (
+    # Kettle: 12-gon walls to r 0.0456 m at the corners, the lid r 0.046 m up to z 0.089 m.
+    Obstacle(KETTLE.name, "cylinder", (0.047, 0.045), (0.0, 0.0, 0.045)),
+    # Jug: walls to r 0.0373 m at the corners, the lid r 0.038 m up to z 0.074 m.
+    Obstacle(MILK_JUG.name, "cylinder", (0.039, 0.0375), (0.0, 0.0, 0.0375)),
+)
+# m a held container's stand-in keeps from the props' stand-ins, the other arm and the
+# robot's body (not from the table: it is set down on it).
+HELD_MARGIN = 0.01

@@ -19,7 +19,7 @@ open, the arm in the "work" pose (or, when that cannot be done, an outcome ``stu
 
 While a hand handles a prop (from the moment it reaches for it), the IK's stand-in for that
 prop (:data:`teabot.props.IK_OBSTACLES`) is left out; the others keep the arm links
-at a margin.
+at a margin, and a held container (:data:`teabot.props.HELD_STAND_INS`) too.
 """
 
 from __future__ import annotations
@@ -175,6 +175,7 @@ class Hand:
         cannot. ``precise`` moves (to or at an object) get less waypoint noise and must settle."""
         position = self.noise.waypoint(target.translation(), PRECISE_NOISE if precise else 1.0)
         self.motion.ignored_obstacles = frozenset(self.handled)
+        self.motion.held_objects = {} if self.held is None else {self.arm: (self.held, self.grasp_offset)}
         result = self.motion.move_tcp(
             self.arm,
             position,

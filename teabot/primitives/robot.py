@@ -32,7 +32,7 @@ from teabot.primitives.hand import ActionFailed, Hand
 from teabot.primitives.stir import stir
 from teabot.primitives.switch import switch_kettle
 from teabot.robot.motion.arm_motion import ArmMotion
-from teabot.props import IK_OBSTACLES, PROP_MARGIN
+from teabot.props import HELD_MARGIN, HELD_STAND_INS, IK_OBSTACLES, PROP_MARGIN
 
 if TYPE_CHECKING:
     from teabot.world.env import TeaEnv
@@ -92,10 +92,12 @@ class Robot:
         if self._motion is not None:
             self._motion.resume()
             return self._motion
-        obstacles = tuple((o.body, o.shape, o.size, o.pos) for o in IK_OBSTACLES)
+        obstacles = tuple((o.body, o.shape, o.size, o.pos, o.arms) for o in IK_OBSTACLES)
+        held = tuple((o.body, o.shape, o.size, o.pos) for o in HELD_STAND_INS)
         # A weak proxy: the motion layer must not keep the scene alive (the scene holds this robot).
         self._motion = ArmMotion(weakref.proxy(self.env), speed_scale=JOINT_SPEED_SCALE,
-                                 max_angular_speed=MAX_ANGULAR_SPEED, obstacles=obstacles, obstacle_margin=PROP_MARGIN)
+                                 max_angular_speed=MAX_ANGULAR_SPEED, obstacles=obstacles, obstacle_margin=PROP_MARGIN,
+                                 held=held, held_margin=HELD_MARGIN)
         return self._motion
 
     def failures(self) -> dict[FailureKey, int]:

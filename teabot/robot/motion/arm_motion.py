@@ -44,6 +44,9 @@ class ArmMotion(ServoLoop):
         obstacles: stand-ins for props the arm links keep ``obstacle_margin`` (m) from
             (:data:`teabot.robot.motion.ik.ObstacleSpec`), each following its scene body;
             those named in :attr:`ignored_obstacles` (props being handled) are left out.
+        held: stand-ins for containers a hand may hold (:data:`teabot.robot.motion.ik.HeldSpec`);
+            the one in :attr:`held_objects` keeps ``held_margin`` (m) from the obstacles, the
+            other arm and the body.
     """
 
     def tcp_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:

@@ -25,10 +25,18 @@ a bound on the displacement ``dq``; we pass ``gain = k * dt`` so that one step c
 fraction ``k`` of the remaining gap, independent of the control rate. Clearances: 2 cm between the
 arms (links 2..7 and grippers), 5 mm from links 3..7 and the gripper to the body and the table top,
 and 5 mm from the flange and gripper to the same arm's links 1..4 (self-collision).
+
+A held container is in these rows too: each gripper carries, per container it may hold, a body
+``ik_held_<arm>_<prop>`` with the container's convex stand-in, fixed in the gripper's frame at
+``T_gripper_obj = T_gripper_tcp T_tcp_obj`` (the grasp offset) while it is held and parked 50 m
+away otherwise (beyond every detection distance: no rows). Being part of the arm's kinematic
+tree, its collision Jacobian is the arm's, so the QP moves the arm to keep the container
+``held_margin`` from the props' stand-ins, the other arm and the robot's body.
 """
 
 from __future__ import annotations
 
+import copy
 from functools import lru_cache
 from typing import Mapping
 
@@ -56,26 +64,42 @@ def _arm_geoms(arm: str, first_link: int) -> list[str]:
 
 
 # An obstacle of the IK: (the scene body it follows, geom type "capsule" or "cylinder",
-# MuJoCo size, position in that body's frame). Each becomes a mocap body ik_obstacle_<body>.
-ObstacleSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
+# MuJoCo size, position in that body's frame[, whether the arms avoid it too (default) or
+# only held objects]). Each becomes a mocap body ik_obstacle_<body>.
+ObstacleSpec = tuple
+# A held object's stand-in: (the prop, geom type, MuJoCo size, position in the prop's frame).
+HeldSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
 _OBSTACLE_PREFIX = "ik_obstacle_"
 _PARKED = np.array([0.0, 0.0, -10.0])  # where an ignored obstacle waits, far below the table
+_HELD_PARKED = np.array([0.0, 0.0, 50.0])  # where a held stand-in waits, in its gripper's frame
 
 
 def obstacle_name(body: str) -> str:
     return _OBSTACLE_PREFIX + body
 
 
+def held_name(arm: str, prop: str) -> str:
+    return f"ik_held_{arm}_{prop}"
+
+
+def _normalized(obstacles: tuple[ObstacleSpec, ...]) -> tuple[tuple, ...]:
+    """Obstacle specs as hashable 5-tuples of floats (a 4-tuple: the arms avoid it)."""
+    return tuple((o[0], o[1], tuple(map(float, o[2])), tuple(map(float, o[3])), bool(o[4]) if len(o) > 4 else True)
+                 for o in obstacles)
+
+
 def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0,
-                   obstacles: tuple[ObstacleSpec, ...] = ()) -> mujoco.MjModel:
-    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane
-    and, per obstacle, a mocap body carrying its geom (placed by :meth:`DualArmIK.place_obstacles`).
+                   obstacles: tuple[ObstacleSpec, ...] = (), held: tuple[HeldSpec, ...] = ()) -> mujoco.MjModel:
+    """The robot alone at the given base pose (world frame), fingers rigid, plus a table plane,
+    per obstacle a mocap body carrying its geom (placed by :meth:`DualArmIK.place_obstacles`)
+    and per arm and held stand-in a parked body in the gripper (:meth:`DualArmIK.place_held`).
 
     Args:
         base_pos: (3,) world position of ``yumi_body``.
         base_quat: (4,) world orientation of ``yumi_body`` (w, x, y, z).
         table_height: world z of the table top.
         obstacles: stand-ins for props the arm links keep a margin from.
+        held: stand-ins for the containers a hand may hold.
     """
     spec = mujoco.MjSpec.from_file(str(robot.YUMI_XML))
     for element in [*spec.actuators, *spec.tendons, *spec.equalities, *spec.keys]:
@@ -90,19 +114,24 @@ def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: fl
         name=_TABLE_PLANE, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], pos=[0, 0, table_height]
     )
     shapes = {"capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER}
-    for body_name, shape, size, pos in obstacles:
+    for body_name, shape, size, pos, *_ in obstacles:
         holder = spec.worldbody.add_body(name=obstacle_name(body_name), mocap=True, pos=_PARKED)
         holder.add_geom(name=obstacle_name(body_name), type=shapes[shape], size=[*size, 0][:3], pos=list(pos))
+    for arm in robot.ARMS:
+        gripper = spec.body(robot.gripper_body_name(arm))
+        for prop, shape, size, pos in held:
+            carrier = gripper.add_body(name=held_name(arm, prop), pos=_HELD_PARKED)
+            carrier.add_geom(name=held_name(arm, prop), type=shapes[shape], size=[*size, 0][:3], pos=list(pos),
+                             mass=0.0, contype=1, conaffinity=1)
     return spec.compile()
 
 
 @lru_cache(maxsize=8)
 def _shared_ik_model(base_pos: tuple[float, ...], base_quat: tuple[float, ...], table_height: float,
-                     obstacles: tuple[ObstacleSpec, ...] = ()) -> mujoco.MjModel:
-    """:func:`build_ik_model`, compiled once per robot placement: the primitives build a
-    motion layer per action, and the IK only reads its model (each ``mink.Configuration``
-    has its own ``MjData``)."""
-    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height, obstacles)
+                     obstacles: tuple[ObstacleSpec, ...] = (), held: tuple[HeldSpec, ...] = ()) -> mujoco.MjModel:
+    """:func:`build_ik_model`, compiled once per robot placement (each :class:`DualArmIK`
+    works on its own copy: :meth:`DualArmIK.place_held` writes ``body_pos``)."""
+    return build_ik_model(np.array(base_pos), np.array(base_quat), table_height, obstacles, held)
 
 
 class DualArmIK:
@@ -116,7 +145,10 @@ class DualArmIK:
         table_height: world z of the table top.
         obstacles: stand-ins for props (:data:`ObstacleSpec`) that arm links 3..7 keep
             ``obstacle_margin`` from, and the grippers a third of it (a prop being handled is left out: its
-            stand-in is parked, see :meth:`place_obstacles`).
+            stand-in is parked, see :meth:`place_obstacles`); an obstacle whose fifth entry is
+            False only held objects avoid.
+        held: stand-ins (:data:`HeldSpec`) of the containers a hand may hold; the one held
+            (:meth:`place_held`) keeps ``held_margin`` from the obstacles, the other arm and the body.
     """
 
     def __init__(
@@ -129,12 +161,24 @@ class DualArmIK:
         table_height: float = 0.0,
         obstacles: tuple[ObstacleSpec, ...] = (),
         obstacle_margin: float = 0.015,
+        held: tuple[HeldSpec, ...] = (),
+        held_margin: float = 0.01,
     ) -> None:
-        obstacles = tuple((b, shape, tuple(map(float, size)), tuple(map(float, pos))) for b, shape, size, pos in obstacles)
-        self.model = _shared_ik_model(
-            tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height), obstacles
-        )
+        obstacles = _normalized(obstacles)
+        held = tuple((p, shape, tuple(map(float, size)), tuple(map(float, pos))) for p, shape, size, pos in held)
+        self.model = copy.copy(_shared_ik_model(
+            tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height), obstacles, held
+        ))
         self.obstacles = tuple(body for body, *_ in obstacles)
+        self.held_props = tuple(prop for prop, *_ in held)
+        self._held_bodies = {(arm, prop): self.model.body(held_name(arm, prop)).id for arm in robot.ARMS
+                             for prop in self.held_props}
+        tcp = {arm: self.model.site(robot.tcp_site_name(arm)) for arm in robot.ARMS}
+        # T_gripper_tcp: the TCP site sits in the gripper's base body.
+        self._gripper_tcp = {arm: mink.SE3.from_rotation_and_translation(mink.SO3(site.quat.copy()), site.pos.copy())
+                             for arm, site in tcp.items()}
+        assert all(self.model.site_bodyid[tcp[arm].id] == self.model.body(robot.gripper_body_name(arm)).id
+                   for arm in robot.ARMS)
         self._mocap = {body: int(self.model.body_mocapid[self.model.body(obstacle_name(body)).id]) for body in self.obstacles}
         self.configuration = mink.Configuration(self.model)
         self.control_dt = control_dt
@@ -173,9 +217,16 @@ class DualArmIK:
             # being handled has its stand-in parked (place_obstacles).
             links = [f"yumi_link_{i}_{arm}" for arm in robot.ARMS for i in range(3, 8)]
             grippers = [geom for arm in robot.ARMS for geom in _arm_geoms(arm, 8)]
-            props = [obstacle_name(body) for body in self.obstacles]
-            avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
-            avoidance.append(([(grippers, props)], GRIPPER_MARGIN, GRIPPER_MARGIN + 0.04))
+            props = [obstacle_name(body) for body, *_, arms in obstacles if arms]
+            if props:
+                avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
+                avoidance.append(([(grippers, props)], GRIPPER_MARGIN, GRIPPER_MARGIN + 0.04))
+        if held:
+            # Not the table (a container is set down on it) nor the own arm (it hangs below the hand).
+            everything = [obstacle_name(body) for body in self.obstacles]
+            rows = [([held_name(arm, prop) for prop in self.held_props],
+                     [*everything, *_arm_geoms("r" if arm == "l" else "l", 2), *_BODY_GEOMS]) for arm in robot.ARMS]
+            avoidance.append((rows, held_margin, held_margin + 0.04))
         collision_limits = [
             mink.CollisionAvoidanceLimit(
                 self.model,
@@ -213,6 +264,20 @@ class DualArmIK:
             else:
                 data.mocap_pos[mocap], data.mocap_quat[mocap] = pose
         self.configuration.update()
+
+    def place_held(self, held: Mapping[str, tuple[str, mink.SE3]]) -> None:
+        """Fix each arm's held stand-in ``{arm: (prop, T_tcp_obj)}`` in its gripper at
+        ``T_gripper_tcp T_tcp_obj``; every other held stand-in is parked. Call
+        :meth:`place_obstacles` after it (it updates the kinematics)."""
+        for (arm, prop), body in self._held_bodies.items():
+            holding = held.get(arm)
+            if holding is not None and holding[0] == prop:
+                pose = self._gripper_tcp[arm] @ holding[1]
+                self.model.body_pos[body] = pose.translation()
+                self.model.body_quat[body] = pose.rotation().wxyz
+            else:
+                self.model.body_pos[body] = _HELD_PARKED
+                self.model.body_quat[body] = (1.0, 0.0, 0.0, 0.0)
 
     # --- joint vector <-> per-arm angles -------------------------------------------------
 

@@ -99,6 +99,8 @@ class ServoLoop:
         max_angular_speed: float = 1.5,
         obstacles: tuple = (),
         obstacle_margin: float = 0.015,
+        held: tuple = (),
+        held_margin: float = 0.01,
     ) -> None:
         model = env.model
         substeps = control_dt / model.opt.timestep
@@ -129,10 +131,14 @@ class ServoLoop:
             table_height=table_height,
             obstacles=obstacles,
             obstacle_margin=obstacle_margin,
+            held=held,
+            held_margin=held_margin,
         )
         # The scene bodies the IK's obstacles follow, and those to leave out (being handled).
         self._obstacle_bodies = {body: model.body(body).id for body in self.ik.obstacles}
         self.ignored_obstacles: frozenset[str] = frozenset()
+        # What each hand holds, {arm: (prop, T_tcp_obj)}: its stand-in moves with the hand in the IK.
+        self.held_objects: dict[str, tuple[str, mink.SE3]] = {}
         self._ctrl_ids = np.concatenate([self.arms[arm].actuators for arm in robot.ARMS])
         self._ik_ids = np.concatenate([self.ik.qpos_index[arm] for arm in robot.ARMS])
         self._ik_dofs = np.concatenate([self.ik.dof_index[arm] for arm in robot.ARMS])
@@ -154,6 +160,7 @@ class ServoLoop:
         self._adopt_measured_if_unset()
         self._reference = self.env.data.ctrl[self._ctrl_ids]  # the servo targets without the lead (a copy)
         self._reference_velocity[:] = 0.0
+        self.held_objects = {}
 
     # --- public API -------------------------------------------------------------------
 
@@ -285,8 +292,11 @@ class ServoLoop:
         return mink.SE3.from_rotation_and_translation(rotation, position)
 
     def _place_obstacles(self) -> None:
-        """The IK's obstacles where their props are now (those being handled parked)."""
+        """The IK's obstacles where their props are now (those being handled parked), and the
+        held objects' stand-ins in the hands that hold them."""
+        self.ik.place_held(self.held_objects)
         if not self._obstacle_bodies:
+            self.ik.configuration.update()
             return
         data = self.env.data
         self.ik.place_obstacles({
