@@ -119,8 +119,8 @@ CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
 @dataclass(frozen=True)
 class Obstacle:
     """A convex stand-in for a prop in the IK's collision rows: a geom of ``shape``
-    (``"capsule"`` or ``"cylinder"``, MuJoCo ``size``) at ``pos`` in the frame of the scene
-    body ``body``, which it follows. It encloses the part of the prop an arm could brush;
+    (``"capsule"``, ``"cylinder"`` or ``"box"``, MuJoCo ``size``) at ``pos`` (turned by ``quat``,
+    w x y z) in the frame of the scene body ``body``, which it follows. It encloses the part of the prop an arm could brush;
     the arm links keep :data:`PROP_MARGIN` from it, the grippers a third of that, unless
     the hand is handling the prop (reaching for it, holding it)."""
 
@@ -129,6 +129,7 @@ class Obstacle:
     size: tuple[float, ...]
     pos: tuple[float, float, float]
     arms: bool = True  # False: only held objects keep a margin from it (the hands work inside it)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
 
 IK_OBSTACLES: tuple[Obstacle, ...] = (
@@ -148,13 +149,20 @@ PROP_MARGIN = 0.015  # m between an arm link and an obstacle it is not handling 
 
 # Stand-ins for held containers, in the container's frame (``body``: the prop), carried by
 # the hand in the IK (:meth:`teabot.robot.motion.ik.DualArmIK.place_held`): the body of
-# the container, base to lid, with 1-2 mm to spare; not the spout (it pours over the cup's
-# rim) nor the handle (the fingers are in it).
+# the container, base to lid, and its spout tube (a box along the tube, rising 35 deg), with
+# 1-2 mm to spare; not the handle (the fingers are in it). Several per container: one body.
+_SPOUT_RISE = (0.95372, 0.0, -0.30071, 0.0)  # the spout frames' euler="0 -0.61086524 0"
 HELD_STAND_INS: tuple[Obstacle, ...] = (
-    # Kettle: 12-gon walls to r 0.0456 m at the corners, the lid r 0.046 m up to z 0.089 m.
+    # Kettle: 12-gon walls to r 0.0456 m at the corners, the lid r 0.046 m up to z 0.089 m;
+    # the spout's frame at (0.040, 0, 0.005), the tube x 0..0.07, |y| <= 0.0146, z -0.004..0.026 in it.
     Obstacle(KETTLE.name, "cylinder", (0.047, 0.045), (0.0, 0.0, 0.045)),
-    # Jug: walls to r 0.0373 m at the corners, the lid r 0.038 m up to z 0.074 m.
+    Obstacle(KETTLE.name, "box", (0.036, 0.0155, 0.016), (0.0624, 0.0, 0.0341), quat=_SPOUT_RISE),
+    # The switch at the back: foot, ledge and button, x -0.070..-0.040, |y| <= 0.015, z 0..0.085.
+    Obstacle(KETTLE.name, "box", (0.0165, 0.016, 0.0435), (-0.055, 0.0, 0.0435)),
+    # Jug: walls to r 0.0373 m at the corners, the lid r 0.038 m up to z 0.074 m; the spout's
+    # frame at (0.032, 0, 0.005), the tube x 0..0.065, |y| <= 0.0125, z -0.004..0.023 in it.
     Obstacle(MILK_JUG.name, "cylinder", (0.039, 0.0375), (0.0, 0.0, 0.0375)),
+    Obstacle(MILK_JUG.name, "box", (0.0335, 0.0135, 0.0145), (0.0532, 0.0, 0.0314), quat=_SPOUT_RISE),
 )
 # m a held container's stand-in keeps from the props' stand-ins, the other arm and the
 # robot's body (not from the table: it is set down on it).

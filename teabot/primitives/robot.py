@@ -93,7 +93,7 @@ class Robot:
             self._motion.resume()
             return self._motion
         obstacles = tuple((o.body, o.shape, o.size, o.pos, o.arms) for o in IK_OBSTACLES)
-        held = tuple((o.body, o.shape, o.size, o.pos) for o in HELD_STAND_INS)
+        held = tuple((o.body, o.shape, o.size, o.pos, o.quat) for o in HELD_STAND_INS)
         # A weak proxy: the motion layer must not keep the scene alive (the scene holds this robot).
         self._motion = ArmMotion(weakref.proxy(self.env), speed_scale=JOINT_SPEED_SCALE,
                                  max_angular_speed=MAX_ANGULAR_SPEED, obstacles=obstacles, obstacle_margin=PROP_MARGIN,

@@ -67,8 +67,9 @@ def _arm_geoms(arm: str, first_link: int) -> list[str]:
 # MuJoCo size, position in that body's frame[, whether the arms avoid it too (default) or
 # only held objects]). Each becomes a mocap body ik_obstacle_<body>.
 ObstacleSpec = tuple
-# A held object's stand-in: (the prop, geom type, MuJoCo size, position in the prop's frame).
-HeldSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
+# A held object's stand-in: (the prop, geom type, MuJoCo size, position and orientation (w x y z)
+# in the prop's frame); a prop may have several (one body carries them).
+HeldSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float], tuple[float, float, float, float]]
 _OBSTACLE_PREFIX = "ik_obstacle_"
 _PARKED = np.array([0.0, 0.0, -10.0])  # where an ignored obstacle waits, far below the table
 _HELD_PARKED = np.array([0.0, 0.0, 50.0])  # where a held stand-in waits, in its gripper's frame
@@ -113,16 +114,18 @@ def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: fl
     spec.worldbody.add_geom(
         name=_TABLE_PLANE, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], pos=[0, 0, table_height]
     )
-    shapes = {"capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER}
+    shapes = {"capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+              "box": mujoco.mjtGeom.mjGEOM_BOX}
     for body_name, shape, size, pos, *_ in obstacles:
         holder = spec.worldbody.add_body(name=obstacle_name(body_name), mocap=True, pos=_PARKED)
         holder.add_geom(name=obstacle_name(body_name), type=shapes[shape], size=[*size, 0][:3], pos=list(pos))
     for arm in robot.ARMS:
         gripper = spec.body(robot.gripper_body_name(arm))
-        for prop, shape, size, pos in held:
-            carrier = gripper.add_body(name=held_name(arm, prop), pos=_HELD_PARKED)
-            carrier.add_geom(name=held_name(arm, prop), type=shapes[shape], size=[*size, 0][:3], pos=list(pos),
-                             mass=0.0, contype=1, conaffinity=1)
+        for i, (prop, shape, size, pos, quat) in enumerate(held):
+            if spec.body(held_name(arm, prop)) is None:
+                gripper.add_body(name=held_name(arm, prop), pos=_HELD_PARKED)
+            spec.body(held_name(arm, prop)).add_geom(name=f"{held_name(arm, prop)}_{i}", type=shapes[shape],
+                                                     size=[*size, 0][:3], pos=list(pos), quat=list(quat))
     return spec.compile()
 
 
@@ -165,12 +168,13 @@ class DualArmIK:
         held_margin: float = 0.01,
     ) -> None:
         obstacles = _normalized(obstacles)
-        held = tuple((p, shape, tuple(map(float, size)), tuple(map(float, pos))) for p, shape, size, pos in held)
+        held = tuple((p, shape, tuple(map(float, size)), tuple(map(float, pos)), tuple(map(float, quat)))
+                     for p, shape, size, pos, quat in held)
         self.model = copy.copy(_shared_ik_model(
             tuple(map(float, base_pos)), tuple(map(float, base_quat)), float(table_height), obstacles, held
         ))
         self.obstacles = tuple(body for body, *_ in obstacles)
-        self.held_props = tuple(prop for prop, *_ in held)
+        self.held_props = tuple(dict.fromkeys(prop for prop, *_ in held))
         self._held_bodies = {(arm, prop): self.model.body(held_name(arm, prop)).id for arm in robot.ARMS
                              for prop in self.held_props}
         tcp = {arm: self.model.site(robot.tcp_site_name(arm)) for arm in robot.ARMS}
@@ -224,7 +228,7 @@ class DualArmIK:
         if held:
             # Not the table (a container is set down on it) nor the own arm (it hangs below the hand).
             everything = [obstacle_name(body) for body in self.obstacles]
-            rows = [([held_name(arm, prop) for prop in self.held_props],
+            rows = [([f"{held_name(arm, prop)}_{i}" for i, (prop, *_) in enumerate(held)],
                      [*everything, *_arm_geoms("r" if arm == "l" else "l", 2), *_BODY_GEOMS]) for arm in robot.ARMS]
             avoidance.append((rows, held_margin, held_margin + 0.04))
         collision_limits = [
