@@ -119,10 +119,12 @@ CUP_RIM_HEIGHT = CUP_INNER_BOTTOM + CUP_INNER_HEIGHT
 @dataclass(frozen=True)
 class Obstacle:
     """A convex stand-in for a prop in the IK's collision rows: a geom of ``shape``
-    (``"capsule"``, ``"cylinder"`` or ``"box"``, MuJoCo ``size``) at ``pos`` (turned by ``quat``,
-    w x y z) in the frame of the scene body ``body``, which it follows. It encloses the part of the prop an arm could brush;
-    the arm links keep :data:`PROP_MARGIN` from it, the grippers a third of that, unless
-    the hand is handling the prop (reaching for it, holding it)."""
+    (``"capsule"``, ``"cylinder"`` or ``"box"``, MuJoCo ``size``) at ``pos`` (turned by
+    ``quat``, w x y z) in the frame of the scene body ``body``, which it follows. It encloses
+    the part of the prop an arm could brush; the arm links keep :data:`PROP_MARGIN` from it,
+    the grippers a third of that, unless the hand is handling the prop (reaching for it,
+    holding it) or ``arms`` is False. A held container's stand-ins
+    (:data:`HELD_STAND_INS`) keep :data:`HELD_MARGIN` from every obstacle."""
 
     body: str
     shape: str

@@ -63,10 +63,11 @@ def _arm_geoms(arm: str, first_link: int) -> list[str]:
     return [*links, robot.gripper_body_name(arm), f"gripper_{arm}_finger", f"gripper_{arm}_finger_m"]
 
 
-# An obstacle of the IK: (the scene body it follows, geom type "capsule" or "cylinder",
+# An obstacle of the IK: (the scene body it follows, geom type "capsule", "cylinder" or "box",
 # MuJoCo size, position in that body's frame[, whether the arms avoid it too (default) or
 # only held objects]). Each becomes a mocap body ik_obstacle_<body>.
-ObstacleSpec = tuple
+_Shape = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
+ObstacleSpec = _Shape | tuple[str, str, tuple[float, ...], tuple[float, float, float], bool]
 # A held object's stand-in: (the prop, geom type, MuJoCo size, position and orientation (w x y z)
 # in the prop's frame); a prop may have several (one body carries them).
 HeldSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float], tuple[float, float, float, float]]
@@ -181,8 +182,9 @@ class DualArmIK:
         # T_gripper_tcp: the TCP site sits in the gripper's base body.
         self._gripper_tcp = {arm: mink.SE3.from_rotation_and_translation(mink.SO3(site.quat.copy()), site.pos.copy())
                              for arm, site in tcp.items()}
-        assert all(self.model.site_bodyid[tcp[arm].id] == self.model.body(robot.gripper_body_name(arm)).id
-                   for arm in robot.ARMS)
+        if any(self.model.site_bodyid[tcp[arm].id] != self.model.body(robot.gripper_body_name(arm)).id
+               for arm in robot.ARMS):
+            raise ValueError("the TCP sites must sit in the gripper bodies that carry the held stand-ins")
         self._mocap = {body: int(self.model.body_mocapid[self.model.body(obstacle_name(body)).id]) for body in self.obstacles}
         self.configuration = mink.Configuration(self.model)
         self.control_dt = control_dt
