@@ -89,6 +89,7 @@ nav:
       - benchmarks/2026-12-16-bench-run.md
       - benchmarks/2026-12-16-bench-envs.md
       - benchmarks/2026-12-23-bench-reliability.md
+      - benchmarks/2026-12-23-bench-reliability-held.md
       - benchmarks/2026-12-23-bench-envs.md
       - benchmarks/2026-12-23-procedure-detection.md
   - API reference:
