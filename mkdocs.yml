@@ -93,6 +93,7 @@ nav:
       - benchmarks/2026-12-23-bench-envs.md
       - benchmarks/2026-12-23-procedure-detection.md
       - benchmarks/2026-12-23-recorded-procedures.md
+      - benchmarks/2026-12-23-procedure-detection-fresh-seeds.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md
