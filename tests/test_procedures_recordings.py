@@ -38,9 +38,9 @@ def test_a_recordings_file_reads_into_one_study_per_activity(tmp_path: Path) -> 
 
 
 @pytest.mark.parametrize(("text", "problem"), [
-    ("recording_id,activity,steps\n", "the header lacks wrong"),
+    ("recording_id,activity,wrong\n", "the header lacks steps"),
     ("recording_id,activity,steps,wrong\n", "no recordings"),
-    ("recording_id,activity,steps,wrong\na,t,x y,yes\n", "wrong must be 0 or 1"),
+    ("recording_id,activity,steps,wrong\na,t,x y,yes\n", "wrong must be 0, 1 or empty"),
     ("recording_id,activity,steps,wrong\na,t,,0\n", "steps is empty"),
     ("recording_id,activity,steps,wrong\na,t,x,0\na,t,y,1\n", "duplicate recording_id 'a'"),
     ("recording_id,activity,steps,wrong\na,,x,0\n", "activity is empty"),
@@ -138,3 +138,30 @@ def test_recordings_that_forget_the_same_step_do_not_vouch_for_each_other() -> N
     trusted_forgetters = {r.id for r, t in zip(study.recordings, by_elimination) if t and r.id in forgot}
     assert trusted_forgetters == {"26_36", "26_136"}  # the pair that vouch for each other
     assert self_surprise(rules, by_elimination) < self_surprise(rules, ~wrong)  # and J alone prefers them
+
+
+def test_detect_reads_unlabelled_recordings_and_says_why_it_flags(tmp_path: Path, capsys) -> None:
+    import json
+
+    rows = ["recording_id,activity,steps"]
+    orders = ["a b c d e", "b a c d e", "a b c e d", "b a c e d", "a b c d e", "b a c d e", "a b c e d", "a b c d"]
+    rows += [f"r{i},chores,{order}" for i, order in enumerate(orders)]
+    source = write(tmp_path / "chores.csv", "\n".join(rows) + "\n")
+    assert main(["detect", str(source)]) == 0
+    out = capsys.readouterr().out
+    assert "activity chores: 8 recordings of 5 steps: 7 trusted, 1 flagged" in out
+    assert "r7" in out and "ends without e" in out
+    assert main(["detect", str(source), "--trusted", "6", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)["activities"][0]
+    flagged = [r for r in report["recordings"] if r["verdict"] == "flagged"]
+    assert report["n_trusted"] == 6 and len(flagged) == 2 and "r7" in {r["id"] for r in flagged}
+    for argv, problem in ((["--trusted", "9"], "has 8 recordings"), (["--trusted", "labels"], "not every recording"),
+                          (["--trusted", "x"], "whole number, 'auto' or 'labels'"), (["--activity", "tea"], "no activity 'tea'")):
+        assert main(["detect", str(source), *argv]) == 2
+        assert problem in capsys.readouterr().err
+
+
+def test_the_experiment_refuses_unlabelled_recordings(tmp_path: Path, capsys) -> None:
+    source = write(tmp_path / "u.csv", "recording_id,activity,steps,wrong\na,t,x y,1\nb,t,y x,\n")
+    assert main(["experiment", "recordings", str(source), "--out", str(tmp_path / "out")]) == 2
+    assert "teabot detect reads unlabelled recordings" in capsys.readouterr().err

@@ -6,14 +6,15 @@ A recordings file holds one recording per row, with a header naming at least the
 * ``activity`` — the procedure recorded (the recordings of one activity form one study);
 * ``steps`` — the steps in the order they were taken, separated by spaces (any names without
   spaces; a step may appear more than once);
-* ``wrong`` — ``1`` if the recording is a wrong way to do the activity, ``0`` if not;
+* ``wrong`` (optional: recordings nobody labelled) — ``1`` if the recording is a wrong way to do
+  the activity, ``0`` if not, empty if not known;
 * ``kinds`` (optional) — what makes it wrong, names separated by spaces (e.g. ``missing order``).
 
 Each activity becomes a :class:`RecordedStudy`: its steps numbered in sorted order of their names,
 and every recording turned into what :mod:`learners` reads, one bit per step ("done so far"),
 exactly as a generated procedure (:func:`tasks.procedures.done_so_far`). The reader is strict: a
-missing column, an empty step list, a duplicate id, a label that is not 0/1, or an empty file
-raises :class:`RecordingsError` naming the file, the line and the problem, and nothing is returned.
+missing column, an empty step list, a duplicate id, a label that is not 0/1 (or empty), or an
+empty file raises :class:`RecordingsError` naming the file, the line and the problem, and nothing is returned.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ import numpy as np
 
 from tasks.procedures.study import done_so_far
 
-REQUIRED_COLUMNS: tuple[str, ...] = ("recording_id", "activity", "steps", "wrong")
+REQUIRED_COLUMNS: tuple[str, ...] = ("recording_id", "activity", "steps")
+OPTIONAL_COLUMNS: tuple[str, ...] = ("wrong", "kinds")
 MAX_RECORDING_STEPS = 10_000
 
 
@@ -40,12 +42,13 @@ class RecordingsError(ValueError):
 
 @dataclass(frozen=True)
 class Recording:
-    """One recorded attempt: ``steps`` (names, in the order taken), ``wrong``, ``kinds`` (what makes it wrong)."""
+    """One recorded attempt: ``steps`` (names, in the order taken), ``wrong`` (``None``: not
+    labelled), ``kinds`` (what makes it wrong)."""
 
     id: str
     activity: str
     steps: tuple[str, ...]
-    wrong: bool
+    wrong: bool | None
     kinds: tuple[str, ...] = ()
 
 
@@ -62,8 +65,15 @@ class RecordedStudy:
         return len(self.step_names)
 
     @property
+    def labelled(self) -> bool:
+        """Whether every recording says whether it is wrong."""
+        return all(r.wrong is not None for r in self.recordings)
+
+    @property
     def wrong(self) -> np.ndarray:
-        """(D,) bool: which recordings are wrong."""
+        """(D,) bool: which recordings are wrong; ``ValueError`` when some are not labelled."""
+        if not self.labelled:
+            raise ValueError(f"activity {self.activity!r}: not every recording is labelled (wrong 0 or 1)")
         return np.array([r.wrong for r in self.recordings], dtype=bool)
 
     def arrays(self) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -77,7 +87,7 @@ class RecordedStudy:
 
 
 def _row(path: str, line: int, row: dict[str, str | None], seen: set[str]) -> Recording:
-    values = {column: (row.get(column) or "").strip() for column in (*REQUIRED_COLUMNS, "kinds")}
+    values = {column: (row.get(column) or "").strip() for column in (*REQUIRED_COLUMNS, *OPTIONAL_COLUMNS)}
     if None in row:  # csv puts surplus fields under the None key
         raise RecordingsError(path, line, "more fields than the header names")
     if not values["recording_id"]:
@@ -91,11 +101,11 @@ def _row(path: str, line: int, row: dict[str, str | None], seen: set[str]) -> Re
         raise RecordingsError(path, line, "steps is empty (a recording takes at least one step)")
     if len(steps) > MAX_RECORDING_STEPS:
         raise RecordingsError(path, line, f"more than {MAX_RECORDING_STEPS} steps")
-    if values["wrong"] not in ("0", "1"):
-        raise RecordingsError(path, line, f"wrong must be 0 or 1, got {values['wrong']!r}")
+    if values["wrong"] not in ("0", "1", ""):
+        raise RecordingsError(path, line, f"wrong must be 0, 1 or empty (not known), got {values['wrong']!r}")
     seen.add(values["recording_id"])
-    return Recording(values["recording_id"], values["activity"], steps, values["wrong"] == "1",
-                     tuple(values["kinds"].split()))
+    wrong = None if values["wrong"] == "" else values["wrong"] == "1"
+    return Recording(values["recording_id"], values["activity"], steps, wrong, tuple(values["kinds"].split()))
 
 
 def read_recordings(path: str | os.PathLike[str]) -> list[RecordedStudy]:
@@ -127,6 +137,7 @@ def write_recordings(path: str | os.PathLike[str], recordings: list[Recording]) 
     """``recordings`` as a recordings file (kinds included), rows in the given order."""
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow([*REQUIRED_COLUMNS, "kinds"])
+        writer.writerow([*REQUIRED_COLUMNS, *OPTIONAL_COLUMNS])
         for r in recordings:
-            writer.writerow([r.id, r.activity, " ".join(r.steps), int(r.wrong), " ".join(r.kinds)])
+            label = "" if r.wrong is None else int(r.wrong)
+            writer.writerow([r.id, r.activity, " ".join(r.steps), label, " ".join(r.kinds)])

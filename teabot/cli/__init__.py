@@ -43,6 +43,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "teabot.cli.commands.execute",
     "teabot.cli.commands.demos",
     "teabot.cli.commands.learn",
+    "teabot.cli.commands.detect",
     "teabot.cli.commands.run",
     "teabot.cli.commands.experiment",
 )

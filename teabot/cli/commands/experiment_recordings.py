@@ -37,6 +37,10 @@ def run(args: argparse.Namespace) -> int:
         if not args.file.is_file():
             raise ValueError(f"{args.file}: {'not a file' if args.file.exists() else 'no such file'}")
         studies = read_recordings(args.file)
+        unlabelled = [s.activity for s in studies if not s.labelled]
+        if unlabelled:
+            raise ValueError(f"{args.file}: the recordings of {', '.join(unlabelled[:5])} are not all labelled "
+                             "(wrong 0 or 1); teabot detect reads unlabelled recordings")
     rows = run_recorded_detection(studies, methods)
     if not rows:
         with bad_input():
