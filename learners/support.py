@@ -165,14 +165,6 @@ def shared_mistake_rest(table: RuleTable, rules: OrderRules, detection: Detectio
     return int(lone_breakers(rules, detection.weights >= 1.0).sum())
 
 
-def is_shared_mistake(table: RuleTable, rules: OrderRules, detection: Detection) -> bool:
-    """Whether the invariants' exclusions are explained exactly and shortly, leaving at most
-    max(2, ⌊(D − M)/8⌋) lone breakers (see the module docstring)."""
-    rest = shared_mistake_rest(table, rules, detection)
-    allowed = max(MAX_LONE_BREAKERS, int((detection.weights < 1.0).sum()) // EXCLUSIONS_PER_LONE_BREAKER)
-    return rest is not None and rest <= allowed
-
-
 def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ...]:
     """Per demonstration not in ``trusted``, the table's rules it breaks that every trusted one keeps."""
     kept = ~(table.broken & trusted[:, None]).any(axis=0)
@@ -234,8 +226,8 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     alike = detect(table, n_trusted)
     trusted_alike = alike.weights >= 1.0
     trusted, reading = trusted_alike, "alike"
-    if is_shared_mistake(table, rules, alike):
-        rest = lone_breakers(rules, trusted_alike).sum()
+    rest = shared_mistake_rest(table, rules, alike)
+    if rest is not None and rest <= max(MAX_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_LONE_BREAKER):
         if rest > max(CLEAN_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_CLEAN_LONE_BREAKER):
             cleaner = {name: t for name, t in ((name, search(rules, n_keep)) for name, search in SEARCHES.items())
                        if explains_every_exclusion(rules, t) and lone_breakers(rules, t).sum() < rest}
