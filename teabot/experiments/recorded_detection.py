@@ -9,6 +9,7 @@ F1 over all recordings; the mean over activities of AUROC, average precision, F1
 detection; and the recall of each kind of mistake a wrong recording is labelled with.
 
 :func:`run_recorded_detection` is the library function; ``teabot experiment recordings`` its command.
+:func:`detect_activity` is the default detector alone on one activity, labels unread (``teabot detect``).
 """
 
 from __future__ import annotations
