@@ -69,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     for activity in report:
         verdicts = [r["verdict"] for r in activity["recordings"]]
         counts = ", ".join(f"{verdicts.count(v)} {v}" for v in ("trusted", "unsure", "flagged") if v in verdicts)
-        print(f"activity {activity['activity']}: {activity['n_recordings']} recordings of {activity['n_steps']} steps: "
+        plural = "s" if activity["n_recordings"] != 1 else ""
+        print(f"activity {activity['activity']}: {activity['n_recordings']} recording{plural} of {activity['n_steps']} steps: "
               f"{counts} (reading: {activity['reading']})")
         width = max(len(r["id"]) for r in activity["recordings"])
         for r in activity["recordings"]:
