@@ -155,6 +155,10 @@ def test_detect_reads_unlabelled_recordings_and_says_why_it_flags(tmp_path: Path
     report = json.loads(capsys.readouterr().out)["activities"][0]
     flagged = [r for r in report["recordings"] if r["verdict"] == "flagged"]
     assert report["n_trusted"] == 6 and len(flagged) == 2 and "r7" in {r["id"] for r in flagged}
+    assert main(["detect", str(source), "--trusted", "7", "--graph", str(tmp_path / "chores.dot")]) == 0
+    dot = (tmp_path / "chores.dot").read_text()
+    assert "2 [label=c," in dot and "2 -> 3 [" in dot and "2 -> 4 [" in dot  # c before d and e, by their names
+    capsys.readouterr()
     for argv, problem in ((["--trusted", "9"], "has 8 recordings"), (["--trusted", "labels"], "not every recording"),
                           (["--trusted", "x"], "whole number, 'auto' or 'labels'"), (["--activity", "tea"], "no activity 'tea'")):
         assert main(["detect", str(source), *argv]) == 2

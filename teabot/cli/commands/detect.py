@@ -28,6 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--activity", action="append", default=None, metavar="NAME",
                         help="only this activity (repeatable; default: every one)")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    parser.add_argument("--graph", type=Path, default=None, metavar="FILE",
+                        help="also write the task graph the trusted recordings of the (one) activity agree on, the "
+                             "edges each flagged one broke in red: .dot (Graphviz), .svg or .png")
     parser.set_defaults(func=run)
 
 
@@ -46,10 +49,22 @@ def _trusted_for(study, trusted: str) -> int | str:  # noqa: ANN001 (a RecordedS
     return m
 
 
+def _write_graph(study, activity: dict, path: Path) -> None:  # noqa: ANN001 (a RecordedStudy)
+    """The task graph the trusted recordings agree on, the edges the flagged broke, to ``path``."""
+    from teabot.task_graph import trusted_task_graph, write_task_graph
+
+    weights = [r["weight"] for r in activity["recordings"]]
+    graph, broken = trusted_task_graph(study.arrays(), weights, study.n_steps, 0.5, [r.id for r in study.recordings])
+    write_task_graph(graph, study.step_names, path, broken)
+
+
 def run(args: argparse.Namespace) -> int:
     from tasks.procedures.recordings import read_recordings
+    from teabot.cli.commands.learn import check_graph_file
     from teabot.experiments.recorded_detection import detect_activity
 
+    if args.graph is not None:
+        check_graph_file(args.graph)
     with bad_input():
         if not args.file.is_file():
             raise ValueError(f"{args.file}: {'not a file' if args.file.exists() else 'no such file'}")
@@ -60,9 +75,13 @@ def run(args: argparse.Namespace) -> int:
                 raise ValueError(f"no activity {', '.join(map(repr, unknown))} in {args.file}")
             studies = [s for s in studies if s.activity in args.activity]
         trusted = [_trusted_for(study, args.trusted) for study in studies]
+        if args.graph is not None and len(studies) != 1:
+            raise ValueError(f"--graph draws one activity; the file has {len(studies)}: pick one with --activity")
     if any(m == 0 for m in trusted):
         raise UsageError("--trusted labels: an activity has every recording labelled wrong; nobody to trust")
     report = [detect_activity(study, m) for study, m in zip(studies, trusted)]
+    if args.graph is not None:
+        _write_graph(studies[0], report[0], args.graph)
     if args.json:
         print(json.dumps({"file": str(args.file), "trusted": args.trusted, "activities": report}, indent=2))
         return EXIT_OK
@@ -82,4 +101,6 @@ def run(args: argparse.Namespace) -> int:
             if r["reasons"]:
                 line += f"  ({'; '.join(r['reasons'])})"
             print(line)
+    if args.graph is not None:
+        print(f"wrote {args.graph}")
     return EXIT_OK
