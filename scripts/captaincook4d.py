@@ -8,7 +8,7 @@ per recording: the steps taken in the order they started (a step without a start
 taken), ``wrong`` = 1 when a step is annotated "Missing Step" or "Order Error" (the mistakes the
 order of the steps can show; preparation, measurement, timing, technique and temperature errors
 cannot be seen in it), and ``kinds`` (``missing``, ``order``). ``docs/data/captaincook4d.csv`` is
-this script's output::
+this script's output (with its attribution in ``docs/data/NOTICE.txt``)::
 
     python scripts/captaincook4d.py annotations/annotation_csv/error_annotations.csv docs/data/captaincook4d.csv
 """
