@@ -44,6 +44,7 @@ def test_a_recordings_file_reads_into_one_study_per_activity(tmp_path: Path) -> 
     ("recording_id,activity,steps,wrong\na,t,,0\n", "steps is empty"),
     ("recording_id,activity,steps,wrong\na,t,x,0\na,t,y,1\n", "duplicate recording_id 'a'"),
     ("recording_id,activity,steps,wrong\na,,x,0\n", "activity is empty"),
+    ("recording_id,activity,steps,wrong\na b,t,x,0\n", "recording_id 'a b' has spaces"),
     ("recording_id,activity,steps,wrong\na,t,x,0,surplus\n", "more fields than the header"),
 ])
 def test_a_bad_recordings_file_names_its_line_and_problem(tmp_path: Path, text: str, problem: str) -> None:

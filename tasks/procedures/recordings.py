@@ -2,7 +2,7 @@
 
 A recordings file holds one recording per row, with a header naming at least these columns:
 
-* ``recording_id`` — unique in the file;
+* ``recording_id`` — unique in the file, without spaces;
 * ``activity`` — the procedure recorded (the recordings of one activity form one study);
 * ``steps`` — the steps in the order they were taken, separated by spaces (any names without
   spaces; a step may appear more than once);
@@ -12,8 +12,8 @@ A recordings file holds one recording per row, with a header naming at least the
 
 Each activity becomes a :class:`RecordedStudy`: its steps numbered in sorted order of their names,
 and every recording turned into what :mod:`learners` reads, one bit per step ("done so far"),
-exactly as a generated procedure (:func:`tasks.procedures.done_so_far`). The reader is strict: a
-missing column, an empty step list, a duplicate id, a label that is not 0/1 (or empty), or an
+exactly as a generated procedure (:func:`tasks.procedures.done_so_far`). The reader is strict: a missing or
+unreadable file, a missing column, an empty step list, a duplicate id, a label that is not 0/1 (or empty), or an
 empty file raises :class:`RecordingsError` naming the file, the line and the problem, and nothing is returned.
 """
 
@@ -92,6 +92,8 @@ def _row(path: str, line: int, row: dict[str, str | None], seen: set[str]) -> Re
         raise RecordingsError(path, line, "more fields than the header names")
     if not values["recording_id"]:
         raise RecordingsError(path, line, "recording_id is empty")
+    if len(values["recording_id"].split()) > 1:
+        raise RecordingsError(path, line, f"recording_id {values['recording_id']!r} has spaces")
     if values["recording_id"] in seen:
         raise RecordingsError(path, line, f"duplicate recording_id {values['recording_id']!r}")
     if not values["activity"]:
@@ -120,6 +122,10 @@ def read_recordings(path: str | os.PathLike[str]) -> list[RecordedStudy]:
                 raise RecordingsError(name, 1, f"the header lacks {', '.join(missing)} (needs {', '.join(REQUIRED_COLUMNS)})")
             seen: set[str] = set()
             recordings = [_row(name, reader.line_num, row, seen) for row in reader]
+    except FileNotFoundError:
+        raise RecordingsError(name, 0, "no such file") from None
+    except IsADirectoryError:
+        raise RecordingsError(name, 0, "not a file (a folder)") from None
     except UnicodeDecodeError as error:
         raise RecordingsError(name, 0, f"not UTF-8 text ({error.reason})") from None
     except csv.Error as error:

@@ -116,21 +116,13 @@ def pooled_table(summary: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def describe_rule(rule: tuple[str, int, int], step_names: Sequence[str]) -> str:
-    """A broken rule of :mod:`learners.invariants` in the recordings' step names: ``ends without X``,
-    ``Y before X`` (Y was done while X was not yet)."""
-    kind, action, step = rule
-    if kind == "end":
-        return f"ends without {step_names[step]}"
-    return f"{step_names[action]} before {step_names[step]}"
-
-
 def detect_activity(study: RecordedStudy, n_trusted: int | str) -> dict[str, Any]:
     """The default detector on one activity's recordings, the labels never looked at: M =
     ``n_trusted`` or ``"auto"``. Per recording its verdict (``trusted``, ``flagged`` or ``unsure``),
     score (larger: more suspect), the step that makes it wrong (by name; ``None``: it only ends
     wrong) and the rules it breaks that every trusted one keeps."""
     from learners import wrong_steps
+    from teabot.run.learning import describe_rule
 
     demos = study.arrays()
     learner = new_learner("default", study.n_steps, n_trusted, 0).fit(demos)
@@ -145,6 +137,7 @@ def detect_activity(study: RecordedStudy, n_trusted: int | str) -> dict[str, Any
             "id": recording.id, "verdict": verdict, "weight": float(weights[d]), "score": float(learner.scores_[d]),
             "wrong_step": None if at is None else {"index": int(at), "step": recording.steps[at] if at < len(
                 recording.steps) else None},
-            "reasons": [describe_rule(learner.rules_[r], study.step_names) for r in learner.reasons_[d]]})
+            "reasons": [describe_rule(learner.rules_[r], study.step_names, study.step_names)
+                        for r in learner.reasons_[d]]})
     return {"activity": study.activity, "n_recordings": len(demos), "n_steps": study.n_steps,
             "n_trusted": float(weights.sum()), "reading": learner.reading_, "recordings": recordings}

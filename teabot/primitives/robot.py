@@ -92,7 +92,7 @@ class Robot:
         if self._motion is not None:
             self._motion.resume()
             return self._motion
-        obstacles = tuple((o.body, o.shape, o.size, o.pos, o.arms) for o in IK_OBSTACLES)
+        obstacles = tuple((o.body, o.shape, o.size, o.pos, o.arms, o.quat) for o in IK_OBSTACLES)
         held = tuple((o.body, o.shape, o.size, o.pos, o.quat) for o in HELD_STAND_INS)
         # A weak proxy: the motion layer must not keep the scene alive (the scene holds this robot).
         self._motion = ArmMotion(weakref.proxy(self.env), speed_scale=JOINT_SPEED_SCALE,

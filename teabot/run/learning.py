@@ -150,13 +150,16 @@ def load_plugin(spec: str) -> Callable[..., Any]:
     return checked
 
 
-def describe_rule(rule: tuple[str, int, int]) -> str:
+def describe_rule(rule: tuple[str, int, int], actions: Sequence[str] = ACTIONS,
+                  coordinates: Sequence[str] = BITS) -> str:
     """A broken rule of :mod:`learners.invariants` in the task's words: ``ends without cup_milk``,
-    ``add_water before water_hot`` (the action's effect came about while the bit was 0)."""
-    kind, action, bit = rule
+    ``add_water before water_hot`` (the action's effect came about while the coordinate was 0).
+    ``actions`` and ``coordinates`` name them (the tea task's by default; a recorded procedure's
+    steps name both)."""
+    kind, action, coordinate = rule
     if kind == "end":
-        return f"ends without {BITS[bit]}"
-    return f"{ACTIONS[action]} before {BITS[bit]}"
+        return f"ends without {coordinates[coordinate]}"
+    return f"{actions[action]} before {coordinates[coordinate]}"
 
 
 def flag_reasons(learner: Any) -> list[list[str]]:

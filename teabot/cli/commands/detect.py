@@ -13,8 +13,12 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from teabot.cli import EXIT_OK, UsageError, bad_input
+
+if TYPE_CHECKING:
+    from tasks.procedures.recordings import RecordedStudy
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _trusted_for(study, trusted: str) -> int | str:  # noqa: ANN001 (a RecordedStudy)
+def _trusted_for(study: RecordedStudy, trusted: str) -> int | str:
     if trusted == "auto":
         return "auto"
     if trusted == "labels":
@@ -49,7 +53,7 @@ def _trusted_for(study, trusted: str) -> int | str:  # noqa: ANN001 (a RecordedS
     return m
 
 
-def _write_graph(study, activity: dict, path: Path) -> None:  # noqa: ANN001 (a RecordedStudy)
+def _write_graph(study: RecordedStudy, activity: dict[str, Any], path: Path) -> None:
     """The task graph the trusted recordings agree on, the edges the flagged broke, to ``path``."""
     from teabot.task_graph import trusted_task_graph, write_task_graph
 
@@ -66,8 +70,6 @@ def run(args: argparse.Namespace) -> int:
     if args.graph is not None:
         check_graph_file(args.graph)
     with bad_input():
-        if not args.file.is_file():
-            raise ValueError(f"{args.file}: {'not a file' if args.file.exists() else 'no such file'}")
         studies = read_recordings(args.file)
         if args.activity:
             unknown = sorted(set(args.activity) - {s.activity for s in studies})

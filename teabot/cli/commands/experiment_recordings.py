@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from teabot.cli import EXIT_OK, bad_input, comma_list, output_path
+from teabot.cli import EXIT_OK, UsageError, bad_input, comma_list, output_path
 
 SUMMARY_FILE, RESULTS_FILE = "summary.csv", "results.csv"
 
@@ -34,8 +34,6 @@ def run(args: argparse.Namespace) -> int:
     with bad_input():
         methods = check_methods(comma_list(args.methods, str, "--methods"))
         check_writable_folder(args.out, files=(RESULTS_FILE, SUMMARY_FILE))
-        if not args.file.is_file():
-            raise ValueError(f"{args.file}: {'not a file' if args.file.exists() else 'no such file'}")
         studies = read_recordings(args.file)
         unlabelled = [s.activity for s in studies if not s.labelled]
         if unlabelled:
@@ -43,8 +41,7 @@ def run(args: argparse.Namespace) -> int:
                              "(wrong 0 or 1); teabot detect reads unlabelled recordings")
     rows = run_recorded_detection(studies, methods)
     if not rows:
-        with bad_input():
-            raise ValueError(f"{args.file}: no activity has both right and wrong recordings: nothing to detect")
+        raise UsageError(f"{args.file}: no activity has both right and wrong recordings: nothing to detect")
     summary = pooled(studies, rows)
     columns = list(dict.fromkeys(key for row in summary for key in row))
     written = write_results(args.out, rows, {RESULTS_FILE: csv_writer(COLUMNS),

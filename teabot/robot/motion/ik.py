@@ -65,9 +65,11 @@ def _arm_geoms(arm: str, first_link: int) -> list[str]:
 
 # An obstacle of the IK: (the scene body it follows, geom type "capsule", "cylinder" or "box",
 # MuJoCo size, position in that body's frame[, whether the arms avoid it too (default) or
-# only held objects]). Each becomes a mocap body ik_obstacle_<body>.
+# only held objects[, its orientation in that frame, w x y z (default: none)]]). Each becomes
+# a mocap body ik_obstacle_<body>.
 _Shape = tuple[str, str, tuple[float, ...], tuple[float, float, float]]
-ObstacleSpec = _Shape | tuple[str, str, tuple[float, ...], tuple[float, float, float], bool]
+ObstacleSpec = (_Shape | tuple[str, str, tuple[float, ...], tuple[float, float, float], bool]
+                | tuple[str, str, tuple[float, ...], tuple[float, float, float], bool, tuple[float, float, float, float]])
 # A held object's stand-in: (the prop, geom type, MuJoCo size, position and orientation (w x y z)
 # in the prop's frame); a prop may have several (one body carries them).
 HeldSpec = tuple[str, str, tuple[float, ...], tuple[float, float, float], tuple[float, float, float, float]]
@@ -85,9 +87,9 @@ def held_name(arm: str, prop: str) -> str:
 
 
 def _normalized(obstacles: tuple[ObstacleSpec, ...]) -> tuple[tuple, ...]:
-    """Obstacle specs as hashable 5-tuples of floats (a 4-tuple: the arms avoid it)."""
-    return tuple((o[0], o[1], tuple(map(float, o[2])), tuple(map(float, o[3])), bool(o[4]) if len(o) > 4 else True)
-                 for o in obstacles)
+    """Obstacle specs as hashable 6-tuples of floats (left out: the arms avoid it, not turned)."""
+    return tuple((o[0], o[1], tuple(map(float, o[2])), tuple(map(float, o[3])), bool(o[4]) if len(o) > 4 else True,
+                  tuple(map(float, o[5])) if len(o) > 5 else (1.0, 0.0, 0.0, 0.0)) for o in obstacles)
 
 
 def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: float = 0.0,
@@ -117,9 +119,10 @@ def build_ik_model(base_pos: np.ndarray, base_quat: np.ndarray, table_height: fl
     )
     shapes = {"capsule": mujoco.mjtGeom.mjGEOM_CAPSULE, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
               "box": mujoco.mjtGeom.mjGEOM_BOX}
-    for body_name, shape, size, pos, *_ in obstacles:
+    for body_name, shape, size, pos, _arms, quat in _normalized(obstacles):
         holder = spec.worldbody.add_body(name=obstacle_name(body_name), mocap=True, pos=_PARKED)
-        holder.add_geom(name=obstacle_name(body_name), type=shapes[shape], size=[*size, 0][:3], pos=list(pos))
+        holder.add_geom(name=obstacle_name(body_name), type=shapes[shape], size=[*size, 0][:3], pos=list(pos),
+                        quat=list(quat))
     for arm in robot.ARMS:
         gripper = spec.body(robot.gripper_body_name(arm))
         for i, (prop, shape, size, pos, quat) in enumerate(held):
@@ -223,7 +226,7 @@ class DualArmIK:
             # being handled has its stand-in parked (place_obstacles).
             links = [f"yumi_link_{i}_{arm}" for arm in robot.ARMS for i in range(3, 8)]
             grippers = [geom for arm in robot.ARMS for geom in _arm_geoms(arm, 8)]
-            props = [obstacle_name(body) for body, *_, arms in obstacles if arms]
+            props = [obstacle_name(body) for body, _shape, _size, _pos, arms, _quat in obstacles if arms]
             if props:
                 avoidance.append(([(links, props)], obstacle_margin, obstacle_margin + 0.04))
                 avoidance.append(([(grippers, props)], GRIPPER_MARGIN, GRIPPER_MARGIN + 0.04))
