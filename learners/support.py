@@ -15,11 +15,18 @@ Two readings of the same demonstrations, both with M (the number to trust) given
   many habits, each a little; but the goal rules summed, since a demonstration that stops early
   leaves several steps undone that other wrong ones may leave undone too. Two searches for the
   M to trust: backward elimination (drop the most surprising, re-estimate on the rest, until M
-  remain) and re-fitting (trust the M least surprising, re-estimate, a few rounds).
+  remain) and re-fitting (trust the M least surprising, re-estimate, a few rounds). Each runs
+  twice: by S_d, and by the *departure*
+
+      S'_d(T) = S_d(T) + 0.1 Σ_r s_dr,
+
+  which also counts how far d strays from the others' orders in every rule, a little each: a
+  step taken far from where the others take it breaks the order with each step it passes, none
+  of them a rule that all the others keep. Only the candidates change; J below still chooses.
 
 Which one. *Alike* when its explanation is exact and short — every excluded demonstration
 breaks one of its rules, nobody else breaks any, they number at most
-min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most max(1, ⌊(D − M)/4⌋) trusted
+min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most max(1, ⌊(D − M)/6⌋) trusted
 demonstrations that break a rule all the other trusted keep (*lone breakers*). A few rules singling
 out exactly the D − M, and a clean rest, is what a shared mistake looks like; a habit with D − M
 breakers leaves the real mistakes in. Up to max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still
@@ -54,8 +61,9 @@ from learners.demos import StackedDemos
 from learners.invariants import Detection, RuleTable, detect, missed_goal
 from learners.order_rules import OrderRules
 
-# Ties in S_d are broken by the summed surprise, scaled by this.
+# Ties in S_d are broken by the summed surprise, scaled by this; the departure S'_d weighs it so.
 TIE_BREAK = 1e-2
+DEPARTURE_WEIGHT = 0.1
 # A shared mistake's explanation: at most this many rules, each explaining this many exclusions,
 # leaving at most this many lone breakers among the trusted, or one per this many exclusions.
 MAX_SHARED_RULES = 4
@@ -64,7 +72,7 @@ MAX_LONE_BREAKERS = 2
 EXCLUSIONS_PER_LONE_BREAKER = 8
 # ... and alike holds outright up to this many lone breakers, or one per this many exclusions.
 CLEAN_LONE_BREAKERS = 1
-EXCLUSIONS_PER_CLEAN_LONE_BREAKER = 4
+EXCLUSIONS_PER_CLEAN_LONE_BREAKER = 6
 # A rule speaks of a lone breaker only where it applies to at least this many others.
 MIN_OTHERS = 3
 # Without M: flag a demonstration that misses a coordinate that all but this share of the others
@@ -77,7 +85,8 @@ UNSURE_WEIGHT = 0.5
 class SupportDetection:
     """``detection`` (weights Σ = M and reasons, indices into ``table``'s rules), ``scores`` (D,)
     S_d under the trusted set (larger: more suspect), ``unsure`` (indices of the demonstrations
-    kept but listed apart), ``reading`` (``"alike"``, ``"eliminate"``, ``"refit"`` or ``"auto"``),
+    kept but listed apart), ``reading`` (``"alike"``, ``"auto"``, ``"goals first"`` or a
+    name of :data:`SEARCHES`),
     ``table`` (the :class:`RuleTable` read)."""
 
     detection: Detection
@@ -92,12 +101,21 @@ def goal_rules(rules: OrderRules) -> np.ndarray:
     return np.array([rule[0] == "end" for rule in rules.rules], dtype=bool)
 
 
-def support_scores(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:
-    """(D,): S_d(T) above, every demonstration scored against the trusted others."""
+def support_scores(rules: OrderRules, trusted: np.ndarray, sum_weight: float = TIE_BREAK) -> np.ndarray:
+    """(D,): S_d(T) above, every demonstration scored against the trusted others; with
+    ``sum_weight`` = :data:`DEPARTURE_WEIGHT` the departure S'_d(T)."""
     surprise = rules.surprise(trusted.astype(float))
     worst = surprise.max(axis=1, initial=0.0)
     goal_sum = (surprise * goal_rules(rules)).sum(axis=1)
-    return np.maximum(worst, goal_sum) + TIE_BREAK * surprise.sum(axis=1)
+    return np.maximum(worst, goal_sum) + sum_weight * surprise.sum(axis=1)
+
+
+def departure_scores(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:
+    """(D,): the departure S'_d(T) above."""
+    return support_scores(rules, trusted, DEPARTURE_WEIGHT)
+
+
+Scorer = Callable[[OrderRules, np.ndarray], np.ndarray]
 
 
 def self_surprise(rules: OrderRules, trusted: np.ndarray) -> float:
@@ -105,23 +123,25 @@ def self_surprise(rules: OrderRules, trusted: np.ndarray) -> float:
     return float(support_scores(rules, trusted)[trusted].sum())
 
 
-def eliminate(rules: OrderRules, n_keep: int, trusted: np.ndarray | None = None) -> np.ndarray:
+def eliminate(rules: OrderRules, n_keep: int, trusted: np.ndarray | None = None,
+              score: Scorer = support_scores) -> np.ndarray:
     """(D,) bool: ``n_keep`` trusted after backward elimination from ``trusted`` (default everyone):
-    the most surprising out, one at a time, re-estimating in between; ties: the lower index goes."""
+    the most surprising by ``score`` out, one at a time, re-estimating in between; ties: the
+    lower index goes."""
     trusted = np.ones(len(rules.applies), dtype=bool) if trusted is None else trusted.copy()
     while trusted.sum() > n_keep:
-        scores = support_scores(rules, trusted)
+        scores = score(rules, trusted)
         candidates = np.flatnonzero(trusted)
         trusted[candidates[np.argmax(scores[candidates])]] = False
     return trusted
 
 
-def refit(rules: OrderRules, n_keep: int, rounds: int = 4) -> np.ndarray:
-    """(D,) bool: from everyone, the ``n_keep`` least surprising under the trusted, re-estimated
-    ``rounds`` times or until the set stays (ties: the lower index stays)."""
+def refit(rules: OrderRules, n_keep: int, rounds: int = 4, score: Scorer = support_scores) -> np.ndarray:
+    """(D,) bool: from everyone, the ``n_keep`` least surprising by ``score`` under the trusted,
+    re-estimated ``rounds`` times or until the set stays (ties: the lower index stays)."""
     trusted = np.ones(len(rules.applies), dtype=bool)
     for _ in range(rounds):
-        scores = support_scores(rules, trusted)
+        scores = score(rules, trusted)
         new = np.zeros(len(trusted), dtype=bool)
         new[np.lexsort((np.arange(len(scores)), scores))[:n_keep]] = True
         if np.array_equal(new, trusted):
@@ -131,7 +151,12 @@ def refit(rules: OrderRules, n_keep: int, rounds: int = 4) -> np.ndarray:
 
 
 # The searches of the "each its own" reading, by name: (rules, n_keep) -> (D,) bool trusted.
-SEARCHES: dict[str, Callable[[OrderRules, int], np.ndarray]] = {"eliminate": eliminate, "refit": refit}
+SEARCHES: dict[str, Callable[[OrderRules, int], np.ndarray]] = {
+    "eliminate": eliminate,
+    "refit": refit,
+    "eliminate by departure": lambda rules, n_keep: eliminate(rules, n_keep, score=departure_scores),
+    "refit by departure": lambda rules, n_keep: refit(rules, n_keep, score=departure_scores),
+}
 
 
 def lone_breakers(rules: OrderRules, trusted: np.ndarray) -> np.ndarray:

@@ -141,6 +141,30 @@ def test_recordings_that_forget_the_same_step_do_not_vouch_for_each_other() -> N
     assert self_surprise(rules, by_elimination) < self_surprise(rules, ~wrong)  # and J alone prefers them
 
 
+def test_two_recordings_that_stray_alike_are_found_by_their_departure() -> None:
+    """CaptainCook4D's recipe 3: 3_46 and 3_49 take the steps in one wrong order (the same person twice,
+    it seems), so under leave-one-out each vouches for the other on every rule, and the searches by the
+    worst rule keep one or both. Re-fitting by the departure (every rule counted, a little each) finds
+    exactly the seven wrong, and J, which still chooses, prefers that set."""
+    import learners
+    from learners.demos import stack_demos
+    from learners.order_rules import OrderRules
+    from learners.support import SEARCHES, self_surprise
+
+    study = next(s for s in read_recordings(CAPTAINCOOK4D) if s.activity == "3")
+    wrong, n_trusted = study.wrong, int((~study.wrong).sum())
+    rules = OrderRules.from_stacked(stack_demos(study.arrays(), study.n_steps), study.n_steps)
+    found = {name: search(rules, n_trusted) for name, search in SEARCHES.items()}
+    for name in ("eliminate", "refit"):
+        assert {r.id for r, t in zip(study.recordings, found[name]) if t and r.id in {"3_46", "3_49"}}
+    assert (~found["refit by departure"] == wrong).all()
+    assert self_surprise(rules, found["refit by departure"]) < min(self_surprise(rules, found[n]) for n in ("eliminate", "refit"))
+    learner = learners.RMaxEnt(learners.PrecedenceFeatures(study.n_steps), n_trusted=n_trusted,
+                               detector="support", skip_idle_steps=True, model_termination=True)
+    learner.fit(study.arrays())
+    assert ((learner.weights_ < 0.5) == wrong).all()
+
+
 def test_detect_reads_unlabelled_recordings_and_says_why_it_flags(tmp_path: Path, capsys) -> None:
     import json
 
