@@ -24,7 +24,10 @@ Two readings of the same demonstrations, both with M (the number to trust) given
   step taken far from where the others take it breaks the order with each step it passes, none
   of them a rule that all the others keep. Only the candidates change; J below still chooses.
 
-Which one. *Alike* when its explanation is exact and short — every excluded demonstration
+Which one. With M known, what ``auto`` (below) would flag is not trusted, when it flags at most
+D − M: several recordings that each forget a step nobody else forgets vouch for each other
+under leave-one-out, and J alone then keeps them; a shared mistake's explanation that trusts one
+of them explains something else. Then *alike* when its explanation is exact and short — every excluded demonstration
 breaks one of its rules, nobody else breaks any, they number at most
 min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most max(1, ⌊(D − M)/6⌋) trusted
 demonstrations that break a rule all the other trusted keep (*lone breakers*). A few rules singling
@@ -32,12 +35,9 @@ out exactly the D − M, and a clean rest, is what a shared mistake looks like; 
 breakers leaves the real mistakes in. Up to max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still
 holds unless an each-its-own reading explains every exclusion (each excluded demonstration breaks
 a rule all its trusted keep) and leaves fewer lone breakers. Otherwise the trusted set least
-surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), among *alike*, the two searches and, when the
-``auto`` reading below flags at most D − M demonstrations, *goals first* (those flagged excluded,
-then backward elimination), preferring the sets that trust none of ``auto``'s flags: with M
-known, what would be flagged without it is not trusted, however many miss the same coordinate
-(several recordings that each forget a step nobody else forgets vouch for each other under
-leave-one-out, and J alone then keeps them).
+surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), among *alike*, the four searches and, when
+``auto`` flags any, *goals first* (those flagged excluded, then backward elimination),
+preferring the sets that trust the fewest of ``auto``'s flags.
 
 **Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
 when it ends without a coordinate that at least 1 − ``AUTO_RARE`` of the trusted others end
@@ -225,14 +225,11 @@ def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
                             table)
 
 
-def _each_its_own(table: RuleTable, rules: OrderRules, trusted_alike: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
+def _each_its_own(rules: OrderRules, trusted_alike: np.ndarray, flagged: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
     """The reading chosen when no shared mistake holds, and its trusted (see the module docstring):
-    the least J(T) among those that trust the fewest of ``auto``'s flags (ties: the earlier)."""
+    the least J(T) among those that trust the fewest of ``flagged`` (ties: the earlier)."""
     readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
-    flagged, _ = _auto_flags(table, rules)
-    if not 0 < flagged.sum() <= len(flagged) - n_keep:
-        flagged[:] = False  # too many to leave out: auto's flags say nothing here
-    else:
+    if flagged.any():
         readings["goals first"] = eliminate(rules, n_keep, ~flagged)
     reading = min(readings, key=lambda name: (int((readings[name] & flagged).sum()), self_surprise(rules, readings[name])))
     return reading, readings[reading]
@@ -251,7 +248,10 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     alike = detect(table, n_trusted)
     trusted_alike = alike.weights >= 1.0
     trusted, reading = trusted_alike, "alike"
-    rest = shared_mistake_rest(table, rules, alike)
+    flagged, _ = _auto_flags(table, rules)
+    if not 0 < flagged.sum() <= to_exclude:
+        flagged[:] = False  # too many to leave out: auto's flags say nothing here
+    rest = None if (flagged & trusted_alike).any() else shared_mistake_rest(table, rules, alike)
     if rest is not None and rest <= max(MAX_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_LONE_BREAKER):
         if rest > max(CLEAN_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_CLEAN_LONE_BREAKER):
             cleaner = {name: t for name, t in ((name, search(rules, n_keep)) for name, search in SEARCHES.items())
@@ -260,7 +260,7 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
                 reading = min(cleaner, key=lambda name: self_surprise(rules, cleaner[name]))  # ties: the earlier
                 trusted = cleaner[reading]
     else:
-        reading, trusted = _each_its_own(table, rules, trusted_alike, n_keep)
+        reading, trusted = _each_its_own(rules, trusted_alike, flagged, n_keep)
     scores = support_scores(rules, trusted)
     if reading == "alike":
         return SupportDetection(alike, scores, (), reading, table)

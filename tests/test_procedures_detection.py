@@ -100,3 +100,24 @@ def test_the_default_is_ahead_of_the_invariants_and_the_longest_on_generated_pro
     for baseline in ("invariants", "longest"):
         assert mean["default"]["f1"] > mean[baseline]["f1"] + 0.05, (baseline, mean)
         assert mean["default"]["auroc"] > mean[baseline]["auroc"] + 0.05, (baseline, mean)
+
+
+@pytest.mark.parametrize("seed", [5000, 5003])
+def test_a_shared_explanation_that_trusts_a_recording_auto_flags_gives_way(seed: int) -> None:
+    """24 of 40 demonstrations stop early, each at its own step: the majority's goal then lacks the
+    late steps, and the invariants find a short, exact explanation that excludes 24 but trusts four
+    or five that stop early (``auto`` flags exactly the 24). With M known that explanation may not
+    hold: the trusted set is then exactly the 16 correct ones."""
+    from learners.demos import stack_demos
+    from learners.invariants import RuleTable, detect
+    from learners.order_rules import OrderRules
+    from learners.support import _auto_flags, detect_by_support, shared_mistake_rest
+
+    study = generate_procedure_study(ProcedureStudyDesign(n_steps=20, n_demos=40, n_wrong=24, mistakes=("stop",), seed=seed))
+    stacked = stack_demos(study.arrays(), 20)
+    table, rules = RuleTable.from_stacked(stacked, 20), OrderRules.from_stacked(stacked, 20)
+    alike = detect(table, 16)
+    flagged, _ = _auto_flags(table, rules)
+    assert shared_mistake_rest(table, rules, alike) is not None  # short and exact, so it held before
+    assert (flagged == study.wrong).all() and (flagged & (alike.weights >= 1.0)).sum() >= 4
+    assert ((detect_by_support(stacked, 20, 16).detection.weights < 0.5) == study.wrong).all()
