@@ -97,3 +97,18 @@ def test_every_kind_of_mistake_is_made(kind: str) -> None:
 def test_bad_designs_say_which(design: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         ProcedureStudyDesign(**design)
+
+
+def test_a_late_step_is_put_off_until_after_a_step_that_needs_it() -> None:
+    design = ProcedureStudyDesign(n_steps=12, n_demos=16, n_wrong=8, mistakes=("late",), seed=2)
+    study = generate_procedure_study(design)
+    right = generate_procedure_study(ProcedureStudyDesign(**{**design.__dict__, "n_wrong": 0})).demos
+    for demo, same_trial in zip(study.demos, right):
+        if demo.mistake is None:
+            continue
+        late, needing = demo.mistake.involves
+        assert late in study.graph.ancestors[needing]
+        before, after = list(same_trial.steps), list(demo.steps)
+        assert before.index(late) < before.index(needing) and after.index(late) == after.index(needing) + 1
+        assert [s for s in after if s != late] == [s for s in before if s != late]  # only the late step moved
+        assert study.graph.first_violation(after) == demo.mistake.at < after.index(late)

@@ -4,14 +4,17 @@ Each kind turns a correct sequence of steps into a wrong one:
 
 * ``skip`` — one required step left out; ``skip-several`` — two or three;
 * ``early`` — a step moved to just before a step it needs (the sequence keeps its length);
+* ``late`` — a step put off until just after a step that needs it, directly or not (the length
+  kept): a step forgotten and then caught up with, the order mistake real cooks make most (in
+  CaptainCook4D a step is often taken several places after where the recipe needs it);
 * ``swap`` — a step and one it needs, directly or not, exchanged (the length kept);
 * ``double`` — a step that is not repeatable done a second time, later;
 * ``stop`` — the demonstration stops while a required step is still to do;
-* ``compound`` — two of ``skip``, ``early``, ``swap``, ``double``, one after the other: a
+* ``compound`` — two of ``skip``, ``early``, ``late``, ``swap``, ``double``, one after the other: a
   demonstration wrong in more than one way (not in :data:`MISTAKE_KINDS`, the single mistakes).
 
 Wrong demonstrations of one study disagree: a mistake's *signature* (the step left out, the
-pair put out of order — ``early`` and ``swap`` share the pairs —, the step doubled, where it
+pair put out of order — ``early``, ``late`` and ``swap`` share the pairs —, the step doubled, where it
 stops) is not reused while an unused one exists. The ground truth of each mistake is where the
 demonstration first goes wrong, read off the task graph (:meth:`TaskGraph.first_violation`):
 the index of the step taken wrongly, or the length of the demonstration when it only ends wrong.
@@ -26,12 +29,12 @@ import numpy as np
 
 from tasks.procedures.graph import TaskGraph
 
-MISTAKE_KINDS: tuple[str, ...] = ("skip", "skip-several", "early", "swap", "double", "stop")
+MISTAKE_KINDS: tuple[str, ...] = ("skip", "skip-several", "early", "late", "swap", "double", "stop")
 # Two single mistakes in one demonstration, drawn from these.
-COMPOUND_PARTS: tuple[str, ...] = ("skip", "early", "swap", "double")
+COMPOUND_PARTS: tuple[str, ...] = ("skip", "early", "late", "swap", "double")
 KNOWN_KINDS: tuple[str, ...] = (*MISTAKE_KINDS, "compound")
 # Kinds after which the demonstration has as many steps as a correct one could.
-LENGTH_KEEPING: tuple[str, ...] = ("early", "swap")
+LENGTH_KEEPING: tuple[str, ...] = ("early", "late", "swap")
 
 
 @dataclass(frozen=True)
@@ -79,6 +82,9 @@ def _candidates(kind: str, graph: TaskGraph, steps: list[int], rng: np.random.Ge
     if kind == "early":
         return [(("pair", u, v), lambda q, u=u, v=v: _move_before(q, first[v], first[u]), (u, v))
                 for u, v in graph.edges if u in first and v in first]
+    if kind == "late":
+        return [(("pair", x, y), lambda q, x=x, y=y: _move_after(q, first[x], first[y]), (x, y))
+                for y in present for x in sorted(graph.ancestors[y]) if x in first and first[x] < first[y]]
     if kind == "swap":
         return [(("pair", x, y), lambda q, x=x, y=y: _swap(q, first[x], first[y]), (x, y))
                 for y in present for x in sorted(graph.ancestors[y]) if x in first]
@@ -93,6 +99,13 @@ def _candidates(kind: str, graph: TaskGraph, steps: list[int], rng: np.random.Ge
 
 def _move_before(steps: list[int], source: int, target: int) -> list[int]:
     """``steps`` with the step at ``source`` moved to index ``target`` (``target < source``)."""
+    out = list(steps)
+    out.insert(target, out.pop(source))
+    return out
+
+
+def _move_after(steps: list[int], source: int, target: int) -> list[int]:
+    """``steps`` with the step at ``source`` moved to just after the one at ``target`` (``source < target``)."""
     out = list(steps)
     out.insert(target, out.pop(source))
     return out

@@ -36,7 +36,7 @@ from teabot.experiments.cells import Cell, Engine, flatten, run_cells
 
 MIXTURES: dict[str, tuple[str, ...]] = {
     "skip": ("skip", "skip-several"),
-    "order": ("early", "swap"),  # both keep the length
+    "order": ("early", "late", "swap"),  # all keep the length
     "double": ("double",),
     "stop": ("stop",),
     "mixed": MISTAKE_KINDS,
