@@ -5,8 +5,9 @@ Each kind turns a correct sequence of steps into a wrong one:
 * ``skip`` — one required step left out; ``skip-several`` — two or three;
 * ``early`` — a step moved to just before a step it needs (the sequence keeps its length);
 * ``late`` — a step put off until just after a step that needs it, directly or not (the length
-  kept): a step forgotten and then caught up with, the order mistake real cooks make most (in
-  CaptainCook4D a step is often taken several places after where the recipe needs it);
+  kept): a step forgotten, then caught up with. In CaptainCook4D's order errors the step furthest
+  from where the correct recordings take it is taken late in 77 of 117 recordings (early in 40),
+  a median 43 % of the recording away;
 * ``swap`` — a step and one it needs, directly or not, exchanged (the length kept);
 * ``double`` — a step that is not repeatable done a second time, later;
 * ``stop`` — the demonstration stops while a required step is still to do;
