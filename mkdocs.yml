@@ -94,6 +94,7 @@ nav:
       - benchmarks/2026-12-23-procedure-detection.md
       - benchmarks/2026-12-23-recorded-procedures.md
       - benchmarks/2026-12-23-procedure-detection-fresh-seeds.md
+      - benchmarks/2026-12-23-procedure-detection-late.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md
