@@ -24,20 +24,20 @@ Two readings of the same demonstrations, both with M (the number to trust) given
   step taken far from where the others take it breaks the order with each step it passes, none
   of them a rule that all the others keep. Only the candidates change; J below still chooses.
 
-Which one. With M known, what ``auto`` (below) would flag is not trusted, when it flags at most
-D − M: several recordings that each forget a step nobody else forgets vouch for each other
-under leave-one-out, and J alone then keeps them; a shared mistake's explanation that trusts one
-of them explains something else. Then *alike* when its explanation is exact and short — every excluded demonstration
-breaks one of its rules, nobody else breaks any, they number at most
-min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most max(1, ⌊(D − M)/6⌋) trusted
-demonstrations that break a rule all the other trusted keep (*lone breakers*). A few rules singling
-out exactly the D − M, and a clean rest, is what a shared mistake looks like; a habit with D − M
-breakers leaves the real mistakes in. Up to max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still
-holds unless an each-its-own reading explains every exclusion (each excluded demonstration breaks
-a rule all its trusted keep) and leaves fewer lone breakers. Otherwise the trusted set least
-surprising to itself, J(T) = Σ_{d ∈ T} S_d(T), among *alike*, the four searches and, when
-``auto`` flags any, *goals first* (those flagged excluded, then backward elimination),
-preferring the sets that trust the fewest of ``auto``'s flags.
+Which one. With M known, no reading may trust what ``auto`` (below) would flag, when it flags
+at most D − M: several recordings that each forget a step nobody else forgets vouch for each
+other under leave-one-out, and J alone then keeps them; a shared mistake's explanation that
+trusts one of them is the explanation of something else. Then *alike* when its explanation is
+exact and short — every excluded demonstration breaks one of its rules, nobody else breaks any,
+they number at most min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most
+max(1, ⌊(D − M)/6⌋) trusted demonstrations that break a rule all the other trusted keep (*lone
+breakers*). A few rules singling out exactly the D − M, and a clean rest, is what a shared
+mistake looks like; a habit with D − M breakers leaves the real mistakes in. Up to
+max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still holds unless an each-its-own reading explains
+every exclusion (each excluded demonstration breaks a rule all its trusted keep) and leaves fewer
+lone breakers. Otherwise the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T),
+among *alike*, the four searches and, when ``auto`` flags any, *goals first* (those flagged
+excluded, then backward elimination), preferring the sets that trust the fewest of the flagged.
 
 **Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
 when it ends without a coordinate that at least 1 − ``AUTO_RARE`` of the trusted others end
