@@ -70,13 +70,17 @@ def test_wrong_demonstrations_disagree_and_order_mistakes_keep_the_length() -> N
         assert (demo.steps == same_trial.steps) == (demo.mistake is None)
 
 
-def test_compound_mistakes_are_two_mistakes_in_one_demonstration() -> None:
-    design = ProcedureStudyDesign(n_steps=12, n_demos=20, n_wrong=10, mistakes=("compound",), seed=5)
+def wrong_beside_right(design: ProcedureStudyDesign):
+    """The study of ``design`` and, per wrong demonstration, the same trial done right (a trial's
+    script does not depend on which go wrong): ``(study, [(wrong demo, right demo), ...])``."""
     study = generate_procedure_study(design)
     right = generate_procedure_study(ProcedureStudyDesign(**{**design.__dict__, "n_wrong": 0})).demos
-    for demo, same_trial in zip(study.demos, right):
-        if demo.mistake is None:
-            continue
+    return study, [(demo, same) for demo, same in zip(study.demos, right) if demo.mistake is not None]
+
+
+def test_compound_mistakes_are_two_mistakes_in_one_demonstration() -> None:
+    study, pairs = wrong_beside_right(ProcedureStudyDesign(n_steps=12, n_demos=20, n_wrong=10, mistakes=("compound",), seed=5))
+    for demo, same_trial in pairs:
         assert demo.mistake.kind == "compound" and study.graph.first_violation(demo.steps) == demo.mistake.at
         assert len(demo.mistake.involves) >= 2 and demo.steps != same_trial.steps
 
@@ -100,12 +104,9 @@ def test_bad_designs_say_which(design: dict, message: str) -> None:
 
 
 def test_a_late_step_is_put_off_until_after_a_step_that_needs_it() -> None:
-    design = ProcedureStudyDesign(n_steps=12, n_demos=16, n_wrong=8, mistakes=("late",), seed=2)
-    study = generate_procedure_study(design)
-    right = generate_procedure_study(ProcedureStudyDesign(**{**design.__dict__, "n_wrong": 0})).demos
-    for demo, same_trial in zip(study.demos, right):
-        if demo.mistake is None:
-            continue
+    study, pairs = wrong_beside_right(ProcedureStudyDesign(n_steps=12, n_demos=16, n_wrong=8, mistakes=("late",), seed=2))
+    assert len(pairs) == 8
+    for demo, same_trial in pairs:
         late, needing = demo.mistake.involves
         assert late in study.graph.ancestors[needing]
         before, after = list(same_trial.steps), list(demo.steps)
