@@ -81,10 +81,10 @@ def _candidates(kind: str, graph: TaskGraph, steps: list[int], rng: np.random.Ge
             out.append((("skip", *chosen), lambda q, c=chosen: [x for x in q if x not in c], chosen))
         return out
     if kind == "early":
-        return [(("pair", u, v), lambda q, u=u, v=v: _move_before(q, first[v], first[u]), (u, v))
+        return [(("pair", u, v), lambda q, u=u, v=v: _move(q, first[v], first[u]), (u, v))
                 for u, v in graph.edges if u in first and v in first]
     if kind == "late":
-        return [(("pair", x, y), lambda q, x=x, y=y: _move_after(q, first[x], first[y]), (x, y))
+        return [(("pair", x, y), lambda q, x=x, y=y: _move(q, first[x], first[y]), (x, y))
                 for y in present for x in sorted(graph.ancestors[y]) if x in first and first[x] < first[y]]
     if kind == "swap":
         return [(("pair", x, y), lambda q, x=x, y=y: _swap(q, first[x], first[y]), (x, y))
@@ -98,15 +98,10 @@ def _candidates(kind: str, graph: TaskGraph, steps: list[int], rng: np.random.Ge
     raise ValueError(f"unknown mistake kind {kind!r}; known: {', '.join(MISTAKE_KINDS)}")
 
 
-def _move_before(steps: list[int], source: int, target: int) -> list[int]:
-    """``steps`` with the step at ``source`` moved to index ``target`` (``target < source``)."""
-    out = list(steps)
-    out.insert(target, out.pop(source))
-    return out
-
-
-def _move_after(steps: list[int], source: int, target: int) -> list[int]:
-    """``steps`` with the step at ``source`` moved to just after the one at ``target`` (``source < target``)."""
+def _move(steps: list[int], source: int, target: int) -> list[int]:
+    """``steps`` with the step at ``source`` taken out and put back at index ``target``: just before
+    the step that was there when it comes from later (``early``), just after it when it comes from
+    earlier (``late``)."""
     out = list(steps)
     out.insert(target, out.pop(source))
     return out
