@@ -85,9 +85,8 @@ UNSURE_WEIGHT = 0.5
 class SupportDetection:
     """``detection`` (weights Σ = M and reasons, indices into ``table``'s rules), ``scores`` (D,)
     S_d under the trusted set (larger: more suspect), ``unsure`` (indices of the demonstrations
-    kept but listed apart), ``reading`` (``"alike"``, ``"auto"``, ``"goals first"`` or a
-    name of :data:`SEARCHES`),
-    ``table`` (the :class:`RuleTable` read)."""
+    kept but listed apart), ``reading`` (``"alike"``, ``"auto"``, ``"goals first"`` or a name of
+    :data:`SEARCHES`), ``table`` (the :class:`RuleTable` read)."""
 
     detection: Detection
     scores: np.ndarray
@@ -225,6 +224,26 @@ def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
                             table)
 
 
+def _shared_mistake(table: RuleTable, rules: OrderRules, alike: Detection, flagged: np.ndarray,
+                    n_keep: int) -> tuple[str, np.ndarray] | None:
+    """The reading when a shared mistake holds, and its trusted (see the module docstring):
+    *alike*, or the least J(T) of the searches that explain every exclusion and leave fewer lone
+    breakers when *alike* leaves more than a clean rest; ``None`` when no shared mistake holds."""
+    trusted_alike = alike.weights >= 1.0
+    to_exclude = len(trusted_alike) - n_keep
+    rest = None if (flagged & trusted_alike).any() else shared_mistake_rest(table, rules, alike)
+    if rest is None or rest > max(MAX_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_LONE_BREAKER):
+        return None
+    if rest <= max(CLEAN_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_CLEAN_LONE_BREAKER):
+        return "alike", trusted_alike
+    cleaner = {name: t for name, t in ((name, search(rules, n_keep)) for name, search in SEARCHES.items())
+               if explains_every_exclusion(rules, t) and lone_breakers(rules, t).sum() < rest}
+    if not cleaner:
+        return "alike", trusted_alike
+    reading = min(cleaner, key=lambda name: self_surprise(rules, cleaner[name]))  # ties: the earlier
+    return reading, cleaner[reading]
+
+
 def _each_its_own(rules: OrderRules, trusted_alike: np.ndarray, flagged: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
     """The reading chosen when no shared mistake holds, and its trusted (see the module docstring):
     the least J(T) among those that trust the fewest of ``flagged`` (ties: the earlier)."""
@@ -246,21 +265,11 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
     n_keep = n_demos - to_exclude
     alike = detect(table, n_trusted)
-    trusted_alike = alike.weights >= 1.0
-    trusted, reading = trusted_alike, "alike"
     flagged, _ = _auto_flags(table, rules)
     if not 0 < flagged.sum() <= to_exclude:
         flagged[:] = False  # too many to leave out: auto's flags say nothing here
-    rest = None if (flagged & trusted_alike).any() else shared_mistake_rest(table, rules, alike)
-    if rest is not None and rest <= max(MAX_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_LONE_BREAKER):
-        if rest > max(CLEAN_LONE_BREAKERS, to_exclude // EXCLUSIONS_PER_CLEAN_LONE_BREAKER):
-            cleaner = {name: t for name, t in ((name, search(rules, n_keep)) for name, search in SEARCHES.items())
-                       if explains_every_exclusion(rules, t) and lone_breakers(rules, t).sum() < rest}
-            if cleaner:
-                reading = min(cleaner, key=lambda name: self_surprise(rules, cleaner[name]))  # ties: the earlier
-                trusted = cleaner[reading]
-    else:
-        reading, trusted = _each_its_own(rules, trusted_alike, flagged, n_keep)
+    reading, trusted = (_shared_mistake(table, rules, alike, flagged, n_keep)
+                        or _each_its_own(rules, alike.weights >= 1.0, flagged, n_keep))
     scores = support_scores(rules, trusted)
     if reading == "alike":
         return SupportDetection(alike, scores, (), reading, table)
