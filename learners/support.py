@@ -37,7 +37,11 @@ max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still holds unless an each-its-
 every exclusion (each excluded demonstration breaks a rule all its trusted keep) and leaves fewer
 lone breakers. Otherwise the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T),
 among *alike*, the four searches and, when ``auto`` flags any, *goals first* (those flagged
-excluded, then backward elimination), preferring the sets that trust the fewest of the flagged.
+excluded, then backward elimination). When the flagged are exactly the D − M that M leaves
+out, the sets that trust the fewest of them come first; when fewer, each flagged demonstration a
+set trusts adds :data:`FLAG_COST` to its J: a preference, not a veto, since a correct
+demonstration that leaves out a step most others take is flagged too (in studies where the
+mistakes are of order only, often most of the flagged).
 
 **Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
 when it ends without a coordinate that at least 1 − ``AUTO_RARE`` of the trusted others end
@@ -79,6 +83,8 @@ MIN_OTHERS = 3
 # reach; the unsure keep this weight (not flagged, a trust threshold of 0.5 being "below 0.5").
 AUTO_RARE = 0.2
 UNSURE_WEIGHT = 0.5
+# With M known, trusting a demonstration ``auto`` flags adds this to J (nats).
+FLAG_COST = 0.5
 
 
 @dataclass(frozen=True)
@@ -246,11 +252,19 @@ def _shared_mistake(table: RuleTable, rules: OrderRules, alike: Detection, flagg
 
 def _each_its_own(rules: OrderRules, trusted_alike: np.ndarray, flagged: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
     """The reading chosen when no shared mistake holds, and its trusted (see the module docstring):
-    the least J(T) among those that trust the fewest of ``flagged`` (ties: the earlier)."""
+    the least J(T) + :data:`FLAG_COST` · |T ∩ flagged|, or the least J(T) among those that trust
+    the fewest of ``flagged`` when they number exactly the D − M to leave out (ties: the earlier)."""
     readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
     if flagged.any():
         readings["goals first"] = eliminate(rules, n_keep, ~flagged)
-    reading = min(readings, key=lambda name: (int((readings[name] & flagged).sum()), self_surprise(rules, readings[name])))
+    veto = flagged.sum() == len(flagged) - n_keep  # as many flags as M leaves out: M's explanation
+
+    def cost(name: str) -> tuple[int, float]:
+        trusted_flagged = int((readings[name] & flagged).sum())
+        surprise = self_surprise(rules, readings[name])
+        return (trusted_flagged, surprise) if veto else (0, surprise + FLAG_COST * trusted_flagged)
+
+    reading = min(readings, key=cost)
     return reading, readings[reading]
 
 
