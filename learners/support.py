@@ -22,7 +22,11 @@ Two readings of the same demonstrations, both with M (the number to trust) given
 
   which also counts how far d strays from the others' orders in every rule, a little each: a
   step taken far from where the others take it breaks the order with each step it passes, none
-  of them a rule that all the others keep. Only the candidates change; J below still chooses.
+  of them a rule that all the others keep. A fifth search scores *against everyone* once (the M
+  least surprising by S_d(all), nothing re-estimated): re-estimating on fewer lets a habit that
+  several correct demonstrations share look, once one of them is out, like each one's own
+  mistake, and the searches then exclude them one after the other. Only the candidates change;
+  J below still chooses.
 
 Which one. With M known, no reading may trust what ``auto`` (below) would flag, when it flags
 at most D − M: several recordings that each forget a step nobody else forgets vouch for each
@@ -36,11 +40,10 @@ mistake looks like; a habit with D − M breakers leaves the real mistakes in. U
 max(2, ⌊(D − M)/8⌋) lone breakers, *alike* still holds unless an each-its-own reading explains
 every exclusion (each excluded demonstration breaks a rule all its trusted keep) and leaves fewer
 lone breakers. Otherwise the trusted set least surprising to itself, J(T) = Σ_{d ∈ T} S_d(T),
-among *alike*, the four searches and, when ``auto`` flags any, *goals first* (those flagged
-excluded, then backward elimination). When the flagged are exactly the D − M that M leaves
-out, the sets that trust the fewest of them come first; when fewer, each flagged demonstration a
-set trusts adds :data:`FLAG_COST` to its J: a preference, not a veto, since a correct
-demonstration that leaves out a step most others take is flagged too (in studies where the
+among *alike*, the five searches and, when ``auto`` flags any, *goals first* (those flagged
+excluded, then backward elimination), each flagged demonstration a set trusts adding
+:data:`FLAG_COST` = log((1 − ``AUTO_RARE``)/``AUTO_RARE``) to its J: a preference, not a veto,
+since a correct demonstration that leaves out a step most others take is flagged too (where the
 mistakes are of order only, often most of the flagged).
 
 **Without M** (``n_trusted=None``) nothing is forced. A demonstration is *flagged* (weight 0)
@@ -83,8 +86,9 @@ MIN_OTHERS = 3
 # reach; the unsure keep this weight (not flagged, a trust threshold of 0.5 being "below 0.5").
 AUTO_RARE = 0.2
 UNSURE_WEIGHT = 0.5
-# With M known, trusting a demonstration ``auto`` flags adds this to J (nats).
-FLAG_COST = 0.5
+# With M known, trusting a demonstration ``auto`` flags adds this to J: the log-odds, at auto's own
+# threshold, that a demonstration missing what all but AUTO_RARE of the others reach is wrong.
+FLAG_COST = math.log((1.0 - AUTO_RARE) / AUTO_RARE)
 
 
 @dataclass(frozen=True)
@@ -161,6 +165,7 @@ SEARCHES: dict[str, Callable[[OrderRules, int], np.ndarray]] = {
     "refit": refit,
     "eliminate by departure": lambda rules, n_keep: eliminate(rules, n_keep, score=departure_scores),
     "refit by departure": lambda rules, n_keep: refit(rules, n_keep, score=departure_scores),
+    "against everyone": lambda rules, n_keep: refit(rules, n_keep, rounds=1),
 }
 
 
@@ -252,17 +257,12 @@ def _shared_mistake(table: RuleTable, rules: OrderRules, alike: Detection, flagg
 
 def _each_its_own(rules: OrderRules, trusted_alike: np.ndarray, flagged: np.ndarray, n_keep: int) -> tuple[str, np.ndarray]:
     """The reading chosen when no shared mistake holds, and its trusted (see the module docstring):
-    the least J(T) + :data:`FLAG_COST` · |T ∩ flagged|, or the least J(T) among those that trust
-    the fewest of ``flagged`` when they number exactly the D − M to leave out (ties: the earlier)."""
+    the least J(T) + :data:`FLAG_COST` · |T ∩ flagged| (ties: the earlier)."""
     readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
     if flagged.any():
         readings["goals first"] = eliminate(rules, n_keep, ~flagged)
-    veto = flagged.sum() == len(flagged) - n_keep  # as many flags as M leaves out: M's explanation
-
-    def cost(name: str) -> tuple[int, float]:
-        trusted_flagged = int((readings[name] & flagged).sum())
-        surprise = self_surprise(rules, readings[name])
-        return (trusted_flagged, surprise) if veto else (0, surprise + FLAG_COST * trusted_flagged)
+    def cost(name: str) -> float:
+        return self_surprise(rules, readings[name]) + FLAG_COST * int((readings[name] & flagged).sum())
 
     reading = min(readings, key=cost)
     return reading, readings[reading]

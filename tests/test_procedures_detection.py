@@ -124,18 +124,19 @@ def test_a_shared_explanation_that_trusts_a_recording_auto_flags_gives_way(seed:
 
 
 def test_a_flag_auto_would_raise_is_a_cost_not_a_veto() -> None:
-    """Ten of 40 demonstrations (each by its own participant) take a step out of order; nobody
-    forgets a required step, so the eight ``auto`` flags are recordings that leave out an optional
-    step most take, five of them correct. Excluding all eight first (a veto) loses five correct
-    ones; as a cost in J, the trusted set is exactly the 30 correct."""
+    """18 of 40 demonstrations (each by its own participant) take a step twice that is not
+    repeatable; nobody forgets a required step, so the eight ``auto`` flags are recordings that
+    leave out an optional step most take, six of them correct. Excluding all eight first (a veto)
+    loses six correct ones; with each costing FLAG_COST in J, the trusted set is exactly the 22
+    correct."""
     from learners.demos import stack_demos
     from learners.invariants import RuleTable
     from learners.order_rules import OrderRules
     from learners.support import _auto_flags, detect_by_support
 
-    study = generate_procedure_study(ProcedureStudyDesign(n_steps=20, n_demos=40, n_wrong=10, participants=40,
-                                                          mistakes=("early", "late", "swap"), seed=9001))
+    study = generate_procedure_study(ProcedureStudyDesign(n_steps=20, n_demos=40, n_wrong=18, participants=40,
+                                                          mistakes=("double",), seed=9001))
     stacked = stack_demos(study.arrays(), 20)
     flagged, _ = _auto_flags(RuleTable.from_stacked(stacked, 20), OrderRules.from_stacked(stacked, 20))
-    assert flagged.sum() == 8 and (flagged & ~study.wrong).sum() == 5
-    assert ((detect_by_support(stacked, 20, 30).detection.weights < 0.5) == study.wrong).all()
+    assert flagged.sum() == 8 and (flagged & ~study.wrong).sum() == 6
+    assert ((detect_by_support(stacked, 20, 22).detection.weights < 0.5) == study.wrong).all()
