@@ -95,6 +95,7 @@ nav:
       - benchmarks/2026-12-23-recorded-procedures.md
       - benchmarks/2026-12-23-procedure-detection-fresh-seeds.md
       - benchmarks/2026-12-23-procedure-detection-late.md
+      - benchmarks/2026-12-24-procedure-detection-everyone.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md
