@@ -140,3 +140,25 @@ def test_a_flag_auto_would_raise_is_a_cost_not_a_veto() -> None:
     flagged, _ = _auto_flags(RuleTable.from_stacked(stacked, 20), OrderRules.from_stacked(stacked, 20))
     assert flagged.sum() == 8 and (flagged & ~study.wrong).sum() == 6
     assert ((detect_by_support(stacked, 20, 22).detection.weights < 0.5) == study.wrong).all()
+
+
+def test_a_habit_shared_with_a_wrong_demonstration_leaves_the_correct_one_trusted() -> None:
+    """Ten of 40 demonstrations take a step twice that is not repeatable. Step 19 may be repeated,
+    and two repeat it: a correct one and a wrong one (which also doubles step 18). Every search
+    that re-estimates excludes the wrong one first, and the correct one then looks as if it too
+    doubled a step; scored once against everyone, they share the habit, and the trusted set is
+    exactly the 30 correct."""
+    from learners.demos import stack_demos
+    from learners.order_rules import OrderRules
+    from learners.support import SEARCHES, detect_by_support
+
+    study = generate_procedure_study(ProcedureStudyDesign(n_steps=20, n_demos=40, n_wrong=10, mistakes=("double",),
+                                                          seed=9000))
+    stacked = stack_demos(study.arrays(), 20)
+    rules = OrderRules.from_stacked(stacked, 20)
+    repeaters = np.flatnonzero(rules.broken[:, rules.rules.index(("once", 19, -1))])
+    assert sorted(study.wrong[repeaters].tolist()) == [False, True]
+    assert [name for name, search in SEARCHES.items() if ((~search(rules, 30)) == study.wrong).all()] == ["against everyone"]
+    detection = detect_by_support(stacked, 20, 30)
+    assert detection.reading == "against everyone"
+    assert ((detection.detection.weights < 0.5) == study.wrong).all()
