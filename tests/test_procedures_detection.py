@@ -158,7 +158,8 @@ def test_a_habit_shared_with_a_wrong_demonstration_leaves_the_correct_one_truste
     rules = OrderRules.from_stacked(stacked, 20)
     repeaters = np.flatnonzero(rules.broken[:, rules.rules.index(("once", 19, -1))])
     assert sorted(study.wrong[repeaters].tolist()) == [False, True]
-    assert [name for name, search in SEARCHES.items() if ((~search(rules, 30)) == study.wrong).all()] == ["against everyone"]
+    exact = [name for name, search in SEARCHES.items() if ((~search(rules, 30)) == study.wrong).all()]
+    assert exact == ["against everyone"]
     detection = detect_by_support(stacked, 20, 30)
     assert detection.reading == "against everyone"
     assert ((detection.detection.weights < 0.5) == study.wrong).all()
