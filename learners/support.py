@@ -28,10 +28,10 @@ Two readings of the same demonstrations, both with M (the number to trust) given
   mistake, and the searches then exclude them one after the other. Only the candidates change;
   J below still chooses.
 
-Which one. With M known, no reading may trust what ``auto`` (below) would flag, when it flags
-at most D − M: several recordings that each forget a step nobody else forgets vouch for each
-other under leave-one-out, and J alone then keeps them; a shared mistake's explanation that
-trusts one of them is the explanation of something else. Then *alike* when its explanation is
+Which one. With M known, what ``auto`` (below) would flag weighs in when it flags at most
+D − M: several recordings that each forget a step nobody else forgets vouch for each other under
+leave-one-out, and J alone then keeps them. A shared mistake's explanation that trusts one of
+them is the explanation of something else, so it never holds. Then *alike* when its explanation is
 exact and short — every excluded demonstration breaks one of its rules, nobody else breaks any,
 they number at most min(4, max(1, ⌊(D − M)/3⌋)) — and leaves a clean rest: at most
 max(1, ⌊(D − M)/6⌋) trusted demonstrations that break a rule all the other trusted keep (*lone
@@ -261,6 +261,7 @@ def _each_its_own(rules: OrderRules, trusted_alike: np.ndarray, flagged: np.ndar
     readings = {"alike": trusted_alike, **{name: search(rules, n_keep) for name, search in SEARCHES.items()}}
     if flagged.any():
         readings["goals first"] = eliminate(rules, n_keep, ~flagged)
+
     def cost(name: str) -> float:
         return self_surprise(rules, readings[name]) + FLAG_COST * int((readings[name] & flagged).sum())
 
