@@ -207,7 +207,7 @@ def _reasons(table: RuleTable, trusted: np.ndarray) -> tuple[tuple[int, ...], ..
                  for d in range(len(trusted)))
 
 
-def _auto_flags(table: RuleTable, rules: OrderRules) -> tuple[np.ndarray, np.ndarray]:
+def _auto_flags(rules: OrderRules) -> tuple[np.ndarray, np.ndarray]:
     """``(flagged, trusted)`` of the ``auto`` reading: who ends without what all but
     :data:`AUTO_RARE` of the trusted others reach (re-estimated as flags fall), and the rest."""
     trusted = np.ones(len(rules.applies), dtype=bool)
@@ -226,7 +226,7 @@ def _auto_flags(table: RuleTable, rules: OrderRules) -> tuple[np.ndarray, np.nda
 def detect_without_m(table: RuleTable, rules: OrderRules) -> SupportDetection:
     """The ``auto`` reading (see the module docstring): weight 0 for the flagged, ``UNSURE_WEIGHT``
     for the unsure, 1 for the rest."""
-    _, trusted = _auto_flags(table, rules)
+    _, trusted = _auto_flags(rules)
     misses_majority = missed_goal(table).any(axis=1)
     unsure = trusted & (lone_breakers(rules, trusted) | misses_majority)
     weights = np.where(unsure, UNSURE_WEIGHT, trusted.astype(float))
@@ -280,7 +280,7 @@ def detect_by_support(stacked: StackedDemos, n_actions: int, n_trusted: float | 
     to_exclude = math.ceil(n_demos - n_trusted - 1e-9)
     n_keep = n_demos - to_exclude
     alike = detect(table, n_trusted)
-    flagged, _ = _auto_flags(table, rules)
+    flagged, _ = _auto_flags(rules)
     if not 0 < flagged.sum() <= to_exclude:
         flagged[:] = False  # too many to leave out: auto's flags say nothing here
     reading, trusted = (_shared_mistake(table, rules, alike, flagged, n_keep)

@@ -117,7 +117,7 @@ def test_a_shared_explanation_that_trusts_a_recording_auto_flags_gives_way(seed:
     stacked = stack_demos(study.arrays(), 20)
     table, rules = RuleTable.from_stacked(stacked, 20), OrderRules.from_stacked(stacked, 20)
     alike = detect(table, 16)
-    flagged, _ = _auto_flags(table, rules)
+    flagged, _ = _auto_flags(rules)
     assert shared_mistake_rest(table, rules, alike) is not None  # short and exact, so it held before
     assert (flagged == study.wrong).all() and (flagged & (alike.weights >= 1.0)).sum() >= 4
     assert ((detect_by_support(stacked, 20, 16).detection.weights < 0.5) == study.wrong).all()
@@ -130,14 +130,13 @@ def test_a_flag_auto_would_raise_is_a_cost_not_a_veto() -> None:
     loses six correct ones; with each costing FLAG_COST in J, the trusted set is exactly the 22
     correct."""
     from learners.demos import stack_demos
-    from learners.invariants import RuleTable
     from learners.order_rules import OrderRules
     from learners.support import _auto_flags, detect_by_support
 
     study = generate_procedure_study(ProcedureStudyDesign(n_steps=20, n_demos=40, n_wrong=18, participants=40,
                                                           mistakes=("double",), seed=9001))
     stacked = stack_demos(study.arrays(), 20)
-    flagged, _ = _auto_flags(RuleTable.from_stacked(stacked, 20), OrderRules.from_stacked(stacked, 20))
+    flagged, _ = _auto_flags(OrderRules.from_stacked(stacked, 20))
     assert flagged.sum() == 8 and (flagged & ~study.wrong).sum() == 6
     assert ((detect_by_support(stacked, 20, 22).detection.weights < 0.5) == study.wrong).all()
 
