@@ -96,6 +96,8 @@ nav:
       - benchmarks/2026-12-23-procedure-detection-fresh-seeds.md
       - benchmarks/2026-12-23-procedure-detection-late.md
       - benchmarks/2026-12-24-procedure-detection-everyone.md
+      - benchmarks/2026-12-24-procedure-shapes.md
+      - benchmarks/2026-12-24-bench-steps.md
   - API reference:
       - api/index.md
       - tasks: api/tasks.md

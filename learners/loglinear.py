@@ -19,6 +19,12 @@ regression over at most U·A rows, whose cost does not grow with D.
 C is a ``scipy.sparse`` CSR matrix: its products sum each row's non-zeros in order, so
 identical demonstrations get bit-identical ℓ_d and ties between them stay ties (a BLAS
 product of a dense C does not promise that).
+
+The features of the U·A rows are kept dense, or as CSR when they are large and mostly zero
+(per-action maps such as the paper's TPG features are zero outside their action's block, so
+a fraction of about 1/A is non-zero): a 30-step procedure has some 2 000 states × 30 actions
+× 900 features, 400 MB dense and a few MB sparse. Small problems (the tea task's) stay dense,
+so their results do not change.
 """
 
 from __future__ import annotations
@@ -27,6 +33,17 @@ import numpy as np
 from scipy import sparse
 
 from learners.demos import StackedDemos
+
+# Rows (u, a) go sparse when f has at least this many entries and at most this share non-zero.
+SPARSE_MIN_ENTRIES = 1 << 20
+SPARSE_MAX_DENSITY = 0.1
+
+
+def _rows(flat: np.ndarray) -> np.ndarray | sparse.csr_matrix:
+    """``flat`` (U·A, K) as it is, or as CSR when it is large and sparse (see the module docstring)."""
+    if flat.size >= SPARSE_MIN_ENTRIES and np.count_nonzero(flat) <= SPARSE_MAX_DENSITY * flat.size:
+        return sparse.csr_matrix(flat)
+    return flat
 
 
 class LogLinearProblem:
@@ -38,9 +55,30 @@ class LogLinearProblem:
 
     def __init__(self, features: np.ndarray, counts: sparse.csr_matrix) -> None:
         self.n_states, self.n_actions, self.n_features = features.shape
-        self.features = features
-        self._flat = features.reshape(-1, self.n_features)  # (U·A, K)
+        self._flat = _rows(features.reshape(-1, self.n_features))  # (U·A, K)
+        self.is_sparse = sparse.issparse(self._flat)
+        # S (U × U·A): row u sums state u's actions
+        self._by_state = sparse.csr_matrix(
+            (np.ones(self.n_states * self.n_actions), (np.repeat(np.arange(self.n_states), self.n_actions),
+                                                        np.arange(self.n_states * self.n_actions))),
+            shape=(self.n_states, self.n_states * self.n_actions)) if self.is_sparse else None
         self.counts = counts
+
+    @property
+    def features(self) -> np.ndarray:
+        """f(s_u, a), (U, A, K), dense (built anew from the sparse rows when they are kept so)."""
+        flat = self._flat.toarray() if self.is_sparse else self._flat
+        return flat.reshape(self.n_states, self.n_actions, self.n_features)
+
+    def _pull(self, v: np.ndarray) -> np.ndarray:
+        """Σ_(u,a) v_(u,a) f(s_u, a), (K,), for ``v`` of shape (U·A,)."""
+        return self._flat.T @ v if self.is_sparse else v @ self._flat
+
+    def _mean_features(self, pi: np.ndarray) -> np.ndarray:
+        """E_π[f(s_u, ·)] = Σ_a π(a|s_u) f(s_u, a), (U, K)."""
+        if self.is_sparse:
+            return (self._by_state @ self._flat.multiply(pi.reshape(-1, 1))).toarray()
+        return (pi[:, :, None] * self.features).sum(axis=1)
 
     @staticmethod
     def aggregate(stacked: StackedDemos) -> tuple[np.ndarray, np.ndarray]:
@@ -70,7 +108,7 @@ class LogLinearProblem:
 
     def log_policy(self, lam: np.ndarray) -> np.ndarray:
         """log π_λ(a | s_u), shape (U, A)."""
-        logits = (self._flat @ lam).reshape(self.n_states, self.n_actions)
+        logits = np.asarray(self._flat @ lam).reshape(self.n_states, self.n_actions)
         logits -= logits.max(axis=1, keepdims=True)
         return logits - np.log(np.exp(logits).sum(axis=1, keepdims=True))
 
@@ -82,7 +120,9 @@ class LogLinearProblem:
         """∇_λ ℓ_d(λ) for every demonstration, shape (D, K):
         C · (f(s_u, a) − E_π[f(s_u, ·)]) row by row."""
         pi = np.exp(self.log_policy(lam))
-        mean = (pi[:, :, None] * self.features).sum(axis=1)  # (U, K)
+        mean = self._mean_features(pi)  # (U, K)
+        if self.is_sparse:  # C·F − (C Sᵀ)·mean, without the dense (U·A, K) residual
+            return (self.counts @ self._flat).toarray() - (self.counts @ self._by_state.T) @ mean
         residual = (self.features - mean[:, None, :]).reshape(-1, self.n_features)
         return np.asarray(self.counts @ residual)
 
@@ -100,7 +140,7 @@ class LogLinearProblem:
         log_pi = self.log_policy(lam)
         value = -np.sum(row_weights * log_pi) / n_trusted + 0.5 * alpha * lam @ lam
         residual = row_weights - row_weights.sum(axis=1, keepdims=True) * np.exp(log_pi)
-        grad = -(residual.reshape(-1) @ self._flat) / n_trusted + alpha * lam
+        grad = -self._pull(residual.reshape(-1)) / n_trusted + alpha * lam
         return float(value), grad
 
     def lambda_hessian(self, lam: np.ndarray, w: np.ndarray, n_trusted: float, alpha: float) -> np.ndarray:
@@ -108,8 +148,11 @@ class LogLinearProblem:
         row_weights = self.row_weights(w).sum(axis=1)
         pi = np.exp(self.log_policy(lam))
         mass = (row_weights[:, None] * pi).reshape(-1, 1)  # v_u π(a|s_u) per row (u, a)
-        mean = (pi[:, :, None] * self.features).sum(axis=1)  # E_π[f(s_u, ·)], (U, K)
-        second = (self._flat * mass).T @ self._flat
+        mean = self._mean_features(pi)  # E_π[f(s_u, ·)], (U, K)
+        if self.is_sparse:
+            second = (self._flat.multiply(mass).T @ self._flat).toarray()
+        else:
+            second = (self._flat * mass).T @ self._flat
         hessian = (second - (mean * row_weights[:, None]).T @ mean) / n_trusted
         return hessian + alpha * np.eye(self.n_features)
 

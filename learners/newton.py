@@ -78,7 +78,7 @@ class Kernel:
 
     def __init__(self, problem: LogLinearProblem, w: np.ndarray, n_trusted: float, alpha: float) -> None:
         self.features = problem.features  # (U, A, K)
-        self.flat = problem.features.reshape(-1, problem.n_features)  # rows (u, a)
+        self.flat = self.features.reshape(-1, problem.n_features)  # rows (u, a)
         row_weights = problem.row_weights(w) / n_trusted
         self.state_weights = row_weights.sum(axis=1)  # v_u
         self.pull = row_weights.reshape(-1) @ self.flat  # p

@@ -19,6 +19,7 @@ log-likelihood; α → 0 is the paper's unregularised problem.
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import time
 from numbers import Real
@@ -82,7 +83,7 @@ class _LogLinearPolicy(DemoEstimator):
         first w, when ``refit_features`` is off) and aggregate; a feature tensor seen before
         gives back the same problem object, which the solvers take as "the map did not change"."""
         unique_states, state_index = LogLinearProblem.aggregate(stacked)
-        problems: dict[bytes, tuple[LogLinearProblem, Any]] = {}  # by feature tensor
+        problems: dict[bytes, tuple[LogLinearProblem, Any]] = {}  # by feature tensor (its digest)
         fixed: list[tuple[LogLinearProblem, Any]] = []  # the one map, when refit_features is off
 
         def build(w: np.ndarray) -> tuple[LogLinearProblem, Any]:
@@ -94,7 +95,9 @@ class _LogLinearPolicy(DemoEstimator):
             else:
                 feature_map.fit(demos, w)
             tensor = feature_map.transform(unique_states)
-            key = repr(tensor.shape).encode() + tensor.tobytes()
+            # a digest, not the bytes: at 30 steps a tensor is some 400 MB, and every map seen is kept
+            digest = hashlib.sha1(np.ascontiguousarray(tensor), usedforsecurity=False).digest()
+            key = repr(tensor.shape).encode() + digest
             if key not in problems:
                 problems[key] = (LogLinearProblem.from_steps(tensor, state_index, stacked), feature_map)
             if not self.refit_features:

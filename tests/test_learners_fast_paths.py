@@ -11,6 +11,7 @@ import pytest
 
 import learners
 import learners.alternation as alternation
+import learners.loglinear as loglinear
 import learners.newton as newton
 from learners.demos import drop_idle_steps, stack_demos
 from learners.loglinear import LogLinearProblem
@@ -68,6 +69,32 @@ def test_kernel_matches_the_problem_objective_and_hessian(features: str) -> None
     assert value == pytest.approx(expected_value, rel=1e-12)
     np.testing.assert_allclose(grad, expected_grad, atol=1e-12)
     np.testing.assert_allclose(kernel.hessian(pi), problem.lambda_hessian(lam, w, 5.5, 0.03), atol=1e-12)
+
+
+def test_sparse_feature_rows_give_what_dense_rows_give(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Per-action TPG features kept as CSR (as at 30 steps): the same log-policy, objective,
+    gradients and Hessian as dense rows, and identical demonstrations still tie exactly."""
+    demos, _ = chain_study(6, 3, idle_rate=0.3, seed=5)
+    demos = demos + demos[:2]
+    feature_map = learners.TPGFeatures(N_ACTIONS).fit(demos)
+    stacked = stack_demos(demos, N_ACTIONS)
+    unique, index = LogLinearProblem.aggregate(stacked)
+    tensor = feature_map.transform(unique)
+    dense = LogLinearProblem.from_steps(tensor, index, stacked)
+    monkeypatch.setattr(loglinear, "SPARSE_MIN_ENTRIES", 1)  # this small problem goes sparse too
+    sparse_rows = LogLinearProblem.from_steps(tensor, index, stacked)
+    assert sparse_rows.is_sparse and not dense.is_sparse
+    np.testing.assert_array_equal(sparse_rows.features, tensor)
+    rng = np.random.default_rng(3)
+    lam, w = rng.normal(size=dense.n_features), rng.uniform(size=dense.n_demos)
+    np.testing.assert_allclose(sparse_rows.log_policy(lam), dense.log_policy(lam), atol=1e-12)
+    np.testing.assert_allclose(sparse_rows.demo_loglik_grad(lam), dense.demo_loglik_grad(lam), atol=1e-12)
+    for got, expected in zip(sparse_rows.lambda_objective(lam, w, 5.0, 0.1), dense.lambda_objective(lam, w, 5.0, 0.1)):
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(sparse_rows.lambda_hessian(lam, w, 5.0, 0.1), dense.lambda_hessian(lam, w, 5.0, 0.1),
+                               atol=1e-12)
+    ell = sparse_rows.demo_loglik(lam)
+    assert ell[-2] == ell[0] and ell[-1] == ell[1]
 
 
 def test_near_ties_are_broken_by_index() -> None:
