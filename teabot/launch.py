@@ -59,22 +59,26 @@ def stopped(argv: Sequence[str], interrupt: KeyboardInterrupt) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """``teabot``: :func:`teabot.cli.main` with SIGINT and SIGTERM handled from the first import on."""
     args = list(sys.argv[1:] if argv is None else argv)
-    if _SIGINT_AT_START is signal.default_int_handler:  # Ctrl-C raises KeyboardInterrupt from here on
-        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
+        if _SIGINT_AT_START is signal.default_int_handler:  # Ctrl-C raises KeyboardInterrupt from here on
+            signal.signal(signal.SIGINT, signal.default_int_handler)
         try:
             with sigterm_as_interrupt() as signals:
                 from teabot.cli import main as cli_main
 
                 code = cli_main(args)
-        except ImportError as exc:  # a signal inside a C extension's initialisation comes out as one
+        except Exception as exc:  # noqa: BLE001 - a signal inside an import can come out as another exception:
+            # ImportError from a C extension's initialisation, RuntimeError from a class body's
+            # __set_name__ (``import platform``'s ``uname_result``), the interrupt as its cause
             interrupt = interrupt_within(exc) or signals.interrupt()
-            if interrupt is None:
-                from teabot.usage import EXIT_BUG
+            if interrupt is not None:
+                return stopped(args, interrupt)
+            if not isinstance(exc, ImportError):
+                raise
+            from teabot.usage import EXIT_BUG
 
-                sys.stderr.write(f"teabot: the installation is broken: {type(exc).__name__}: {exc}\n")
-                return EXIT_BUG
-            return stopped(args, interrupt)
+            sys.stderr.write(f"teabot: the installation is broken: {type(exc).__name__}: {exc}\n")
+            return EXIT_BUG
     except KeyboardInterrupt as interrupt:
         return stopped(args, interrupt)
     return code

@@ -124,3 +124,36 @@ def test_an_interrupt_inside_an_import_is_an_interrupt_not_a_bug(signal_name: st
     code = main(["render", "--out", "unused.png"])
     err = capsys.readouterr().err
     assert code == EXIT_BY_SIGNAL[signal_name] and err == f"teabot render: interrupted ({signal_name})\n"
+
+
+# The launcher in a fresh interpreter, its CLI import replaced by one a signal interrupts inside a
+# class body: CPython turns the KeyboardInterrupt into ``RuntimeError: Error calling __set_name__``.
+INTERRUPTED_CLASS_BODY = """
+import sys, types
+from teabot.run.interrupts import Terminated
+
+def __getattr__(name):
+    try:
+        raise {interrupt}
+    except KeyboardInterrupt as interrupt:
+        raise RuntimeError("Error calling __set_name__ on 'cached_property' instance 'processor' in "
+                           "'uname_result'") from interrupt
+
+cli = types.ModuleType("teabot.cli")
+cli.__getattr__ = __getattr__
+sys.modules["teabot.cli"] = cli
+from teabot import launch
+sys.exit(launch.main(["execute", "--actions", "switch_kettle"]))
+"""
+
+
+@pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM"])
+def test_an_interrupt_inside_a_class_body_of_the_launchers_imports_is_an_interrupt(signal_name: str) -> None:
+    """Ctrl-C 0.05 s into ``teabot execute`` once landed in ``import platform``'s class
+    ``uname_result``: a ``RuntimeError`` chained to the interrupt, which the launcher let through as
+    a traceback. It is 130 or 143 and one line, like every other interrupt."""
+    interrupt = "Terminated()" if signal_name == "SIGTERM" else "KeyboardInterrupt()"
+    result = subprocess.run([sys.executable, "-c", INTERRUPTED_CLASS_BODY.format(interrupt=interrupt)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == EXIT_BY_SIGNAL[signal_name], result.stderr
+    assert result.stderr == f"teabot execute: interrupted ({signal_name})\n"
