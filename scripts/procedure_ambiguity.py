@@ -4,7 +4,7 @@ Why ``n_trusted="auto"`` flags only the goal (a coordinate the others reach) and
 repeat breakers as *unsure* (:mod:`learners.support`): in studies where every demonstration is
 correct (:func:`tasks.procedures.generate_procedure_study`, k = 0), count those with a
 demonstration that breaks, alone, a rule of :mod:`learners.order_rules` which every other
-demonstration it applies to keeps (at least 3 of them):
+demonstration it applies to keeps (at least 3 of them, ``learners.support.MIN_OTHERS``):
 
 * ``after`` — a step taken before a coordinate that every other demonstration sets first: what
   an order mistake (``early``, ``late``, ``swap``) looks like;
@@ -26,19 +26,20 @@ import numpy as np
 
 from learners.demos import stack_demos
 from learners.order_rules import OrderRules
+from learners.support import lone_breakers
 from tasks.procedures import ProcedureStudyDesign, generate_procedure_study
 
 SHAPES = ((8, 12), (12, 24), (20, 40))
 KINDS = ("after", "once", "end")
-MIN_OTHERS = 3
 
 
-def lone_breakers(rules: OrderRules, kind: str) -> np.ndarray:
-    """(D,) bool: who breaks, alone, a rule of ``kind`` that at least MIN_OTHERS others keep."""
+def lone_breakers_of(rules: OrderRules, kind: str) -> np.ndarray:
+    """(D,) bool: who breaks, alone, a rule of ``kind`` that every other demonstration it applies to
+    keeps (:func:`learners.support.lone_breakers` on those rules, everyone trusted)."""
     columns = np.array([rule[0] == kind for rule in rules.rules], dtype=bool)
-    broken, applies = rules.broken[:, columns], rules.applies[:, columns]
-    alone = broken & (broken.sum(axis=0) - broken == 0) & (applies.sum(axis=0) - applies >= MIN_OTHERS)
-    return alone.any(axis=1)
+    of_kind = OrderRules(rules=tuple(r for r, keep in zip(rules.rules, columns) if keep),
+                         applies=rules.applies[:, columns], broken=rules.broken[:, columns], at=rules.at[:, columns])
+    return lone_breakers(of_kind, np.ones(len(rules.applies), dtype=bool))
 
 
 def main() -> None:
@@ -56,7 +57,7 @@ def main() -> None:
                     participants=n_demos if people == "each" else None))
                 rules = OrderRules.from_stacked(stack_demos(study.arrays(), n_steps), n_steps)
                 for kind in KINDS:
-                    alone = lone_breakers(rules, kind)
+                    alone = lone_breakers_of(rules, kind)
                     studies[kind].append(alone.any())
                     demos[kind].append(alone.mean())
             print(f"{people:<6} {f'{n_steps}x{n_demos}':>6} " + " ".join(
