@@ -20,11 +20,10 @@ C is a ``scipy.sparse`` CSR matrix: its products sum each row's non-zeros in ord
 identical demonstrations get bit-identical ℓ_d and ties between them stay ties (a BLAS
 product of a dense C does not promise that).
 
-The features of the U·A rows are kept dense, or as CSR when they are large and mostly zero
-(per-action maps such as the paper's TPG features are zero outside their action's block, so
-a fraction of about 1/A is non-zero): a 30-step procedure has some 2 000 states × 30 actions
-× 900 features, 400 MB dense and a few MB sparse. Small problems (the tea task's) stay dense,
-so their results do not change.
+The features of the U·A rows are kept dense, or as CSR when they are large and mostly zero:
+per-action maps such as the paper's TPG features are zero outside their action's block, so
+about 1/A of the U·A·K entries is non-zero, and K itself grows with the square of the number
+of steps. Small problems (the tea task's) stay dense, so their arithmetic does not change.
 """
 
 from __future__ import annotations

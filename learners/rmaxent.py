@@ -95,7 +95,7 @@ class _LogLinearPolicy(DemoEstimator):
             else:
                 feature_map.fit(demos, w)
             tensor = feature_map.transform(unique_states)
-            # a digest, not the bytes: at 30 steps a tensor is some 400 MB, and every map seen is kept
+            # a digest, not the bytes: the tensor is U·A·K floats, and every map seen is kept
             digest = hashlib.sha1(np.ascontiguousarray(tensor), usedforsecurity=False).digest()
             key = repr(tensor.shape).encode() + digest
             if key not in problems:
